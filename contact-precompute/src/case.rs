@@ -1,0 +1,291 @@
+//! One (angle, load) contact case: the potential contact box found automatically, the mesh
+//! chosen by the rule of [`MeshSettings`], the solve, and the per-case results.
+//!
+//! The box starts as the rigid interpenetration region at the Hertz approach of the round
+//! wheel for the same load. A first solve on a coarse mesh locates the patch; the final mesh
+//! resolves the located patch with `cells_across` cells across its narrowest dimension, inside
+//! a margin. Whenever pressure reaches the box boundary, the box is enlarged and the case is
+//! solved again; if the final patch is narrower than planned, it is re-meshed.
+
+use crate::error::ContactError;
+use crate::geometry::{ContactGeometry, RigidTouch};
+use crate::hertz::HertzContact;
+use crate::influence::InfluenceKernel;
+use crate::mesh::{BoundingBox, Grid, MeshSettings};
+use crate::problem::{ContactProblem, ContactSolution, ContactSolver};
+use serde::{Deserialize, Serialize};
+use tables::{CaseResult, Geometry};
+
+/// Settings of the adaptive case solve. Every field has a documented default.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CaseSettings {
+    /// The mesh rule.
+    pub mesh: MeshSettings,
+    /// Most box enlargements before giving up. Default 8.
+    pub max_enlargements: u32,
+    /// Most re-meshes of an under-resolved patch. Default 3.
+    pub max_remesh: u32,
+    /// A cell is in contact when its pressure exceeds this fraction of the peak. Default 1e-6
+    /// (the interior-point solution leaves ~1e-9 p_max on cells out of contact).
+    pub contact_threshold: f64,
+}
+
+impl Default for CaseSettings {
+    fn default() -> Self {
+        CaseSettings {
+            mesh: MeshSettings::default(),
+            max_enlargements: 8,
+            max_remesh: 3,
+            contact_threshold: 1e-6,
+        }
+    }
+}
+
+impl CaseSettings {
+    /// Check every field before any work.
+    pub fn validate(&self) -> Result<(), ContactError> {
+        self.mesh.validate()?;
+        if !(self.contact_threshold > 0.0 && self.contact_threshold < 0.1) {
+            return Err(ContactError::invalid(
+                "case.contact_threshold",
+                format!("{}; allowed (0, 0.1)", self.contact_threshold),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Everything one case produced: the last problem and solution, and the table record.
+#[derive(Clone, Debug)]
+pub struct CaseSolution {
+    /// The rigid first touch.
+    pub touch: RigidTouch,
+    /// The final contact problem.
+    pub problem: ContactProblem,
+    /// Its solution.
+    pub solution: ContactSolution,
+    /// The record stored in the table.
+    pub result: CaseResult,
+    /// Solves performed (locating, enlargements, re-meshes, final).
+    pub solves: u32,
+}
+
+/// The wheel–rail pair, ready to solve cases: rigid geometry, Hertz data and contact modulus.
+#[derive(Clone, Debug)]
+pub struct ContactModel {
+    geometry: ContactGeometry,
+    hertz: HertzContact,
+    effective_modulus: f64,
+}
+
+/// Cells in contact and their extent, from a solution.
+struct Patch {
+    bbox: BoundingBox,
+    cells_x: usize,
+    cells_y: usize,
+    touches_boundary: [bool; 4], // x min, x max, y min, y max
+}
+
+impl ContactModel {
+    /// Check `geometry` and prepare it.
+    pub fn new(geometry: &Geometry) -> Result<Self, ContactError> {
+        for (what, m) in [("wheel", &geometry.wheel_material), ("rail", &geometry.rail_material)] {
+            if !(m.young_pa > 0.0 && m.young_pa.is_finite()) {
+                return Err(ContactError::invalid(
+                    "--young-pa",
+                    format!("{what} Young's modulus {} Pa; must be > 0, e.g. 210e9", m.young_pa),
+                ));
+            }
+            if !(m.poisson > -1.0 && m.poisson < 0.5) {
+                return Err(ContactError::invalid(
+                    "--poisson",
+                    format!("{what} Poisson's ratio {}; allowed (-1, 0.5)", m.poisson),
+                ));
+            }
+        }
+        Ok(ContactModel {
+            geometry: ContactGeometry::new(geometry)?,
+            hertz: HertzContact::for_round_wheel(geometry),
+            effective_modulus: geometry.effective_modulus(),
+        })
+    }
+
+    /// The rigid geometry.
+    pub fn geometry(&self) -> &ContactGeometry {
+        &self.geometry
+    }
+
+    /// Hertz data of the round wheel.
+    pub fn hertz(&self) -> &HertzContact {
+        &self.hertz
+    }
+
+    /// The contact problem on `grid` for the wheel at `touch` under `load_n`.
+    pub fn problem(&self, touch: &RigidTouch, grid: Grid, load_n: f64, approach_scale_m: f64) -> ContactProblem {
+        ContactProblem {
+            grid,
+            gap_m: self.geometry.gap_on(touch, &grid),
+            kernel: InfluenceKernel::new(&grid, self.effective_modulus),
+            load_n,
+            approach_scale_m,
+        }
+    }
+
+    /// Solve the case (alpha rad, load N) with `solver`.
+    pub fn solve_case(
+        &self,
+        solver: &dyn ContactSolver,
+        settings: &CaseSettings,
+        alpha: f64,
+        load_n: f64,
+    ) -> Result<CaseSolution, ContactError> {
+        if !(load_n > 0.0 && load_n.is_finite()) {
+            return Err(ContactError::invalid("--load-n", format!("{load_n} N; the load must be > 0")));
+        }
+        if !alpha.is_finite() {
+            return Err(ContactError::invalid("--angle-deg", "the angle must be finite"));
+        }
+        let touch = self.geometry.rigid_touch(alpha);
+        let approach_scale = self.hertz.solve(load_n)?.approach_m;
+        let mesh = &settings.mesh;
+        let located = self.geometry.interpenetration_box(&touch, approach_scale);
+        let coarse = (mesh.cells_across / 2).max(8);
+        let (dx, dy) = mesh.cell_size_for(located.extents(), coarse);
+        let edges = self.geometry.sharp_edges_x(&touch);
+        let mut grid = Grid::aligned(&located, dx, dy, &edges);
+        let (mut enlargements, mut remeshes, mut solves) = (0, 0, 0);
+        let mut final_mesh = false;
+        loop {
+            let problem = self.problem(&touch, grid, load_n, approach_scale);
+            let solution = solver.solve(&problem).map_err(|f| ContactError::SolverFailed {
+                solver: solver.kind().name(),
+                status: f.status,
+                angle_deg: alpha.to_degrees(),
+                load_n,
+                cells: grid.len(),
+                hint: f.hint,
+            })?;
+            solves += 1;
+            let patch = patch_of(&grid, &solution.pressure_pa, settings.contact_threshold);
+            if patch.touches_boundary.iter().any(|&t| t) {
+                enlargements += 1;
+                if enlargements > settings.max_enlargements {
+                    return Err(ContactError::BoxDidNotSettle {
+                        angle_deg: alpha.to_degrees(),
+                        load_n,
+                        attempts: enlargements as usize - 1,
+                        cells: grid.len(),
+                    });
+                }
+                grid = Grid::aligned(&enlarged(&grid.bounds(), &patch.touches_boundary), grid.dx, grid.dy, &edges);
+                continue;
+            }
+            let wanted = mesh.cells_across as usize;
+            let under_resolved = mesh.cell_size_m.is_none() && patch.cells_x.min(patch.cells_y) + 1 < wanted;
+            if !final_mesh || (under_resolved && remeshes < settings.max_remesh) {
+                if final_mesh {
+                    remeshes += 1;
+                }
+                final_mesh = true;
+                let (dx, dy) = mesh.cell_size_for(patch.bbox.extents(), mesh.cells_across);
+                let bbox = patch.bbox.grown(mesh.margin, dx, dy);
+                grid = Grid::aligned(&symmetric_in_y(&bbox), dx, dy, &edges);
+                continue;
+            }
+            let result = case_result(&problem, &solution, &touch, &patch, settings.contact_threshold);
+            return Ok(CaseSolution {
+                touch,
+                problem,
+                solution,
+                result,
+                solves,
+            });
+        }
+    }
+}
+
+/// The geometry is symmetric about y = 0: keep boxes symmetric so the rows are too.
+fn symmetric_in_y(b: &BoundingBox) -> BoundingBox {
+    let y = b.y[0].abs().max(b.y[1].abs());
+    BoundingBox { x: b.x, y: [-y, y] }
+}
+
+/// Grow the sides the pressure reached by half the box extent.
+fn enlarged(b: &BoundingBox, touching: &[bool; 4]) -> BoundingBox {
+    let (ex, ey) = b.extents();
+    let mut out = *b;
+    if touching[0] {
+        out.x[0] -= 0.5 * ex;
+    }
+    if touching[1] {
+        out.x[1] += 0.5 * ex;
+    }
+    if touching[2] || touching[3] {
+        out.y = [b.y[0] - 0.5 * ey, b.y[1] + 0.5 * ey];
+    }
+    out
+}
+
+fn patch_of(grid: &Grid, pressure: &[f64], threshold: f64) -> Patch {
+    let pmax = pressure.iter().fold(0.0f64, |m, &p| m.max(p));
+    let (mut ix0, mut ix1, mut iy0, mut iy1) = (usize::MAX, 0, usize::MAX, 0);
+    for iy in 0..grid.ny {
+        for ix in 0..grid.nx {
+            if pressure[iy * grid.nx + ix] > threshold * pmax {
+                ix0 = ix0.min(ix);
+                ix1 = ix1.max(ix);
+                iy0 = iy0.min(iy);
+                iy1 = iy1.max(iy);
+            }
+        }
+    }
+    Patch {
+        bbox: BoundingBox {
+            x: [grid.x(ix0) - 0.5 * grid.dx, grid.x(ix1) + 0.5 * grid.dx],
+            y: [grid.y(iy0) - 0.5 * grid.dy, grid.y(iy1) + 0.5 * grid.dy],
+        },
+        cells_x: ix1 + 1 - ix0,
+        cells_y: iy1 + 1 - iy0,
+        touches_boundary: [ix0 == 0, ix1 + 1 == grid.nx, iy0 == 0, iy1 + 1 == grid.ny],
+    }
+}
+
+fn case_result(
+    problem: &ContactProblem,
+    solution: &ContactSolution,
+    touch: &RigidTouch,
+    patch: &Patch,
+    contact_threshold: f64,
+) -> CaseResult {
+    let grid = &problem.grid;
+    let p = &solution.pressure_pa;
+    let pmax = p.iter().fold(0.0f64, |m, &v| m.max(v));
+    let threshold = contact_threshold * pmax;
+    let (mut sum, mut sx, mut sy, mut loaded) = (0.0, 0.0, 0.0, 0usize);
+    for iy in 0..grid.ny {
+        for ix in 0..grid.nx {
+            let v = p[iy * grid.nx + ix];
+            sum += v;
+            sx += v * grid.x(ix);
+            sy += v * grid.y(iy);
+            if v > threshold {
+                loaded += 1;
+            }
+        }
+    }
+    CaseResult {
+        elastic_approach_m: solution.approach_m,
+        total_approach_m: touch.rigid_drop + solution.approach_m,
+        pressure_centre_x_m: sx / sum,
+        pressure_centre_y_m: sy / sum,
+        contact_area_m2: loaded as f64 * grid.cell_area(),
+        max_pressure_pa: pmax,
+        patch_x_m: patch.bbox.x,
+        patch_y_m: patch.bbox.y,
+        cells: grid.len() as u32,
+        cell_size_m: [grid.dx, grid.dy],
+        iterations: solution.iterations,
+        complementarity_violation: problem.complementarity_violation(solution),
+    }
+}

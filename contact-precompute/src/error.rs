@@ -1,0 +1,106 @@
+//! The crate's one error type.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in contact-precompute. Messages say what was wrong and what
+/// to do about it; the CLI prints them and exits with status 1.
+#[derive(Debug, thiserror::Error)]
+pub enum ContactError {
+    /// A user input (flag, config key, file content) is outside its allowed range.
+    #[error("invalid {what}: {detail}")]
+    Invalid {
+        /// The flag, key or quantity at fault.
+        what: String,
+        /// What was given and what is allowed.
+        detail: String,
+    },
+
+    /// The QP or CG solver did not reach a solution.
+    #[error(
+        "{solver} solver stopped with status {status} at angle {angle_deg:.4} deg, load {load_n} N \
+         ({cells} cells){hint}"
+    )]
+    SolverFailed {
+        /// Solver name.
+        solver: &'static str,
+        /// The status the solver reported.
+        status: String,
+        /// Case angle (deg).
+        angle_deg: f64,
+        /// Case load (N).
+        load_n: f64,
+        /// Cells of the failing solve.
+        cells: usize,
+        /// A suggestion.
+        hint: String,
+    },
+
+    /// The adaptive potential-contact box did not settle.
+    #[error(
+        "the contact patch at angle {angle_deg:.4} deg, load {load_n} N still touched the \
+         potential contact box after {attempts} enlargements ({cells} cells); the geometry may \
+         not be non-conformal there (check --flat-length-m and --profile-csv)"
+    )]
+    BoxDidNotSettle {
+        /// Case angle (deg).
+        angle_deg: f64,
+        /// Case load (N).
+        load_n: f64,
+        /// Enlargements tried.
+        attempts: usize,
+        /// Cells of the last box.
+        cells: usize,
+    },
+
+    /// Reading or writing a file failed.
+    #[error("{action} {path}: {source}")]
+    Io {
+        /// What was being done ("reading", "writing", ...).
+        action: &'static str,
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+
+    /// A TOML configuration file is malformed or has unknown keys.
+    #[error("config file {path}: {message}")]
+    Config {
+        /// The file.
+        path: PathBuf,
+        /// What the TOML parser said.
+        message: String,
+    },
+
+    /// The sweep checkpoint does not belong to this sweep.
+    #[error("checkpoint {path} was written by a different sweep ({detail}); delete it or run without --resume")]
+    CheckpointMismatch {
+        /// The checkpoint file.
+        path: PathBuf,
+        /// What differs.
+        detail: String,
+    },
+
+    /// A table could not be read, written or exported.
+    #[error(transparent)]
+    Table(#[from] tables::TableError),
+}
+
+impl ContactError {
+    /// Shorthand for [`ContactError::Invalid`].
+    pub fn invalid(what: impl Into<String>, detail: impl Into<String>) -> Self {
+        ContactError::Invalid {
+            what: what.into(),
+            detail: detail.into(),
+        }
+    }
+
+    /// Shorthand for [`ContactError::Io`].
+    pub fn io(action: &'static str, path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        ContactError::Io {
+            action,
+            path: path.into(),
+            source,
+        }
+    }
+}

@@ -1,0 +1,254 @@
+//! Uniform rectangular cells over a potential contact box, and the rule that sizes them.
+
+use crate::error::ContactError;
+use serde::{Deserialize, Serialize};
+
+/// A uniform grid of `nx x ny` cells of size `dx x dy`; cell (ix, iy) has its centre at
+/// (x0 + ix dx, y0 + iy dy) and number `iy * nx + ix`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Grid {
+    /// Cells along x.
+    pub nx: usize,
+    /// Cells along y.
+    pub ny: usize,
+    /// Cell length along x (m).
+    pub dx: f64,
+    /// Cell width along y (m).
+    pub dy: f64,
+    /// x of the first cell centre (m).
+    pub x0: f64,
+    /// y of the first cell centre (m).
+    pub y0: f64,
+}
+
+impl Grid {
+    /// The grid of cells of size (dx, dy) that covers `bbox`, centred on it.
+    pub fn covering(bbox: &BoundingBox, dx: f64, dy: f64) -> Grid {
+        let nx = ((bbox.x[1] - bbox.x[0]) / dx).ceil().max(1.0) as usize;
+        let ny = ((bbox.y[1] - bbox.y[0]) / dy).ceil().max(1.0) as usize;
+        let (cx, cy) = bbox.centre();
+        Grid {
+            nx,
+            ny,
+            dx,
+            dy,
+            x0: cx - 0.5 * (nx as f64 - 1.0) * dx,
+            y0: cy - 0.5 * (ny as f64 - 1.0) * dy,
+        }
+    }
+
+    /// The grid of cells of about (dx, dy) covering `bbox`, with cell boundaries on the
+    /// given x positions of sharp tread edges that lie inside the box: one edge shifts the
+    /// grid; two edges also adjust dx so that both fall on boundaries. A cell straddling a
+    /// sharp edge would otherwise gain or lose up to half a cell of contact length.
+    pub fn aligned(bbox: &BoundingBox, dx: f64, dy: f64, edges: &[f64]) -> Grid {
+        let inside: Vec<f64> = edges
+            .iter()
+            .copied()
+            .filter(|&x| x > bbox.x[0] + 0.5 * dx && x < bbox.x[1] - 0.5 * dx)
+            .collect();
+        let mut dx = dx;
+        if let [a, b] = inside[..] {
+            let k = ((b - a).abs() / dx).round().max(1.0);
+            dx = (b - a).abs() / k;
+        }
+        let mut grid = Grid::covering(bbox, dx, dy);
+        if let Some(&edge) = inside.first() {
+            // Move the first cell centre so that edge - (x0 - dx/2) is a whole number of cells,
+            // then add a column if the shift uncovered the box's far end.
+            let offset = (edge - (grid.x0 - 0.5 * dx)) / dx;
+            grid.x0 += (offset - offset.round()) * dx;
+            if grid.bounds().x[1] < bbox.x[1] {
+                grid.nx += 1;
+            }
+            if grid.bounds().x[0] > bbox.x[0] {
+                grid.x0 -= dx;
+                grid.nx += 1;
+            }
+        }
+        grid
+    }
+
+    /// Number of cells.
+    pub fn len(&self) -> usize {
+        self.nx * self.ny
+    }
+
+    /// Whether the grid has no cells.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Cell area dx dy (m^2).
+    pub fn cell_area(&self) -> f64 {
+        self.dx * self.dy
+    }
+
+    /// x of cell column `ix` (m).
+    pub fn x(&self, ix: usize) -> f64 {
+        self.x0 + ix as f64 * self.dx
+    }
+
+    /// y of cell row `iy` (m).
+    pub fn y(&self, iy: usize) -> f64 {
+        self.y0 + iy as f64 * self.dy
+    }
+
+    /// The box the cells cover.
+    pub fn bounds(&self) -> BoundingBox {
+        BoundingBox {
+            x: [self.x0 - 0.5 * self.dx, self.x(self.nx - 1) + 0.5 * self.dx],
+            y: [self.y0 - 0.5 * self.dy, self.y(self.ny - 1) + 0.5 * self.dy],
+        }
+    }
+}
+
+/// An axis-aligned box [x0, x1] x [y0, y1] (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoundingBox {
+    /// [min, max] along x.
+    pub x: [f64; 2],
+    /// [min, max] along y.
+    pub y: [f64; 2],
+}
+
+impl BoundingBox {
+    /// Extents (x1 - x0, y1 - y0).
+    pub fn extents(&self) -> (f64, f64) {
+        (self.x[1] - self.x[0], self.y[1] - self.y[0])
+    }
+
+    /// Centre point.
+    pub fn centre(&self) -> (f64, f64) {
+        (0.5 * (self.x[0] + self.x[1]), 0.5 * (self.y[0] + self.y[1]))
+    }
+
+    /// The box grown on every side by `fraction` of its extent plus `pad_x`/`pad_y`.
+    pub fn grown(&self, fraction: f64, pad_x: f64, pad_y: f64) -> BoundingBox {
+        let (ex, ey) = self.extents();
+        let (gx, gy) = (fraction * ex + pad_x, fraction * ey + pad_y);
+        BoundingBox {
+            x: [self.x[0] - gx, self.x[1] + gx],
+            y: [self.y[0] - gy, self.y[1] + gy],
+        }
+    }
+}
+
+/// How the automatic mesh is chosen. Every field has a documented default.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MeshSettings {
+    /// Cells across the narrowest dimension of the contact patch. Default 20: Hertz
+    /// approach, semi-axes and peak pressure within 1 % (see the validation table).
+    pub cells_across: u32,
+    /// Largest cell aspect ratio max(dx, dy)/min(dx, dy). Along the longer patch dimension
+    /// the cells are stretched up to this ratio, but never so far that the longer dimension
+    /// gets fewer than `cells_across` cells. Default 4.
+    pub max_aspect: f64,
+    /// Margin of the potential contact box around the located patch, as a fraction of the
+    /// patch extent on each side (plus one cell). Default 0.1.
+    pub margin: f64,
+    /// Fixed cell size [dx, dy] (m) instead of the rule (`--cell-size-m`). Default none.
+    pub cell_size_m: Option<[f64; 2]>,
+}
+
+impl Default for MeshSettings {
+    fn default() -> Self {
+        MeshSettings {
+            cells_across: 20,
+            max_aspect: 4.0,
+            margin: 0.1,
+            cell_size_m: None,
+        }
+    }
+}
+
+impl MeshSettings {
+    /// Check every field before any work.
+    pub fn validate(&self) -> Result<(), ContactError> {
+        if !(4..=2000).contains(&self.cells_across) {
+            return Err(ContactError::invalid(
+                "mesh.cells_across",
+                format!("{}; allowed 4 to 2000", self.cells_across),
+            ));
+        }
+        if !(self.max_aspect >= 1.0 && self.max_aspect <= 100.0) {
+            return Err(ContactError::invalid(
+                "mesh.max_aspect",
+                format!("{}; allowed 1 to 100", self.max_aspect),
+            ));
+        }
+        if !(self.margin >= 0.0 && self.margin <= 2.0) {
+            return Err(ContactError::invalid("mesh.margin", format!("{}; allowed 0 to 2", self.margin)));
+        }
+        if let Some([dx, dy]) = self.cell_size_m {
+            if !(dx > 0.0 && dy > 0.0 && dx.is_finite() && dy.is_finite()) {
+                return Err(ContactError::invalid(
+                    "--cell-size-m",
+                    format!("[{dx}, {dy}] m; cell sizes must be positive, e.g. --cell-size-m 2e-4"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Cell size (dx, dy) for a patch of extents (ex, ey), with `cells` across the narrowest.
+    pub fn cell_size_for(&self, patch_extents: (f64, f64), cells: u32) -> (f64, f64) {
+        if let Some([dx, dy]) = self.cell_size_m {
+            return (dx, dy);
+        }
+        let (ex, ey) = patch_extents;
+        let n = cells as f64;
+        let narrow = ex.min(ey) / n;
+        let long = (ex.max(ey) / n).min(self.max_aspect * narrow);
+        if ex <= ey {
+            (narrow, long)
+        } else {
+            (long, narrow)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn covering_grid_contains_the_box_and_is_centred() {
+        let b = BoundingBox {
+            x: [-0.013, 0.007],
+            y: [-0.004, 0.004],
+        };
+        let g = Grid::covering(&b, 7e-4, 3e-4);
+        let c = g.bounds();
+        assert!(c.x[0] <= b.x[0] && c.x[1] >= b.x[1] && c.y[0] <= b.y[0] && c.y[1] >= b.y[1]);
+        assert!((c.centre().0 - b.centre().0).abs() < 1e-15);
+        assert!((g.y(0) + g.y(g.ny - 1)).abs() < 1e-15, "a box symmetric in y gives symmetric rows");
+    }
+
+    #[test]
+    fn aligned_grid_puts_boundaries_on_both_edges() {
+        let b = BoundingBox {
+            x: [-0.05, 0.05],
+            y: [-0.003, 0.003],
+        };
+        let edges = [-0.04635, 0.04635];
+        let g = Grid::aligned(&b, 4.1e-3, 3e-4, &edges);
+        for e in edges {
+            let k = (e - (g.x0 - 0.5 * g.dx)) / g.dx;
+            assert!((k - k.round()).abs() < 1e-9, "edge {e} at cell fraction {k}");
+        }
+        let c = g.bounds();
+        assert!(c.x[0] <= b.x[0] && c.x[1] >= b.x[1]);
+    }
+
+    #[test]
+    fn rule_resolves_the_narrow_dimension_and_caps_the_aspect() {
+        let s = MeshSettings::default();
+        let (dx, dy) = s.cell_size_for((0.09, 0.004), 20);
+        assert!((dy - 0.004 / 20.0).abs() < 1e-18);
+        assert!((dx / dy - 4.0).abs() < 1e-12, "aspect capped");
+        let (dx, dy) = s.cell_size_for((0.010, 0.008), 20);
+        assert!((dy - 0.008 / 20.0).abs() < 1e-18 && (dx - 0.010 / 20.0).abs() < 1e-18);
+    }
+}
