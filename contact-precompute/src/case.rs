@@ -90,11 +90,17 @@ struct Patch {
 impl ContactModel {
     /// Check `geometry` and prepare it.
     pub fn new(geometry: &Geometry) -> Result<Self, ContactError> {
-        for (what, m) in [("wheel", &geometry.wheel_material), ("rail", &geometry.rail_material)] {
+        for (what, m) in [
+            ("wheel", &geometry.wheel_material),
+            ("rail", &geometry.rail_material),
+        ] {
             if !(m.young_pa > 0.0 && m.young_pa.is_finite()) {
                 return Err(ContactError::invalid(
                     "--young-pa",
-                    format!("{what} Young's modulus {} Pa; must be > 0, e.g. 210e9", m.young_pa),
+                    format!(
+                        "{what} Young's modulus {} Pa; must be > 0, e.g. 210e9",
+                        m.young_pa
+                    ),
                 ));
             }
             if !(m.poisson > -1.0 && m.poisson < 0.5) {
@@ -122,7 +128,13 @@ impl ContactModel {
     }
 
     /// The contact problem on `grid` for the wheel at `touch` under `load_n`.
-    pub fn problem(&self, touch: &RigidTouch, grid: Grid, load_n: f64, approach_scale_m: f64) -> ContactProblem {
+    pub fn problem(
+        &self,
+        touch: &RigidTouch,
+        grid: Grid,
+        load_n: f64,
+        approach_scale_m: f64,
+    ) -> ContactProblem {
         ContactProblem {
             grid,
             gap_m: self.geometry.gap_on(touch, &grid),
@@ -141,10 +153,16 @@ impl ContactModel {
         load_n: f64,
     ) -> Result<CaseSolution, ContactError> {
         if !(load_n > 0.0 && load_n.is_finite()) {
-            return Err(ContactError::invalid("--load-n", format!("{load_n} N; the load must be > 0")));
+            return Err(ContactError::invalid(
+                "--load-n",
+                format!("{load_n} N; the load must be > 0"),
+            ));
         }
         if !alpha.is_finite() {
-            return Err(ContactError::invalid("--angle-deg", "the angle must be finite"));
+            return Err(ContactError::invalid(
+                "--angle-deg",
+                "the angle must be finite",
+            ));
         }
         let touch = self.geometry.rigid_touch(alpha);
         let approach_scale = self.hertz.solve(load_n)?.approach_m;
@@ -158,14 +176,16 @@ impl ContactModel {
         let mut final_mesh = false;
         loop {
             let problem = self.problem(&touch, grid, load_n, approach_scale);
-            let solution = solver.solve(&problem).map_err(|f| ContactError::SolverFailed {
-                solver: solver.kind().name(),
-                status: f.status,
-                angle_deg: alpha.to_degrees(),
-                load_n,
-                cells: grid.len(),
-                hint: f.hint,
-            })?;
+            let solution = solver
+                .solve(&problem)
+                .map_err(|f| ContactError::SolverFailed {
+                    solver: solver.kind().name(),
+                    status: f.status,
+                    angle_deg: alpha.to_degrees(),
+                    load_n,
+                    cells: grid.len(),
+                    hint: f.hint,
+                })?;
             solves += 1;
             let patch = patch_of(&grid, &solution.pressure_pa, settings.contact_threshold);
             if patch.touches_boundary.iter().any(|&t| t) {
@@ -178,11 +198,17 @@ impl ContactModel {
                         cells: grid.len(),
                     });
                 }
-                grid = Grid::aligned(&enlarged(&grid.bounds(), &patch.touches_boundary), grid.dx, grid.dy, &edges);
+                grid = Grid::aligned(
+                    &enlarged(&grid.bounds(), &patch.touches_boundary),
+                    grid.dx,
+                    grid.dy,
+                    &edges,
+                );
                 continue;
             }
             let wanted = mesh.cells_across as usize;
-            let under_resolved = mesh.cell_size_m.is_none() && patch.cells_x.min(patch.cells_y) + 1 < wanted;
+            let under_resolved =
+                mesh.cell_size_m.is_none() && patch.cells_x.min(patch.cells_y) + 1 < wanted;
             if !final_mesh || (under_resolved && remeshes < settings.max_remesh) {
                 if final_mesh {
                     remeshes += 1;
@@ -193,7 +219,13 @@ impl ContactModel {
                 grid = Grid::aligned(&symmetric_in_y(&bbox), dx, dy, &edges);
                 continue;
             }
-            let result = case_result(&problem, &solution, &touch, &patch, settings.contact_threshold);
+            let result = case_result(
+                &problem,
+                &solution,
+                &touch,
+                &patch,
+                settings.contact_threshold,
+            );
             return Ok(CaseSolution {
                 touch,
                 problem,
@@ -287,5 +319,159 @@ fn case_result(
         cell_size_m: [grid.dx, grid.dy],
         iterations: solution.iterations,
         complementarity_violation: problem.complementarity_violation(solution),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solver::{QpSettings, QpSolver};
+    use tables::WheelSurface;
+
+    fn model(surface: WheelSurface) -> ContactModel {
+        let mut g = Geometry::paper();
+        g.surface = surface;
+        ContactModel::new(&g).unwrap()
+    }
+
+    /// Semi-axes from the pressure's second moments: for p0 sqrt(1 - x^2/a^2 - y^2/b^2),
+    /// the pressure-weighted mean of x^2 is a^2/5 (and of y^2, b^2/5).
+    fn moment_semi_axes(case: &CaseSolution) -> (f64, f64) {
+        let g = &case.problem.grid;
+        let p = &case.solution.pressure_pa;
+        let (cx, cy) = (
+            case.result.pressure_centre_x_m,
+            case.result.pressure_centre_y_m,
+        );
+        let (mut s, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+        for iy in 0..g.ny {
+            for ix in 0..g.nx {
+                let v = p[iy * g.nx + ix];
+                s += v;
+                sxx += v * (g.x(ix) - cx).powi(2);
+                syy += v * (g.y(iy) - cy).powi(2);
+            }
+        }
+        ((5.0 * sxx / s).sqrt(), (5.0 * syy / s).sqrt())
+    }
+
+    #[test]
+    fn round_wheel_matches_hertz_within_1pct_at_100kn() {
+        let m = model(WheelSurface::Round);
+        let hertz = m.hertz().solve(1e5).unwrap();
+        let case = m
+            .solve_case(&QpSolver::default(), &CaseSettings::default(), 0.0, 1e5)
+            .unwrap();
+        let (a, b) = moment_semi_axes(&case);
+        let rel = |x: f64, y: f64| (x / y - 1.0).abs();
+        assert!(
+            rel(case.result.elastic_approach_m, hertz.approach_m) < 0.01,
+            "{:?}",
+            case.result
+        );
+        assert!(
+            rel(a, hertz.semi_axis_x_m) < 0.01,
+            "a = {a}, Hertz {}",
+            hertz.semi_axis_x_m
+        );
+        assert!(
+            rel(b, hertz.semi_axis_y_m) < 0.01,
+            "b = {b}, Hertz {}",
+            hertz.semi_axis_y_m
+        );
+        assert!(rel(case.result.max_pressure_pa, hertz.max_pressure_pa) < 0.01);
+    }
+
+    #[test]
+    fn pressures_carry_the_load_and_satisfy_complementarity() {
+        let m = model(WheelSurface::FreshFlat { length_m: 0.0927 });
+        for &(alpha_deg, load) in &[(0.0, 5e4), (2.5, 1e5), (-4.0, 2e4), (7.0, 1.5e5)] {
+            let case = m
+                .solve_case(
+                    &QpSolver::default(),
+                    &CaseSettings::default(),
+                    f64::to_radians(alpha_deg),
+                    load,
+                )
+                .unwrap();
+            let area = case.problem.grid.cell_area();
+            let total: f64 = case.solution.pressure_pa.iter().map(|p| p * area).sum();
+            assert!(
+                (total / load - 1.0).abs() < 1e-8,
+                "equilibrium at {alpha_deg} deg: {total} N"
+            );
+            assert!(case.solution.pressure_pa.iter().all(|&p| p >= 0.0));
+            assert!(
+                case.result.complementarity_violation < 1e-4,
+                "{:?}",
+                case.result
+            );
+            assert!(case.result.elastic_approach_m > 0.0);
+        }
+    }
+
+    #[test]
+    fn fresh_flat_results_are_mirror_symmetric_in_alpha() {
+        let m = model(WheelSurface::FreshFlat { length_m: 0.0927 });
+        let s = CaseSettings::default();
+        let a = m
+            .solve_case(&QpSolver::default(), &s, 3f64.to_radians(), 8e4)
+            .unwrap()
+            .result;
+        let b = m
+            .solve_case(&QpSolver::default(), &s, (-3f64).to_radians(), 8e4)
+            .unwrap()
+            .result;
+        assert!((a.elastic_approach_m / b.elastic_approach_m - 1.0).abs() < 1e-8);
+        assert!((a.pressure_centre_x_m + b.pressure_centre_x_m).abs() < 1e-9);
+        assert!(a.pressure_centre_y_m.abs() < 1e-12 && b.pressure_centre_y_m.abs() < 1e-12);
+    }
+
+    #[test]
+    fn halving_the_round_wheel_mesh_changes_the_approach_by_under_half_a_percent() {
+        let m = model(WheelSurface::Round);
+        let mut s = CaseSettings::default();
+        s.mesh.cells_across = 8;
+        let coarse = m
+            .solve_case(&QpSolver::default(), &s, 0.0, 1e5)
+            .unwrap()
+            .result;
+        s.mesh.cells_across = 16;
+        let fine = m
+            .solve_case(&QpSolver::default(), &s, 0.0, 1e5)
+            .unwrap()
+            .result;
+        let change = (coarse.elastic_approach_m / fine.elastic_approach_m - 1.0).abs();
+        assert!(change < 0.005, "{change}");
+    }
+
+    #[test]
+    fn the_narrowest_patch_dimension_gets_the_requested_cells() {
+        let m = model(WheelSurface::FreshFlat { length_m: 0.0927 });
+        let case = m
+            .solve_case(&QpSolver::default(), &CaseSettings::default(), 0.0, 1e5)
+            .unwrap();
+        let r = case.result;
+        let across_y = ((r.patch_y_m[1] - r.patch_y_m[0]) / r.cell_size_m[1]).round() as u32;
+        assert!(
+            across_y + 1 >= 16,
+            "{across_y} cells across the 2b of a flat in full contact"
+        );
+    }
+
+    #[test]
+    fn a_solver_that_stops_early_is_an_error_naming_the_status() {
+        let m = model(WheelSurface::Round);
+        let solver = QpSolver {
+            settings: QpSettings {
+                max_iter: 2,
+                ..QpSettings::default()
+            },
+        };
+        let e = m
+            .solve_case(&solver, &CaseSettings::default(), 0.0, 1e5)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("MaxIterations") && e.contains("max_iter"), "{e}");
     }
 }

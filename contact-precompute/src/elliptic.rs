@@ -14,7 +14,8 @@ pub fn carlson_rf(mut x: f64, mut y: f64, mut z: f64) -> f64 {
             // Fifth-order Taylor series about the mean (Carlson 1995, eq. 2.2): error < 1e-20.
             let e2 = dx * dy - dz * dz;
             let e3 = dx * dy * dz;
-            return (1.0 - e2 / 10.0 + e3 / 14.0 + e2 * e2 / 24.0 - 3.0 * e2 * e3 / 44.0) / mu.sqrt();
+            return (1.0 - e2 / 10.0 + e3 / 14.0 + e2 * e2 / 24.0 - 3.0 * e2 * e3 / 44.0)
+                / mu.sqrt();
         }
         let (sx, sy, sz) = (x.sqrt(), y.sqrt(), z.sqrt());
         let lambda = sx * (sy + sz) + sy * sz;
@@ -39,7 +40,8 @@ pub fn carlson_rd(mut x: f64, mut y: f64, mut z: f64) -> f64 {
             let ec = ea - eb;
             let ed = ea - 6.0 * eb;
             let ee = ed + ec + ec;
-            let series = 1.0 + ed * (-3.0 / 14.0 + 9.0 / 88.0 * ed - 9.0 / 52.0 * dz * ee)
+            let series = 1.0
+                + ed * (-3.0 / 14.0 + 9.0 / 88.0 * ed - 9.0 / 52.0 * dz * ee)
                 + dz * (ee / 6.0 + dz * (-9.0 / 22.0 * ec + dz * 3.0 / 26.0 * ea));
             return 3.0 * sum + scale * series / (mu * mu.sqrt());
         }
@@ -90,7 +92,8 @@ mod tests {
         // Legendre's relation E K' + E' K - K K' = pi / 2, for k and its complement k'.
         for &k in &[0.1, 0.3, 0.6, 0.9, 0.99] {
             let kp = (1.0f64 - k * k).sqrt();
-            let lhs = ellip_e(k) * ellip_k(kp) + ellip_e(kp) * ellip_k(k) - ellip_k(k) * ellip_k(kp);
+            let lhs =
+                ellip_e(k) * ellip_k(kp) + ellip_e(kp) * ellip_k(k) - ellip_k(k) * ellip_k(kp);
             assert!((lhs - PI / 2.0).abs() < 1e-13, "k = {k}: {lhs}");
         }
     }

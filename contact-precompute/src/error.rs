@@ -15,6 +15,10 @@ pub enum ContactError {
         detail: String,
     },
 
+    /// The command line could not be parsed (clap's message, with the usage line).
+    #[error("{0}")]
+    Usage(String),
+
     /// The QP or CG solver did not reach a solution.
     #[error(
         "{solver} solver stopped with status {status} at angle {angle_deg:.4} deg, load {load_n} N \
@@ -79,6 +83,20 @@ pub enum ContactError {
         path: PathBuf,
         /// What differs.
         detail: String,
+    },
+
+    /// The sweep was interrupted (Ctrl-C, or `stop_after`); finished cases are kept.
+    #[error(
+        "sweep interrupted after {done} of {total} cases; the finished ones are kept in {checkpoint}: \
+         rerun the same command with --resume to finish"
+    )]
+    Interrupted {
+        /// Cases finished so far (including resumed ones).
+        done: usize,
+        /// Cases in the sweep.
+        total: usize,
+        /// The checkpoint file.
+        checkpoint: PathBuf,
     },
 
     /// A table could not be read, written or exported.

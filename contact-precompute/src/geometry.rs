@@ -116,7 +116,12 @@ impl ContactGeometry {
             }
         }
         // Refine inside the bracketing samples (the function is smooth between kinks).
-        let refined = golden_max(|p| self.reach(alpha, p), best.0 - step, best.0 + step, 1e-13);
+        let refined = golden_max(
+            |p| self.reach(alpha, p),
+            best.0 - step,
+            best.0 + step,
+            1e-13,
+        );
         let refined = (refined, self.reach(alpha, refined));
         if refined.1 > best.1 {
             best = refined;
@@ -177,7 +182,9 @@ impl ContactGeometry {
         let mut h = Vec::with_capacity(grid.len());
         if self.transverse_radius.is_infinite() {
             // The wheel surface does not depend on y: one root solve per column.
-            let wheel: Vec<f64> = (0..grid.nx).map(|ix| self.wheel_surface(touch, grid.x(ix), 0.0)).collect();
+            let wheel: Vec<f64> = (0..grid.nx)
+                .map(|ix| self.wheel_surface(touch, grid.x(ix), 0.0))
+                .collect();
             for iy in 0..grid.ny {
                 let rail = self.rail_height(grid.y(iy));
                 h.extend(wheel.iter().map(|w| w - rail));
@@ -198,7 +205,8 @@ impl ContactGeometry {
     /// is that of h(x, 0) < depth, and the y extent is that at the first-touch point.
     pub fn interpenetration_box(&self, touch: &RigidTouch, depth: f64) -> BoundingBox {
         let r = self.wheel.nominal_radius();
-        let half_span = r * (self.wheel.defect_half_angle().min(0.5) + (2.0 * depth / r).sqrt()) + 4.0 * (2.0 * r * depth).sqrt();
+        let half_span = r * (self.wheel.defect_half_angle().min(0.5) + (2.0 * depth / r).sqrt())
+            + 4.0 * (2.0 * r * depth).sqrt();
         let n = 4000;
         let step = 2.0 * half_span / n as f64;
         let inside = |x: f64| self.gap_at(touch, x, 0.0) < depth;
@@ -214,15 +222,27 @@ impl ContactGeometry {
         let (x0, x1) = match (first, last) {
             (Some(f), Some(l)) => {
                 let g = |x: f64| self.gap_at(touch, x, 0.0) - depth;
-                let lo = if f == 0 { x_at(0) } else { brent_root(g, x_at(f - 1), x_at(f), 1e-12) };
-                let hi = if l == n { x_at(n) } else { brent_root(g, x_at(l), x_at(l + 1), 1e-12) };
+                let lo = if f == 0 {
+                    x_at(0)
+                } else {
+                    brent_root(g, x_at(f - 1), x_at(f), 1e-12)
+                };
+                let hi = if l == n {
+                    x_at(n)
+                } else {
+                    brent_root(g, x_at(l), x_at(l + 1), 1e-12)
+                };
                 (lo, hi)
             }
             _ => (touch.x - step, touch.x + step),
         };
         let gy = |y: f64| self.gap_at(touch, touch.x, y) - depth;
         let ymax = 0.9 * self.crown_radius;
-        let y1 = if gy(ymax) < 0.0 { ymax } else { brent_root(gy, 0.0, ymax, 1e-12) };
+        let y1 = if gy(ymax) < 0.0 {
+            ymax
+        } else {
+            brent_root(gy, 0.0, ymax, 1e-12)
+        };
         BoundingBox {
             x: [x0, x1],
             y: [-y1, y1],
@@ -266,7 +286,11 @@ mod tests {
                 0.0
             };
             let t = g.rigid_touch(alpha);
-            assert!((t.rigid_drop - exact).abs() < 1e-14, "alpha {alpha}: {} vs {exact}", t.rigid_drop);
+            assert!(
+                (t.rigid_drop - exact).abs() < 1e-14,
+                "alpha {alpha}: {} vs {exact}",
+                t.rigid_drop
+            );
         }
         // Full flat contact: eta is the flat's depth R(1 - cos beta).
         let t = g.rigid_touch(0.0);

@@ -49,7 +49,8 @@ impl HertzContact {
     pub fn for_round_wheel(geometry: &Geometry) -> Self {
         HertzContact {
             curvature_x: 0.5 / geometry.wheel_radius_m,
-            curvature_y: 0.5 * (1.0 / geometry.wheel_transverse_radius_m + 1.0 / geometry.rail_crown_radius_m),
+            curvature_y: 0.5
+                * (1.0 / geometry.wheel_transverse_radius_m + 1.0 / geometry.rail_crown_radius_m),
             effective_modulus: geometry.effective_modulus(),
         }
     }
@@ -64,7 +65,10 @@ impl HertzContact {
             ));
         }
         if !(load_n > 0.0 && load_n.is_finite()) {
-            return Err(ContactError::invalid("--load-n", format!("{load_n} N; the load must be > 0")));
+            return Err(ContactError::invalid(
+                "--load-n",
+                format!("{load_n} N; the load must be > 0"),
+            ));
         }
         // Work with A <= B so that a (along the A direction) is the major semi-axis.
         let swapped = a_c > b_c;
@@ -77,7 +81,11 @@ impl HertzContact {
         let minor = major * (1.0 - e * e).sqrt();
         let p0 = 3.0 * load_n / (2.0 * PI * major * minor);
         let delta = p0 * minor * k / e_star;
-        let (ax, ay) = if swapped { (minor, major) } else { (major, minor) };
+        let (ax, ay) = if swapped {
+            (minor, major)
+        } else {
+            (major, minor)
+        };
         Ok(HertzSolution {
             semi_axis_x_m: ax,
             semi_axis_y_m: ay,

@@ -54,7 +54,9 @@ impl InfluenceKernel {
         let mut values = Vec::with_capacity(grid.nx * grid.ny);
         for dj in 0..grid.ny {
             for di in 0..grid.nx {
-                values.push(scale * rectangle_integral(di as f64 * grid.dx, dj as f64 * grid.dy, a, b));
+                values.push(
+                    scale * rectangle_integral(di as f64 * grid.dx, dj as f64 * grid.dy, a, b),
+                );
             }
         }
         InfluenceKernel {
@@ -153,10 +155,18 @@ mod tests {
 
     #[test]
     fn love_formula_matches_quadrature_away_from_the_rectangle() {
-        for &(x, y, a, b) in &[(3.0, 0.5, 1.0, 0.5), (-2.5, -3.0, 0.7, 1.3), (0.0, 4.0, 2.0, 0.25), (10.0, 10.0, 1.0, 1.0)] {
+        for &(x, y, a, b) in &[
+            (3.0, 0.5, 1.0, 0.5),
+            (-2.5, -3.0, 0.7, 1.3),
+            (0.0, 4.0, 2.0, 0.25),
+            (10.0, 10.0, 1.0, 1.0),
+        ] {
             let exact = rectangle_integral(x, y, a, b);
             let quad = quadrature(x, y, a, b);
-            assert!((exact / quad - 1.0).abs() < 1e-10, "({x}, {y}): {exact} vs {quad}");
+            assert!(
+                (exact / quad - 1.0).abs() < 1e-10,
+                "({x}, {y}): {exact} vs {quad}"
+            );
         }
     }
 
@@ -164,7 +174,9 @@ mod tests {
     fn centre_of_a_square_has_the_closed_form_8a_asinh1() {
         // Johnson §3.9: the centre of a square of side 2a sees I = 8 a asinh(1).
         let a = 0.37;
-        assert!((rectangle_integral(0.0, 0.0, a, a) / (8.0 * a * 1f64.asinh()) - 1.0).abs() < 1e-14);
+        assert!(
+            (rectangle_integral(0.0, 0.0, a, a) / (8.0 * a * 1f64.asinh()) - 1.0).abs() < 1e-14
+        );
     }
 
     #[test]

@@ -1,15 +1,47 @@
-//! contact-precompute: Kalker-style normal contact of wheels with flats on a rail.
+//! contact-precompute: Kalker-style normal contact of wheels with flats on a rail, swept over
+//! wheel angle x load and fitted into railmodal contact tables.
+//!
+//! The pipeline reads top to bottom, one module per stage:
+//!
+//! | stage | module |
+//! |-------|--------|
+//! | tread shape r(psi): round, fresh flat, rounded flat, profile | [`wheel`] |
+//! | rigid first touch, rigid drop eta(alpha), undeformed gap h(x, y) | [`geometry`] |
+//! | closed-form Hertz (the reference) | [`hertz`], [`elliptic`] |
+//! | cells and the mesh rule | [`mesh`] |
+//! | Love's influence coefficients of the half-space | [`influence`] |
+//! | the contact problem and the solver trait | [`problem`] |
+//! | the solvers (clarabel QP) | [`solver`] |
+//! | one case: adaptive box, mesh, solve, results | [`case`] |
+//! | the angle x load sweep, checkpoint, table assembly | [`sweep`] |
+//! | the fit F = k delta_e^gamma | [`fit`] |
+//! | report and plots against Hertz | [`report`], [`plot`] |
+//! | inputs, presets, TOML | [`config`] |
+//! | command line | [`cli`] |
+//!
+//! Conventions (SPEC §3): x along the rail in the direction of travel, y transverse, z up; SI
+//! units inside; alpha = 0 with the flat's centre at the bottom, alpha > 0 once it has passed.
+
+#![warn(missing_docs)]
+// `!(x > 0.0)` is the idiom that also rejects NaN in input checks.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod case;
+pub mod cli;
+pub mod config;
 pub mod elliptic;
 pub mod error;
+pub mod fit;
 pub mod geometry;
 pub mod hertz;
 pub mod influence;
 pub mod mesh;
 pub mod numeric;
+pub mod plot;
 pub mod problem;
+pub mod report;
 pub mod solver;
+pub mod sweep;
 pub mod wheel;
 
 pub use error::ContactError;

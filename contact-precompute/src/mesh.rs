@@ -138,12 +138,13 @@ impl BoundingBox {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MeshSettings {
-    /// Cells across the narrowest dimension of the contact patch. Default 20: Hertz
-    /// approach, semi-axes and peak pressure within 1 % (see the validation table).
+    /// Cells across the narrowest dimension of the contact patch. Default 16: the Hertz
+    /// approach, semi-axes and peak pressure come out within 0.4 % (README validation table).
     pub cells_across: u32,
     /// Largest cell aspect ratio max(dx, dy)/min(dx, dy). Along the longer patch dimension
     /// the cells are stretched up to this ratio, but never so far that the longer dimension
-    /// gets fewer than `cells_across` cells. Default 4.
+    /// gets fewer than `cells_across` cells. Default 25, which bounds the cell count of the
+    /// long, narrow patch of a fresh flat in full contact (93 mm x 1.4 mm at 10 kN).
     pub max_aspect: f64,
     /// Margin of the potential contact box around the located patch, as a fraction of the
     /// patch extent on each side (plus one cell). Default 0.1.
@@ -155,8 +156,8 @@ pub struct MeshSettings {
 impl Default for MeshSettings {
     fn default() -> Self {
         MeshSettings {
-            cells_across: 20,
-            max_aspect: 4.0,
+            cells_across: 16,
+            max_aspect: 25.0,
             margin: 0.1,
             cell_size_m: None,
         }
@@ -179,7 +180,10 @@ impl MeshSettings {
             ));
         }
         if !(self.margin >= 0.0 && self.margin <= 2.0) {
-            return Err(ContactError::invalid("mesh.margin", format!("{}; allowed 0 to 2", self.margin)));
+            return Err(ContactError::invalid(
+                "mesh.margin",
+                format!("{}; allowed 0 to 2", self.margin),
+            ));
         }
         if let Some([dx, dy]) = self.cell_size_m {
             if !(dx > 0.0 && dy > 0.0 && dx.is_finite() && dy.is_finite()) {
@@ -223,7 +227,10 @@ mod tests {
         let c = g.bounds();
         assert!(c.x[0] <= b.x[0] && c.x[1] >= b.x[1] && c.y[0] <= b.y[0] && c.y[1] >= b.y[1]);
         assert!((c.centre().0 - b.centre().0).abs() < 1e-15);
-        assert!((g.y(0) + g.y(g.ny - 1)).abs() < 1e-15, "a box symmetric in y gives symmetric rows");
+        assert!(
+            (g.y(0) + g.y(g.ny - 1)).abs() < 1e-15,
+            "a box symmetric in y gives symmetric rows"
+        );
     }
 
     #[test]
@@ -236,7 +243,10 @@ mod tests {
         let g = Grid::aligned(&b, 4.1e-3, 3e-4, &edges);
         for e in edges {
             let k = (e - (g.x0 - 0.5 * g.dx)) / g.dx;
-            assert!((k - k.round()).abs() < 1e-9, "edge {e} at cell fraction {k}");
+            assert!(
+                (k - k.round()).abs() < 1e-9,
+                "edge {e} at cell fraction {k}"
+            );
         }
         let c = g.bounds();
         assert!(c.x[0] <= b.x[0] && c.x[1] >= b.x[1]);
@@ -244,7 +254,10 @@ mod tests {
 
     #[test]
     fn rule_resolves_the_narrow_dimension_and_caps_the_aspect() {
-        let s = MeshSettings::default();
+        let s = MeshSettings {
+            max_aspect: 4.0,
+            ..MeshSettings::default()
+        };
         let (dx, dy) = s.cell_size_for((0.09, 0.004), 20);
         assert!((dy - 0.004 / 20.0).abs() < 1e-18);
         assert!((dx / dy - 4.0).abs() < 1e-12, "aspect capped");

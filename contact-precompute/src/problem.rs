@@ -73,7 +73,10 @@ impl ContactProblem {
         let forces: Vec<f64> = pressure_pa.iter().map(|p| p * area).collect();
         let mut u = vec![0.0; self.len()];
         self.kernel.apply_dense(&forces, &mut u);
-        u.iter().zip(&self.gap_m).map(|(u, h)| h + u - approach_m).collect()
+        u.iter()
+            .zip(&self.gap_m)
+            .map(|(u, h)| h + u - approach_m)
+            .collect()
     }
 
     /// Largest violation of the contact conditions, made dimensionless with the peak

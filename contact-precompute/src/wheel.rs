@@ -20,11 +20,20 @@ pub struct Wheel {
 enum Shape {
     Round,
     /// A chord at distance `apothem` = R cos(beta) from the centre, for |psi| < beta.
-    Fresh { half_angle: f64, apothem: f64 },
+    Fresh {
+        half_angle: f64,
+        apothem: f64,
+    },
     /// Deficit (d/2)(1 + cos(2 pi s / L)), s = R psi, for |s| < L/2.
-    Rounded { length: f64, depth: f64 },
+    Rounded {
+        length: f64,
+        depth: f64,
+    },
     /// Periodic piecewise-linear deviation; `angles` start at `angles[0]` and span < 2 pi.
-    Profile { angles: Vec<f64>, deviation: Vec<f64> },
+    Profile {
+        angles: Vec<f64>,
+        deviation: Vec<f64>,
+    },
 }
 
 impl Wheel {
@@ -32,7 +41,10 @@ impl Wheel {
     pub fn new(geometry: &Geometry) -> Result<Self, ContactError> {
         let r = geometry.wheel_radius_m;
         if !(r > 0.0 && r.is_finite()) {
-            return Err(ContactError::invalid("--wheel-radius-m", format!("{r} m; must be > 0, e.g. 0.5")));
+            return Err(ContactError::invalid(
+                "--wheel-radius-m",
+                format!("{r} m; must be > 0, e.g. 0.5"),
+            ));
         }
         let shape = match &geometry.surface {
             WheelSurface::Round => Shape::Round,
@@ -65,10 +77,16 @@ impl Wheel {
                 if !(d > 0.0 && d < 0.1 * r) {
                     return Err(ContactError::invalid(
                         "--flat-depth-m",
-                        format!("flat depth {d} m must lie in (0, {}) m (a tenth of the wheel radius)", 0.1 * r),
+                        format!(
+                            "flat depth {d} m must lie in (0, {}) m (a tenth of the wheel radius)",
+                            0.1 * r
+                        ),
                     ));
                 }
-                Shape::Rounded { length: l, depth: d }
+                Shape::Rounded {
+                    length: l,
+                    depth: d,
+                }
             }
             WheelSurface::Profile {
                 source,
@@ -89,7 +107,10 @@ impl Wheel {
         let psi = wrap_pi(psi);
         match &self.shape {
             Shape::Round => self.radius,
-            Shape::Fresh { half_angle, apothem } => {
+            Shape::Fresh {
+                half_angle,
+                apothem,
+            } => {
                 if psi.abs() < *half_angle {
                     apothem / psi.cos()
                 } else {
@@ -104,7 +125,9 @@ impl Wheel {
                     self.radius
                 }
             }
-            Shape::Profile { angles, deviation } => self.radius + periodic_linear(angles, deviation, psi),
+            Shape::Profile { angles, deviation } => {
+                self.radius + periodic_linear(angles, deviation, psi)
+            }
         }
     }
 
@@ -180,7 +203,12 @@ fn periodic_linear(angles: &[f64], values: &[f64], a: f64) -> f64 {
     v0 + (v1 - v0) * (t - a0) / (a1 - a0)
 }
 
-fn check_profile(source: &str, angles: &[f64], deviation: &[f64], radius: f64) -> Result<Shape, ContactError> {
+fn check_profile(
+    source: &str,
+    angles: &[f64],
+    deviation: &[f64],
+    radius: f64,
+) -> Result<Shape, ContactError> {
     let what = format!("profile {source}");
     if angles.len() < 3 || angles.len() != deviation.len() {
         return Err(ContactError::invalid(
@@ -195,7 +223,12 @@ fn check_profile(source: &str, angles: &[f64], deviation: &[f64], radius: f64) -
     if let Some(w) = angles.windows(2).position(|w| !(w[1] > w[0])) {
         return Err(ContactError::invalid(
             what,
-            format!("angles must increase strictly; row {} ({}) follows {}", w + 2, angles[w + 1], angles[w]),
+            format!(
+                "angles must increase strictly; row {} ({}) follows {}",
+                w + 2,
+                angles[w + 1],
+                angles[w]
+            ),
         ));
     }
     if !(angles[angles.len() - 1] - angles[0] < 2.0 * PI) {
@@ -204,10 +237,16 @@ fn check_profile(source: &str, angles: &[f64], deviation: &[f64], radius: f64) -
             "the angles span 2 pi or more; give one revolution without repeating the first angle",
         ));
     }
-    if let Some(d) = deviation.iter().find(|d| !(d.is_finite() && d.abs() < 0.1 * radius)) {
+    if let Some(d) = deviation
+        .iter()
+        .find(|d| !(d.is_finite() && d.abs() < 0.1 * radius))
+    {
         return Err(ContactError::invalid(
             what,
-            format!("radius deviation {d} m; allowed |deviation| < {} m (a tenth of the radius)", 0.1 * radius),
+            format!(
+                "radius deviation {d} m; allowed |deviation| < {} m (a tenth of the radius)",
+                0.1 * radius
+            ),
         ));
     }
     Ok(Shape::Profile {
@@ -258,7 +297,11 @@ pub fn read_profile_csv(path: &Path) -> Result<WheelSurface, ContactError> {
             _ => {
                 return Err(ContactError::invalid(
                     what(),
-                    format!("line {}: expected 2 fields, found {}", line_no + 1, fields.len()),
+                    format!(
+                        "line {}: expected 2 fields, found {}",
+                        line_no + 1,
+                        fields.len()
+                    ),
                 ))
             }
         }
@@ -324,6 +367,9 @@ mod tests {
         let mut g = Geometry::paper();
         g.surface = WheelSurface::FreshFlat { length_m: 1.5 };
         let e = Wheel::new(&g).unwrap_err().to_string();
-        assert!(e.contains("--flat-length-m") && e.contains("diameter"), "{e}");
+        assert!(
+            e.contains("--flat-length-m") && e.contains("diameter"),
+            "{e}"
+        );
     }
 }

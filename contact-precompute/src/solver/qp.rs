@@ -115,11 +115,15 @@ impl ContactSolver for QpSolver {
         let a = constraints(n);
         let mut b = vec![0.0; n + 1];
         b[0] = 1.0;
-        let cones = [SupportedConeT::ZeroConeT(1), SupportedConeT::NonnegativeConeT(n)];
-        let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, self.clarabel_settings()).map_err(|e| SolveFailure {
-            status: format!("setup error: {e}"),
-            hint: String::new(),
-        })?;
+        let cones = [
+            SupportedConeT::ZeroConeT(1),
+            SupportedConeT::NonnegativeConeT(n),
+        ];
+        let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, self.clarabel_settings())
+            .map_err(|e| SolveFailure {
+                status: format!("setup error: {e}"),
+                hint: String::new(),
+            })?;
         solver.solve();
         let sol = &solver.solution;
         if sol.status != SolverStatus::Solved {
@@ -135,7 +139,11 @@ impl ContactSolver for QpSolver {
             });
         }
         let area = problem.grid.cell_area();
-        let pressure_pa = sol.x.iter().map(|x| x.max(0.0) * problem.load_n / area).collect();
+        let pressure_pa = sol
+            .x
+            .iter()
+            .map(|x| x.max(0.0) * problem.load_n / area)
+            .collect();
         Ok(ContactSolution {
             pressure_pa,
             approach_m: -sol.z[0] * ds,

@@ -1,0 +1,474 @@
+//! The `contact-precompute` command line (SPEC §10). Units are SI in every flag and output
+//! unless the flag's name says otherwise (`-deg`); conversion happens here and nowhere else.
+
+use crate::case::{CaseSettings, ContactModel};
+use crate::config::{parse_angles_deg, parse_solver, FlatKind, GeometryInput, SweepConfig};
+use crate::error::ContactError;
+use crate::sweep::{run_sweep, SolverSpec, SweepOptions, SweepPlan};
+use clap::{Args, Parser, Subcommand};
+use serde_json::json;
+use std::io::Write;
+use std::path::PathBuf;
+
+/// Kalker-style normal contact for wheel flats, swept over wheel angle x load into tables.
+#[derive(Debug, Parser)]
+#[command(name = "contact-precompute", version, about, long_about = None)]
+pub struct Cli {
+    #[command(flatten)]
+    geometry: GeometryArgs,
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// Geometry and solver flags, accepted by every command (SPEC §10).
+#[derive(Debug, Args)]
+struct GeometryArgs {
+    /// Wheel radius R (m) [default: 0.5]
+    #[arg(long, global = true, value_name = "M")]
+    wheel_radius_m: Option<f64>,
+    /// Tread: round wheel, fresh flat (exact chord) or rounded flat (raised cosine) [default: fresh]
+    #[arg(long, global = true, value_enum)]
+    flat: Option<FlatKind>,
+    /// Flat length (m): chord of a fresh flat [0.0927], arc length of a rounded one [0.15]
+    #[arg(long, global = true, value_name = "M")]
+    flat_length_m: Option<f64>,
+    /// Rounded-flat depth (m) [default: depth of a 92.7 mm fresh flat on the same wheel]
+    #[arg(long, global = true, value_name = "M")]
+    flat_depth_m: Option<f64>,
+    /// Rail crown radius (m) [default: 0.3]
+    #[arg(long, global = true, value_name = "M")]
+    rail_crown_radius_m: Option<f64>,
+    /// Wheel transverse radius (m), inf for a cylindrical tread [default: inf]
+    #[arg(long, global = true, value_name = "M")]
+    wheel_transverse_radius_m: Option<f64>,
+    /// Young's modulus of the wheel, and of the rail unless --rail-young-pa (Pa) [default: 210e9]
+    #[arg(long, global = true, value_name = "PA")]
+    young_pa: Option<f64>,
+    /// Poisson's ratio of the wheel, and of the rail unless --rail-poisson [default: 0.3]
+    #[arg(long, global = true)]
+    poisson: Option<f64>,
+    /// Young's modulus of the rail (Pa) [default: --young-pa]
+    #[arg(long, global = true, value_name = "PA")]
+    rail_young_pa: Option<f64>,
+    /// Poisson's ratio of the rail [default: --poisson]
+    #[arg(long, global = true)]
+    rail_poisson: Option<f64>,
+    /// Wheel profile CSV with columns angle_rad,radius_deviation_m (replaces --flat)
+    #[arg(long, global = true, value_name = "FILE")]
+    profile_csv: Option<PathBuf>,
+    /// Cell size DX or DX,DY (m), instead of the automatic mesh rule
+    #[arg(long, global = true, value_name = "DX[,DY]", value_parser = parse_cell_size)]
+    cell_size_m: Option<[f64; 2]>,
+    /// Cells across the narrowest patch dimension (automatic mesh rule) [default: 16]
+    #[arg(long, global = true, value_name = "N")]
+    cells_across: Option<u32>,
+    /// Normal-contact solver: qp (clarabel, the reference) or cg [default: qp]
+    #[arg(long, global = true, value_name = "qp|cg")]
+    solver: Option<String>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Solve one contact case and print its results.
+    Solve {
+        /// Wheel angle alpha (deg): 0 = flat centred on the contact, > 0 once it has passed
+        #[arg(long, allow_hyphen_values = true)]
+        angle_deg: f64,
+        /// Normal load (N)
+        #[arg(long, allow_hyphen_values = true)]
+        load_n: f64,
+        /// Print one JSON object
+        #[arg(long)]
+        json: bool,
+    },
+    /// Closed-form Hertz contact of the round wheel on the rail.
+    Hertz {
+        /// Normal load (N)
+        #[arg(long, allow_hyphen_values = true)]
+        load_n: f64,
+        /// Print one JSON object
+        #[arg(long)]
+        json: bool,
+    },
+    /// Sweep angles x loads and write a contact table.
+    Sweep {
+        /// TOML configuration (see `contact-precompute config`)
+        #[arg(long, conflicts_with = "preset", value_name = "FILE.toml")]
+        config: Option<PathBuf>,
+        /// Built-in preset: `paper` (the default when no --config is given)
+        #[arg(long, value_name = "NAME")]
+        preset: Option<String>,
+        /// Angles MIN:STEP:MAX (deg)
+        #[arg(long, allow_hyphen_values = true, value_name = "MIN:STEP:MAX")]
+        angles_deg: Option<String>,
+        /// Loads (N), comma-separated, increasing
+        #[arg(long, value_delimiter = ',', value_name = "F1,F2,...")]
+        loads_n: Option<Vec<f64>>,
+        /// The table file to write
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+        /// Continue an interrupted sweep from OUT.partial
+        #[arg(long)]
+        resume: bool,
+        /// Worker threads [default: all cores]
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bar
+        #[arg(long)]
+        quiet: bool,
+        /// Stop after solving N cases, as if interrupted (to try --resume)
+        #[arg(long, hide = true, value_name = "N")]
+        stop_after: Option<usize>,
+    },
+    /// Print a table's fits against Hertz, and plot them.
+    Report {
+        /// The table file
+        file: PathBuf,
+        /// Write SVG and PNG plots into this directory
+        #[arg(long, value_name = "DIR")]
+        plots: Option<PathBuf>,
+        /// Print the summary as JSON instead of text
+        #[arg(long)]
+        json: bool,
+    },
+    /// Export a table to CSV or .npy files.
+    Export {
+        /// The table file
+        file: PathBuf,
+        /// Write angles.csv, cases.csv, ... into DIR
+        #[arg(
+            long,
+            value_name = "DIR",
+            required_unless_present = "npy",
+            conflicts_with = "npy"
+        )]
+        csv: Option<PathBuf>,
+        /// Write .npy arrays into DIR
+        #[arg(long, value_name = "DIR")]
+        npy: Option<PathBuf>,
+    },
+    /// Print the sweep configuration (the `paper` preset, or --config merged with the flags) as TOML.
+    Config {
+        /// Start from this file instead of the preset
+        #[arg(long, value_name = "FILE.toml")]
+        config: Option<PathBuf>,
+    },
+}
+
+fn parse_cell_size(s: &str) -> Result<[f64; 2], String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("'{s}' is not DX or DX,DY in metres, e.g. 2e-4 or 4e-4,2e-4"))?;
+    match v[..] {
+        [d] => Ok([d, d]),
+        [dx, dy] => Ok([dx, dy]),
+        _ => Err(format!("'{s}': give one or two sizes, DX or DX,DY")),
+    }
+}
+
+impl GeometryArgs {
+    fn input(&self) -> GeometryInput {
+        GeometryInput {
+            wheel_radius_m: self.wheel_radius_m,
+            flat: self.flat,
+            flat_length_m: self.flat_length_m,
+            flat_depth_m: self.flat_depth_m,
+            profile_csv: self.profile_csv.clone(),
+            rail_crown_radius_m: self.rail_crown_radius_m,
+            wheel_transverse_radius_m: self.wheel_transverse_radius_m,
+            young_pa: self.young_pa,
+            poisson: self.poisson,
+            rail_young_pa: self.rail_young_pa,
+            rail_poisson: self.rail_poisson,
+        }
+    }
+
+    /// `config` with every flag the user gave applied on top.
+    fn apply(&self, mut config: SweepConfig) -> SweepConfig {
+        config.geometry = config.geometry.overridden_by(&self.input());
+        if self.cell_size_m.is_some() {
+            config.case.mesh.cell_size_m = self.cell_size_m;
+        }
+        if let Some(n) = self.cells_across {
+            config.case.mesh.cells_across = n;
+        }
+        if self.solver.is_some() {
+            config.solver.kind = self.solver.clone();
+        }
+        config
+    }
+}
+
+fn solver_spec(config: &SweepConfig) -> Result<SolverSpec, ContactError> {
+    Ok(SolverSpec {
+        kind: parse_solver(config.solver.kind.as_deref().unwrap_or("qp"))?,
+        qp: config.solver.qp.clone(),
+    })
+}
+
+/// Parse `args` and run; output goes to `out`. Errors are user errors (exit status 1).
+pub fn run<I, T>(args: I, out: &mut dyn Write) -> Result<(), ContactError>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
+                write!(out, "{e}").map_err(|e| ContactError::io("writing", "stdout", e))?;
+                return Ok(());
+            }
+            let text = e.render().to_string();
+            return Err(ContactError::Usage(
+                text.trim_start_matches("error: ").trim_end().to_string(),
+            ));
+        }
+    };
+    execute(cli, out)
+}
+
+fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), ContactError> {
+    let w = |out: &mut dyn Write, s: String| {
+        writeln!(out, "{s}").map_err(|e| ContactError::io("writing", "stdout", e))
+    };
+    match &cli.command {
+        Command::Solve {
+            angle_deg,
+            load_n,
+            json,
+        } => w(out, solve(&cli.geometry, *angle_deg, *load_n, *json)?),
+        Command::Hertz { load_n, json } => w(out, hertz(&cli.geometry, *load_n, *json)?),
+        Command::Sweep {
+            config,
+            preset,
+            angles_deg,
+            loads_n,
+            out: table,
+            resume,
+            threads,
+            quiet,
+            stop_after,
+        } => {
+            let base = base_config(config.as_ref(), preset.as_deref())?;
+            let mut config = cli.geometry.apply(base);
+            if let Some(a) = angles_deg {
+                config.sweep.angles_deg = Some(a.clone());
+            }
+            if let Some(l) = loads_n {
+                config.sweep.loads_n = Some(l.clone());
+            }
+            let plan = plan_of(&config)?;
+            let started = std::time::Instant::now();
+            // Ctrl-C: finish the cases in flight, keep the checkpoint, say how to resume.
+            let _ = ctrlc::set_handler(|| {
+                crate::sweep::INTERRUPTED.store(true, std::sync::atomic::Ordering::Relaxed)
+            });
+            let summary = run_sweep(
+                &plan,
+                &SweepOptions {
+                    out: table.clone(),
+                    resume: *resume,
+                    threads: *threads,
+                    progress: !*quiet,
+                    stop_after: *stop_after,
+                },
+            )?;
+            w(
+                out,
+                format!(
+                    "wrote {} ({} angles x {} loads; {} cases solved, {} resumed) in {:.1} s",
+                    table.display(),
+                    plan.angles_rad.len(),
+                    plan.loads_n.len(),
+                    summary.solved,
+                    summary.resumed,
+                    started.elapsed().as_secs_f64()
+                ),
+            )
+        }
+        Command::Report { file, plots, json } => {
+            let table = tables::read_file(file)?;
+            let report = crate::report::summarize(&table);
+            if *json {
+                w(
+                    out,
+                    serde_json::to_string_pretty(&report).expect("report serialises"),
+                )?;
+            } else {
+                w(out, crate::report::render_text(&report, &table))?;
+            }
+            if let Some(dir) = plots {
+                let files = crate::report::write_plots(&table, dir)?;
+                if !*json {
+                    w(
+                        out,
+                        format!("plots: {} files in {}", files.len(), dir.display()),
+                    )?;
+                }
+            }
+            Ok(())
+        }
+        Command::Export { file, csv, npy } => {
+            let table = tables::read_file(file)?;
+            if let Some(dir) = csv {
+                tables::export_csv(&table, dir)?;
+                w(
+                    out,
+                    format!(
+                        "wrote angles.csv, cases.csv, cases_full.csv, header.json in {}",
+                        dir.display()
+                    ),
+                )?;
+            }
+            if let Some(dir) = npy {
+                tables::export_npy(&table, dir)?;
+                w(
+                    out,
+                    format!("wrote .npy arrays and header.json in {}", dir.display()),
+                )?;
+            }
+            Ok(())
+        }
+        Command::Config { config } => {
+            let base = base_config(config.as_ref(), None)?;
+            let config = cli.geometry.apply(base);
+            plan_of(&config)?;
+            w(out, crate::config::render_toml(&config)?)
+        }
+    }
+}
+
+fn base_config(file: Option<&PathBuf>, preset: Option<&str>) -> Result<SweepConfig, ContactError> {
+    match (file, preset) {
+        (Some(path), _) => SweepConfig::from_file(path),
+        (None, None | Some("paper")) => Ok(SweepConfig::paper()),
+        (None, Some(other)) => Err(ContactError::invalid(
+            "--preset",
+            format!("'{other}'; the built-in preset is `paper`"),
+        )),
+    }
+}
+
+fn plan_of(config: &SweepConfig) -> Result<SweepPlan, ContactError> {
+    let angles = config.sweep.angles_deg.as_deref().ok_or_else(|| {
+        ContactError::invalid(
+            "--angles-deg",
+            "no angles given (flag or [sweep] angles_deg)",
+        )
+    })?;
+    let loads = config.sweep.loads_n.clone().ok_or_else(|| {
+        ContactError::invalid("--loads-n", "no loads given (flag or [sweep] loads_n)")
+    })?;
+    Ok(SweepPlan {
+        geometry: config.geometry.resolve()?,
+        angles_rad: parse_angles_deg(angles)?,
+        loads_n: loads,
+        case: config.case.clone(),
+        solver: solver_spec(config)?,
+    })
+}
+
+fn solve(
+    args: &GeometryArgs,
+    angle_deg: f64,
+    load_n: f64,
+    as_json: bool,
+) -> Result<String, ContactError> {
+    let config = args.apply(SweepConfig::default());
+    let geometry = config.geometry.resolve()?;
+    let settings: CaseSettings = config.case.clone();
+    settings.validate()?;
+    let solver = solver_spec(&config)?.build()?;
+    let model = ContactModel::new(&geometry)?;
+    let case = model.solve_case(solver.as_ref(), &settings, angle_deg.to_radians(), load_n)?;
+    let r = &case.result;
+    let value = json!({
+        "angle_rad": angle_deg.to_radians(),
+        "load_n": load_n,
+        "rigid_drop_m": case.touch.rigid_drop,
+        "rigid_contact_x_m": case.touch.x,
+        "elastic_approach_m": r.elastic_approach_m,
+        "total_approach_m": r.total_approach_m,
+        "pressure_centre_x_m": r.pressure_centre_x_m,
+        "pressure_centre_y_m": r.pressure_centre_y_m,
+        "contact_area_m2": r.contact_area_m2,
+        "max_pressure_pa": r.max_pressure_pa,
+        "patch_x_m": r.patch_x_m,
+        "patch_y_m": r.patch_y_m,
+        "cells": r.cells,
+        "cell_size_m": r.cell_size_m,
+        "solver": solver.kind().name(),
+        "iterations": r.iterations,
+        "complementarity_violation": r.complementarity_violation,
+        "solves": case.solves,
+    });
+    if as_json {
+        return Ok(value.to_string());
+    }
+    Ok(format!(
+        "angle {angle_deg} deg, load {:.3} kN ({} solver)\n\
+         rigid drop eta        {:.6} mm\n\
+         elastic approach      {:.6} mm   (total {:.6} mm)\n\
+         pressure centre x, y  {:.4} mm, {:.4} mm\n\
+         contact area          {:.4} mm^2\n\
+         peak pressure         {:.1} MPa\n\
+         patch x               [{:.3}, {:.3}] mm\n\
+         patch y               [{:.3}, {:.3}] mm\n\
+         mesh                  {} cells of {:.4} x {:.4} mm ({} solves)\n\
+         iterations            {}\n\
+         complementarity       {:.2e} (largest relative violation)",
+        load_n / 1e3,
+        solver.kind().name(),
+        case.touch.rigid_drop * 1e3,
+        r.elastic_approach_m * 1e3,
+        r.total_approach_m * 1e3,
+        r.pressure_centre_x_m * 1e3,
+        r.pressure_centre_y_m * 1e3,
+        r.contact_area_m2 * 1e6,
+        r.max_pressure_pa / 1e6,
+        r.patch_x_m[0] * 1e3,
+        r.patch_x_m[1] * 1e3,
+        r.patch_y_m[0] * 1e3,
+        r.patch_y_m[1] * 1e3,
+        r.cells,
+        r.cell_size_m[0] * 1e3,
+        r.cell_size_m[1] * 1e3,
+        case.solves,
+        r.iterations,
+        r.complementarity_violation,
+    ))
+}
+
+fn hertz(args: &GeometryArgs, load_n: f64, as_json: bool) -> Result<String, ContactError> {
+    let mut input = args.input();
+    // The closed form is for the round tread: the flat flags are irrelevant here.
+    input.flat = Some(FlatKind::None);
+    input.flat_length_m = None;
+    input.flat_depth_m = None;
+    input.profile_csv = None;
+    let geometry = input.resolve()?;
+    let model = ContactModel::new(&geometry)?;
+    let s = model.hertz().solve(load_n)?;
+    if as_json {
+        return Ok(serde_json::to_string(&s).expect("plain numbers serialise"));
+    }
+    Ok(format!(
+        "Hertz, round wheel R {} m on crown {} m, load {:.3} kN\n\
+         semi-axes a (x), b (y)  {:.4} mm, {:.4} mm\n\
+         peak pressure p0        {:.1} MPa\n\
+         approach delta          {:.6} mm\n\
+         Hertz constant k_H      {:.4e} N/m^1.5",
+        geometry.wheel_radius_m,
+        geometry.rail_crown_radius_m,
+        load_n / 1e3,
+        s.semi_axis_x_m * 1e3,
+        s.semi_axis_y_m * 1e3,
+        s.max_pressure_pa / 1e6,
+        s.approach_m * 1e3,
+        s.hertz_constant
+    ))
+}

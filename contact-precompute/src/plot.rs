@@ -1,0 +1,578 @@
+//! Small line plots written both as SVG and as PNG, for the `report` command.
+//!
+//! A [`Figure`] is a title, two axis labels and a list of [`Series`] (solid lines, dashed
+//! lines or points). [`write_figure`] draws it twice with the same layout: `DIR/STEM.svg`
+//! (vector, for documents) and `DIR/STEM.png` ([`WIDTH_PX`] x [`HEIGHT_PX`], for a quick
+//! look). The legend sits in a strip to the right of the plot so it never hides data.
+//!
+//! Ranges are chosen automatically from the finite values of all series, with a little
+//! padding; non-finite values (NaN, +-inf) are skipped and break a line into pieces; a
+//! constant series gets a small range around its value. With [`Figure::log_y`] the y axis is
+//! logarithmic and values <= 0 are skipped as well.
+//!
+//! Text in PNGs is drawn with the DejaVu Sans font embedded in the binary
+//! (`assets/DejaVuSans.ttf`, Bitstream Vera licence in `assets/DejaVuSans-LICENSE.txt`), so
+//! no system font library is needed.
+
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use plotters::coord::Shift;
+use plotters::element::{Circle, DashedPathElement, PathElement, Text};
+use plotters::prelude::{
+    BitMapBackend, ChartBuilder, DashedLineSeries, DrawingArea, DrawingAreaErrorKind,
+    DrawingBackend, IntoDrawingArea, LineSeries, SVGBackend,
+};
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use plotters::style::{
+    register_font, Color, FontStyle, IntoFont, RGBColor, ShapeStyle, TextStyle, WHITE,
+};
+
+use crate::error::ContactError;
+
+/// Width of the PNG (and of the SVG's canvas), in pixels.
+pub const WIDTH_PX: u32 = 1000;
+/// Height of the PNG (and of the SVG's canvas), in pixels.
+pub const HEIGHT_PX: u32 = 700;
+
+/// Width of the legend strip on the right, in pixels.
+const LEGEND_WIDTH_PX: u32 = 240;
+/// Font family every text of a figure uses (registered by [`ensure_font`]).
+const FONT: &str = "sans-serif";
+/// The embedded font (DejaVu Sans, see the module docs).
+const FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+/// Line width of the series, in pixels.
+const STROKE_PX: u32 = 2;
+/// Radius of a point marker, in pixels.
+const POINT_RADIUS_PX: u32 = 4;
+/// Dash length and gap of dashed lines, in pixels.
+const DASH_PX: (u32, u32) = (8, 5);
+/// Padding added on each side of the data range, as a fraction of the range.
+const PAD_FRACTION: f64 = 0.05;
+
+/// Series colours (Okabe–Ito palette without its yellow, which is unreadable on white), used
+/// in turn by series that do not set [`Series::color`].
+const PALETTE: [RGBColor; 7] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(0, 0, 0),
+];
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SeriesStyle {
+    /// A solid line through the points, in order.
+    Line,
+    /// A dashed line through the points, in order (reference curves: Hertz, rigid).
+    Dashed,
+    /// One filled marker per point, not joined.
+    Points,
+}
+
+/// One curve of a [`Figure`]: `(x[i], y[i])` pairs, in the units of the figure's axes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Series {
+    /// Legend text.
+    pub label: String,
+    /// x values.
+    pub x: Vec<f64>,
+    /// y values, as many as `x`.
+    pub y: Vec<f64>,
+    /// Line, dashed line or points.
+    pub style: SeriesStyle,
+    /// Colour as RGB; `None` picks the next colour of the built-in palette.
+    pub color: Option<[u8; 3]>,
+}
+
+impl Series {
+    /// A series with the given style and a palette colour.
+    pub fn new(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>, style: SeriesStyle) -> Self {
+        Series {
+            label: label.into(),
+            x,
+            y,
+            style,
+            color: None,
+        }
+    }
+
+    /// A solid line.
+    pub fn line(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
+        Self::new(label, x, y, SeriesStyle::Line)
+    }
+
+    /// A dashed line.
+    pub fn dashed(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
+        Self::new(label, x, y, SeriesStyle::Dashed)
+    }
+
+    /// Unjoined markers.
+    pub fn points(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
+        Self::new(label, x, y, SeriesStyle::Points)
+    }
+
+    /// The same series drawn in the colour `rgb`.
+    pub fn with_color(mut self, rgb: [u8; 3]) -> Self {
+        self.color = Some(rgb);
+        self
+    }
+}
+
+/// A line plot: what [`write_figure`] draws.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Figure {
+    /// Title above the plot.
+    pub title: String,
+    /// x-axis label, with its unit, e.g. `wheel angle α [deg]`.
+    pub x_label: String,
+    /// y-axis label, with its unit.
+    pub y_label: String,
+    /// The curves, drawn in order (later ones on top).
+    pub series: Vec<Series>,
+    /// Logarithmic y axis (values <= 0 are not drawn).
+    pub log_y: bool,
+}
+
+/// Draw `fig` into `dir/stem.svg` and `dir/stem.png` (creating `dir` if needed) and return
+/// the two paths, SVG first.
+///
+/// Errors: [`ContactError::Io`] when a file or the directory cannot be written;
+/// [`ContactError::Invalid`] when a series has different numbers of x and y values or the
+/// plotting library fails for another reason.
+pub fn write_figure(fig: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, ContactError> {
+    std::fs::create_dir_all(dir).map_err(|e| ContactError::io("creating", dir, e))?;
+    let svg_path = dir.join(format!("{stem}.svg"));
+    let svg = render_svg(fig)?;
+    std::fs::write(&svg_path, svg).map_err(|e| ContactError::io("writing", &svg_path, e))?;
+    let png_path = dir.join(format!("{stem}.png"));
+    write_png(fig, &png_path)?;
+    Ok(vec![svg_path, png_path])
+}
+
+/// Draw `fig` as an SVG document ([`WIDTH_PX`] x [`HEIGHT_PX`]) and return its text.
+///
+/// Errors as for [`write_figure`], except that nothing is written.
+pub fn render_svg(fig: &Figure) -> Result<String, ContactError> {
+    let layout = Layout::of(fig)?;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (WIDTH_PX, HEIGHT_PX)).into_drawing_area();
+        draw_figure(fig, &layout, &root).map_err(|e| plot_failed(Path::new("(svg)"), &e))?;
+        root.present()
+            .map_err(|e| plot_failed(Path::new("(svg)"), &e))?;
+    }
+    Ok(svg)
+}
+
+/// Draw `fig` into the PNG file `path`.
+fn write_png(fig: &Figure, path: &Path) -> Result<(), ContactError> {
+    let layout = Layout::of(fig)?;
+    // Opening the file first turns the common failures (no permission, not a directory)
+    // into a plain IO error; the bitmap backend's own errors are harder to read.
+    std::fs::File::create(path).map_err(|e| ContactError::io("writing", path, e))?;
+    let root = BitMapBackend::new(path, (WIDTH_PX, HEIGHT_PX)).into_drawing_area();
+    draw_figure(fig, &layout, &root).map_err(|e| png_failed(path, e))?;
+    root.present().map_err(|e| png_failed(path, e))
+}
+
+/// The axis ranges of a figure, and the font check, done once before drawing.
+struct Layout {
+    /// x range of the plot.
+    x: Range<f64>,
+    /// y range of the plot; log10 of the values when the figure has a log y axis.
+    y: Range<f64>,
+}
+
+impl Layout {
+    /// Check the series, register the font and choose the ranges.
+    fn of(fig: &Figure) -> Result<Self, ContactError> {
+        for s in &fig.series {
+            if s.x.len() != s.y.len() {
+                return Err(ContactError::invalid(
+                    format!("plot series \"{}\" of \"{}\"", s.label, fig.title),
+                    format!(
+                        "it has {} x values but {} y values; they must be as many",
+                        s.x.len(),
+                        s.y.len()
+                    ),
+                ));
+            }
+        }
+        ensure_font()?;
+        let points: Vec<(f64, f64)> = fig
+            .series
+            .iter()
+            .flat_map(|s| plotted_points(s, fig.log_y))
+            .flatten()
+            .collect();
+        Ok(Layout {
+            x: padded_range(points.iter().map(|p| p.0), false),
+            y: padded_range(points.iter().map(|p| p.1), fig.log_y),
+        })
+    }
+}
+
+/// Register the embedded font under [`FONT`], once per process.
+fn ensure_font() -> Result<(), ContactError> {
+    static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
+    REGISTERED
+        .get_or_init(|| {
+            register_font(FONT, FontStyle::Normal, FONT_BYTES)
+                .map_err(|_| "the embedded font assets/DejaVuSans.ttf is not a valid font".into())
+        })
+        .clone()
+        .map_err(|detail| ContactError::invalid("plot font", detail))
+}
+
+/// The drawable points of a series, in plot coordinates (log10 of y on a log axis), split
+/// into runs at every point that cannot be drawn (non-finite, or y <= 0 on a log axis).
+fn plotted_points(series: &Series, log_y: bool) -> Vec<Vec<(f64, f64)>> {
+    let mut runs = vec![Vec::new()];
+    for (&x, &y) in series.x.iter().zip(&series.y) {
+        let y = if log_y { y.log10() } else { y };
+        if x.is_finite() && y.is_finite() {
+            if let Some(run) = runs.last_mut() {
+                run.push((x, y));
+            }
+        } else if runs.last().is_some_and(|run| !run.is_empty()) {
+            runs.push(Vec::new());
+        }
+    }
+    runs.retain(|run| !run.is_empty());
+    runs
+}
+
+/// The range of `values` padded by [`PAD_FRACTION`] on each side. A constant (or nearly
+/// constant) set gets a range of +-10 % around its value (+-1 around 0; +-0.1 decade on a
+/// log axis, where `values` are log10); an empty set gets 0..1.
+fn padded_range(values: impl Iterator<Item = f64>, log: bool) -> Range<f64> {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
+    if lo > hi {
+        return 0.0..1.0;
+    }
+    let span = hi - lo;
+    let size = lo.abs().max(hi.abs());
+    if span <= 1e-9 * size || span == 0.0 {
+        let half = if log {
+            0.1
+        } else if size > 0.0 {
+            0.1 * size
+        } else {
+            1.0
+        };
+        return (lo - half)..(hi + half);
+    }
+    (lo - PAD_FRACTION * span)..(hi + PAD_FRACTION * span)
+}
+
+/// The colour of series number `index`.
+fn series_color(series: &Series, index: usize) -> RGBColor {
+    match series.color {
+        Some([r, g, b]) => RGBColor(r, g, b),
+        None => PALETTE[index % PALETTE.len()],
+    }
+}
+
+/// Draw the whole figure (title, chart, legend) on `root`.
+fn draw_figure<DB: DrawingBackend>(
+    fig: &Figure,
+    layout: &Layout,
+    root: &DrawingArea<DB, Shift>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.fill(&WHITE)?;
+    let body = root.titled(&fig.title, (FONT, 26).into_font())?;
+    let (width, _) = body.dim_in_pixel();
+    let (chart_area, legend_area) = body.split_horizontally(width.saturating_sub(LEGEND_WIDTH_PX));
+    draw_chart(fig, layout, &chart_area)?;
+    draw_legend(fig, &legend_area)
+}
+
+/// Draw the axes, grid and series.
+fn draw_chart<DB: DrawingBackend>(
+    fig: &Figure,
+    layout: &Layout,
+    area: &DrawingArea<DB, Shift>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let mut chart = ChartBuilder::on(area)
+        .margin(15)
+        .x_label_area_size(55)
+        .y_label_area_size(95)
+        .build_cartesian_2d(layout.x.clone(), layout.y.clone())?;
+    let decades = layout.y.end - layout.y.start;
+    let log_label = |v: &f64| log_tick_label(*v, decades);
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(fig.x_label.as_str())
+        .y_desc(fig.y_label.as_str())
+        .label_style((FONT, 16))
+        .axis_desc_style((FONT, 19))
+        .max_light_lines(4)
+        .light_line_style(RGBColor(238, 238, 238))
+        .bold_line_style(RGBColor(205, 205, 205));
+    if fig.log_y {
+        mesh.y_label_formatter(&log_label);
+    }
+    mesh.draw()?;
+    for (index, series) in fig.series.iter().enumerate() {
+        let style = series_color(series, index).stroke_width(STROKE_PX);
+        for run in plotted_points(series, fig.log_y) {
+            match series.style {
+                SeriesStyle::Line => {
+                    chart.draw_series(LineSeries::new(run, style))?;
+                }
+                SeriesStyle::Dashed => {
+                    chart.draw_series(DashedLineSeries::new(run, DASH_PX.0, DASH_PX.1, style))?;
+                }
+                SeriesStyle::Points => {
+                    chart.draw_series(
+                        run.into_iter()
+                            .map(|p| Circle::new(p, POINT_RADIUS_PX, style.filled())),
+                    )?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Label of a tick at log10 value `v` on a log axis spanning `decades`: the value itself in
+/// scientific notation, with enough digits to tell neighbouring ticks apart.
+fn log_tick_label(v: f64, decades: f64) -> String {
+    let extra = if decades > 0.0 {
+        (-decades.log10()).ceil().clamp(0.0, 4.0) as usize
+    } else {
+        0
+    };
+    format!("{:.*e}", 1 + extra, 10f64.powf(v))
+}
+
+/// Draw one legend entry per series: a short sample of its line or marker and its label.
+fn draw_legend<DB: DrawingBackend>(
+    fig: &Figure,
+    area: &DrawingArea<DB, Shift>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    const TOP: i32 = 40;
+    const ROW: i32 = 26;
+    const SAMPLE: i32 = 34;
+    let font = TextStyle::from((FONT, 16).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+    for (index, series) in fig.series.iter().enumerate() {
+        let y = TOP + ROW * index as i32;
+        let style = series_color(series, index).stroke_width(STROKE_PX);
+        draw_sample(area, series.style, style, (8, y), SAMPLE)?;
+        area.draw(&Text::new(
+            series.label.clone(),
+            (16 + SAMPLE, y),
+            font.clone(),
+        ))?;
+    }
+    Ok(())
+}
+
+/// Draw a legend sample of `kind`, `length` pixels wide, starting at `start`.
+fn draw_sample<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    kind: SeriesStyle,
+    style: ShapeStyle,
+    (x, y): (i32, i32),
+    length: i32,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let ends = vec![(x, y), (x + length, y)];
+    match kind {
+        SeriesStyle::Line => area.draw(&PathElement::new(ends, style)),
+        SeriesStyle::Dashed => {
+            area.draw(&DashedPathElement::new(ends, DASH_PX.0, DASH_PX.1, style))
+        }
+        SeriesStyle::Points => area.draw(&Circle::new(
+            (x + length / 2, y),
+            POINT_RADIUS_PX,
+            style.filled(),
+        )),
+    }
+}
+
+/// A drawing failure that is not a file error.
+fn plot_failed(path: &Path, error: &dyn std::error::Error) -> ContactError {
+    ContactError::invalid(
+        format!("plot {}", path.display()),
+        format!("the plotting library failed: {error}"),
+    )
+}
+
+/// A failure while drawing or saving the PNG `path`. Backend errors are reported as IO
+/// errors: the bitmap backend only fails when saving the file (its font errors cannot occur
+/// here, since the SVG, drawn first with the same font and layout, succeeded).
+fn png_failed<E: std::error::Error + Send + Sync>(
+    path: &Path,
+    error: DrawingAreaErrorKind<E>,
+) -> ContactError {
+    match error {
+        DrawingAreaErrorKind::BackendError(e) => {
+            ContactError::io("writing", path, std::io::Error::other(e.to_string()))
+        }
+        other => plot_failed(path, &other),
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    /// A fresh directory under the system's temporary directory, removed on drop.
+    pub(crate) struct TempDir(PathBuf);
+
+    impl TempDir {
+        /// A new, empty directory whose name contains `name`.
+        pub(crate) fn new(name: &str) -> Self {
+            static COUNTER: AtomicUsize = AtomicUsize::new(0);
+            let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+            let path = std::env::temp_dir().join(format!(
+                "contact-precompute-{}-{n}-{name}",
+                std::process::id()
+            ));
+            let _ = std::fs::remove_dir_all(&path);
+            std::fs::create_dir_all(&path).expect("create a temporary directory");
+            TempDir(path)
+        }
+
+        /// The directory.
+        pub(crate) fn path(&self) -> &Path {
+            &self.0
+        }
+    }
+
+    impl Drop for TempDir {
+        fn drop(&mut self) {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+
+    /// The first bytes of every PNG file.
+    pub(crate) const PNG_SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A];
+
+    /// Check that `files` are a non-empty SVG and a PNG, in that order.
+    pub(crate) fn assert_svg_and_png(files: &[PathBuf]) {
+        assert_eq!(files.len(), 2, "{files:?}");
+        let svg = std::fs::read_to_string(&files[0]).expect("the SVG is UTF-8 text");
+        assert!(svg.contains("<svg"), "{}", files[0].display());
+        let png = std::fs::read(&files[1]).unwrap();
+        assert!(png.starts_with(&PNG_SIGNATURE), "{}", files[1].display());
+    }
+
+    fn figure(series: Vec<Series>, log_y: bool) -> Figure {
+        Figure {
+            title: "test figure".into(),
+            x_label: "x [m]".into(),
+            y_label: "y [N]".into(),
+            series,
+            log_y,
+        }
+    }
+
+    #[test]
+    fn writes_svg_and_png_with_every_style() {
+        let dir = TempDir::new("styles");
+        let x: Vec<f64> = (0..20).map(f64::from).collect();
+        let y: Vec<f64> = x.iter().map(|v| v * v).collect();
+        let fig = figure(
+            vec![
+                Series::line("line", x.clone(), y.clone()),
+                Series::dashed("dashed", x.clone(), y.iter().map(|v| v + 5.0).collect()),
+                Series::points("points", x, y).with_color([200, 0, 0]),
+            ],
+            false,
+        );
+        let files = write_figure(&fig, &dir.path().join("new subdir"), "styles").unwrap();
+        assert_eq!(files[0].file_name().unwrap(), "styles.svg");
+        assert_eq!(files[1].file_name().unwrap(), "styles.png");
+        assert_svg_and_png(&files);
+        let svg = std::fs::read_to_string(&files[0]).unwrap();
+        for text in ["test figure", "x [m]", "y [N]", "dashed"] {
+            assert!(svg.contains(text), "the SVG lacks {text:?}");
+        }
+    }
+
+    #[test]
+    fn constant_nan_and_empty_series_do_not_fail() {
+        let dir = TempDir::new("degenerate");
+        let x = vec![0.0, 1.0, 2.0, 3.0, 4.0];
+        let series = vec![
+            Series::line("constant", x.clone(), vec![2.5; 5]),
+            Series::line(
+                "with NaN",
+                x.clone(),
+                vec![1.0, f64::NAN, 3.0, f64::INFINITY, 2.0],
+            ),
+            Series::points("empty", vec![], vec![]),
+        ];
+        for log_y in [false, true] {
+            let fig = figure(series.clone(), log_y);
+            assert_svg_and_png(&write_figure(&fig, dir.path(), &format!("log_{log_y}")).unwrap());
+        }
+        let only_zero = figure(vec![Series::line("zero", x.clone(), vec![0.0; 5])], false);
+        assert_svg_and_png(&write_figure(&only_zero, dir.path(), "zero").unwrap());
+        let nothing = figure(vec![Series::line("all NaN", x, vec![f64::NAN; 5])], true);
+        assert_svg_and_png(&write_figure(&nothing, dir.path(), "nothing").unwrap());
+    }
+
+    #[test]
+    fn ranges_are_padded_and_never_empty() {
+        let r = padded_range([1.0, 3.0].into_iter(), false);
+        assert!(
+            (r.start - 0.9).abs() < 1e-12 && (r.end - 3.1).abs() < 1e-12,
+            "{r:?}"
+        );
+        assert_eq!(padded_range([2.0, 2.0].into_iter(), false), 1.8..2.2);
+        assert_eq!(padded_range([0.0].into_iter(), false), -1.0..1.0);
+        assert_eq!(padded_range([11.0].into_iter(), true), 10.9..11.1);
+        assert_eq!(padded_range(std::iter::empty(), false), 0.0..1.0);
+    }
+
+    #[test]
+    fn non_finite_points_split_lines() {
+        let s = Series::line("s", vec![0.0, 1.0, 2.0, 3.0], vec![1.0, f64::NAN, 2.0, 3.0]);
+        assert_eq!(
+            plotted_points(&s, false),
+            vec![vec![(0.0, 1.0)], vec![(2.0, 2.0), (3.0, 3.0)]]
+        );
+        let s = Series::line("s", vec![0.0, 1.0], vec![-1.0, 100.0]);
+        assert_eq!(plotted_points(&s, true), vec![vec![(1.0, 2.0)]]);
+    }
+
+    #[test]
+    fn log_tick_labels_resolve_the_range() {
+        assert_eq!(log_tick_label(11.0, 2.0), "1.0e11");
+        assert_eq!(log_tick_label(11.0, 0.05), "1.000e11");
+    }
+
+    #[test]
+    fn mismatched_series_is_an_error() {
+        let dir = TempDir::new("mismatch");
+        let fig = figure(vec![Series::line("bad", vec![0.0, 1.0], vec![1.0])], false);
+        let err = write_figure(&fig, dir.path(), "bad").unwrap_err();
+        assert!(matches!(err, ContactError::Invalid { .. }), "{err}");
+        assert!(
+            err.to_string().contains("2 x values but 1 y values"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn unwritable_directory_is_an_io_error() {
+        let dir = TempDir::new("unwritable");
+        let file = dir.path().join("a file");
+        std::fs::write(&file, "not a directory").unwrap();
+        let fig = figure(
+            vec![Series::line("s", vec![0.0, 1.0], vec![1.0, 2.0])],
+            false,
+        );
+        let err = write_figure(&fig, &file, "x").unwrap_err();
+        assert!(matches!(err, ContactError::Io { .. }), "{err}");
+    }
+}

@@ -1,0 +1,1020 @@
+//! The `report` command: check a table's fitted exponents against Hertz.
+//!
+//! [`summarize`] turns a [`ContactTable`] into a [`Report`]: one [`AngleReport`] row per
+//! table angle and a [`Summary`] of the facts to check first:
+//!
+//! * far from the flat the contact is a round wheel's, so gamma -> 1.5 and k -> k_H (Hertz);
+//! * at alpha = 0 a fresh flat lies on the rail along its whole length, a line contact, so
+//!   gamma is near 1;
+//! * the fit residuals and the solver's complementarity violations are small.
+//!
+//! k has units N/m^gamma, so k/k_H is a pure ratio only where gamma = 1.5. The report therefore
+//! also gives, per angle, the ratio of the fitted elastic approach to the Hertz approach at
+//! one reference load, `delta/delta_H`, which compares the two laws at any gamma (1 means the
+//! same stiffness as Hertz there, > 1 softer).
+//!
+//! [`render_text`] prints the report as a fixed-width table; [`write_plots`] draws k, gamma,
+//! eta, e and the total approach against alpha as SVG and PNG (see [`crate::plot`]).
+//!
+//! The table stores SI units; the report shows mm, kN, GPa and degrees for reading, and its
+//! JSON form ([`Report`] serialised) keeps SI units, with the angle also in degrees
+//! (`alpha_deg`).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+use tables::{
+    ContactTable, Geometry, Material, SolverKind, SolverRecord, TableHeader, WheelSurface,
+};
+
+use crate::error::ContactError;
+use crate::plot::{write_figure, Figure, Series};
+
+/// The exponent of the Hertz law F = k_H delta^1.5.
+pub const HERTZ_GAMMA: f64 = 1.5;
+
+/// Most loads drawn as separate lines in the offset and approach plots.
+const MAX_PLOTTED_LOADS: usize = 6;
+
+/// Colour of reference curves (Hertz, rigid) in the plots: black.
+const REFERENCE_COLOR: [u8; 3] = [0, 0, 0];
+
+/// Everything the report says about one table; serialisable as JSON (SI units).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Report {
+    /// The table's header: software version, geometry, materials, solver settings.
+    pub header: TableHeader,
+    /// Wheel surface kind: `none`, `fresh`, `rounded` or `profile`.
+    pub surface_kind: String,
+    /// Half-angle (rad) of the wheel's defect: for |alpha| beyond it the rigid contact is on
+    /// the round tread. `None` for a user profile (its extent is not known here); 0 for a
+    /// round wheel.
+    pub defect_half_angle_rad: Option<f64>,
+    /// The table's loads (N).
+    pub loads_n: Vec<f64>,
+    /// The load at which `delta_over_delta_hertz` compares the laws (N): the geometric mean
+    /// of the smallest and largest load.
+    pub reference_load_n: f64,
+    /// Hertz constant of the round wheel (N/m^1.5).
+    pub round_wheel_hertz_constant: f64,
+    /// One row per table angle, in table order.
+    pub angles: Vec<AngleReport>,
+    /// The facts to check first.
+    pub summary: Summary,
+}
+
+/// The fit at one table angle, next to Hertz.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct AngleReport {
+    /// Wheel angle alpha (rad).
+    pub alpha_rad: f64,
+    /// Wheel angle alpha (deg).
+    pub alpha_deg: f64,
+    /// Rigid drop eta(alpha) (m).
+    pub rigid_drop_m: f64,
+    /// Rigid first-touch offset from the wheel centre (m).
+    pub rigid_contact_x_m: f64,
+    /// Fitted k of F = k delta_e^gamma (N/m^gamma).
+    pub k: f64,
+    /// Fitted gamma (-).
+    pub gamma: f64,
+    /// Hertz constant for the local radii (N/m^1.5).
+    pub k_hertz: f64,
+    /// k / k_H: a pure ratio only where gamma = 1.5 (-).
+    pub k_over_k_hertz: f64,
+    /// Fitted approach over the Hertz approach at [`Report::reference_load_n`]:
+    /// (F/k)^(1/gamma) / (F/k_H)^(2/3) (-); 1 is Hertz's stiffness, > 1 softer.
+    pub delta_over_delta_hertz: f64,
+    /// RMS log-space residual of the fit (-).
+    pub fit_residual: f64,
+    /// Largest complementarity violation over this angle's cases (-).
+    pub max_complementarity_violation: f64,
+}
+
+/// The summary facts of a [`Report`]. Entries are `None` only for a table with no angles or
+/// no cases (an invalid table).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    /// Smallest fitted gamma and its angle.
+    pub gamma_min: Option<AtAngle>,
+    /// Largest fitted gamma and its angle.
+    pub gamma_max: Option<AtAngle>,
+    /// The angles farthest from the flat: the first table angle if it is < 0 and the last
+    /// if it is > 0. Here gamma should be near 1.5 and k near k_H.
+    pub far_from_flat: Vec<AngleCheck>,
+    /// The table angle nearest to alpha = 0, if the table's range contains 0 (full flat
+    /// contact for a fresh flat: gamma near 1).
+    pub at_zero: Option<AngleCheck>,
+    /// Largest fit residual and its angle.
+    pub worst_fit_residual: Option<AtAngle>,
+    /// Largest complementarity violation over all cases, with its case.
+    pub worst_complementarity: Option<AtCase>,
+    /// The solver, e.g. `qp (interior-point QP, clarabel), tolerance 1e-9`.
+    pub solver: String,
+    /// The mesh rule, e.g. `automatic: 32 cells across the narrowest patch dimension, cell
+    /// aspect <= 2`.
+    pub mesh: String,
+    /// Fewest and most cells in a case's final potential contact box.
+    pub cells: Option<[u32; 2]>,
+}
+
+/// A value found at one table angle.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct AtAngle {
+    /// The value.
+    pub value: f64,
+    /// The angle (deg).
+    pub alpha_deg: f64,
+}
+
+/// A value found at one case.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct AtCase {
+    /// The value.
+    pub value: f64,
+    /// The case's angle (deg).
+    pub alpha_deg: f64,
+    /// The case's load (N).
+    pub load_n: f64,
+}
+
+/// The fit at one angle singled out by the summary.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct AngleCheck {
+    /// The angle (deg).
+    pub alpha_deg: f64,
+    /// Fitted gamma (-).
+    pub gamma: f64,
+    /// k / k_H (-).
+    pub k_over_k_hertz: f64,
+    /// See [`AngleReport::delta_over_delta_hertz`].
+    pub delta_over_delta_hertz: f64,
+    /// Whether |alpha| is beyond the defect's half-angle (`None` if that is unknown).
+    pub beyond_defect: Option<bool>,
+}
+
+/// Summarise `table` for the report. Never panics; on an invalid table (see
+/// [`ContactTable::validate`]) rows or summary entries may be missing.
+pub fn summarize(table: &ContactTable) -> Report {
+    let reference_load_n = reference_load(&table.loads_n);
+    let angles: Vec<AngleReport> = table
+        .angles_rad
+        .iter()
+        .zip(&table.angle_fits)
+        .enumerate()
+        .map(|(i, (&alpha, fit))| {
+            let cases = angle_cases(table, i);
+            AngleReport {
+                alpha_rad: alpha,
+                alpha_deg: alpha.to_degrees(),
+                rigid_drop_m: fit.rigid_drop_m,
+                rigid_contact_x_m: fit.rigid_contact_x_m,
+                k: fit.k,
+                gamma: fit.gamma,
+                k_hertz: fit.k_hertz,
+                k_over_k_hertz: fit.k / fit.k_hertz,
+                delta_over_delta_hertz: approach_ratio(
+                    fit.k,
+                    fit.gamma,
+                    fit.k_hertz,
+                    reference_load_n,
+                ),
+                fit_residual: fit.fit_residual,
+                max_complementarity_violation: cases
+                    .iter()
+                    .map(|c| c.complementarity_violation)
+                    .fold(0.0, f64::max),
+            }
+        })
+        .collect();
+    let half_angle = defect_half_angle(&table.header.geometry);
+    let summary = summarize_rows(table, &angles, half_angle);
+    Report {
+        header: table.header.clone(),
+        surface_kind: table.header.geometry.surface.kind_name().to_string(),
+        defect_half_angle_rad: half_angle,
+        loads_n: table.loads_n.clone(),
+        reference_load_n,
+        round_wheel_hertz_constant: table.round_wheel_hertz_constant,
+        angles,
+        summary,
+    }
+}
+
+/// The cases of angle index `i` (fewer than the loads, or none, if the table is short).
+fn angle_cases(table: &ContactTable, i: usize) -> &[tables::CaseResult] {
+    let n = table.loads_n.len();
+    let start = i.saturating_mul(n).min(table.cases.len());
+    let end = (start + n).min(table.cases.len());
+    &table.cases[start..end]
+}
+
+/// Geometric mean of the smallest and largest load (N); NaN without loads.
+fn reference_load(loads_n: &[f64]) -> f64 {
+    match (loads_n.first(), loads_n.last()) {
+        (Some(lo), Some(hi)) => (lo * hi).sqrt(),
+        _ => f64::NAN,
+    }
+}
+
+/// (F/k)^(1/gamma) / (F/k_H)^(1/1.5): fitted over Hertz approach at load F.
+fn approach_ratio(k: f64, gamma: f64, k_hertz: f64, load_n: f64) -> f64 {
+    (load_n / k).powf(1.0 / gamma) / (load_n / k_hertz).powf(1.0 / HERTZ_GAMMA)
+}
+
+/// Half-angle (rad) of the part of the tread that is not round; see
+/// [`Report::defect_half_angle_rad`].
+fn defect_half_angle(g: &Geometry) -> Option<f64> {
+    let r = g.wheel_radius_m;
+    match &g.surface {
+        WheelSurface::Round => Some(0.0),
+        WheelSurface::FreshFlat { length_m } => Some((0.5 * length_m / r).clamp(-1.0, 1.0).asin()),
+        WheelSurface::RoundedFlat { length_m, .. } => Some(0.5 * length_m / r),
+        WheelSurface::Profile { .. } => None,
+    }
+}
+
+/// Depth of a fresh flat of chord `length` on a wheel of radius `r` (m).
+fn chord_depth(r: f64, length: f64) -> f64 {
+    r - (r * r - 0.25 * length * length).max(0.0).sqrt()
+}
+
+/// The [`Summary`] of the rows of `table`.
+fn summarize_rows(table: &ContactTable, rows: &[AngleReport], half_angle: Option<f64>) -> Summary {
+    let check = |row: &AngleReport| AngleCheck {
+        alpha_deg: row.alpha_deg,
+        gamma: row.gamma,
+        k_over_k_hertz: row.k_over_k_hertz,
+        delta_over_delta_hertz: row.delta_over_delta_hertz,
+        beyond_defect: half_angle.map(|h| row.alpha_rad.abs() > h),
+    };
+    let far_from_flat = far_rows(rows).into_iter().map(check).collect();
+    let at_zero = row_at_zero(rows).map(check);
+    Summary {
+        gamma_min: extreme(rows, |r| r.gamma, |a, b| a < b),
+        gamma_max: extreme(rows, |r| r.gamma, |a, b| a > b),
+        far_from_flat,
+        at_zero,
+        worst_fit_residual: extreme(rows, |r| r.fit_residual, |a, b| a > b),
+        worst_complementarity: worst_complementarity(table),
+        solver: solver_text(&table.header.solver),
+        mesh: mesh_text(&table.header.solver),
+        cells: cells_range(table),
+    }
+}
+
+/// The row whose `value` is best by `better` (the first one on ties), with its angle.
+fn extreme(
+    rows: &[AngleReport],
+    value: impl Fn(&AngleReport) -> f64,
+    better: impl Fn(f64, f64) -> bool,
+) -> Option<AtAngle> {
+    let mut best: Option<AtAngle> = None;
+    for row in rows {
+        let v = value(row);
+        if best.is_none_or(|b| better(v, b.value)) {
+            best = Some(AtAngle {
+                value: v,
+                alpha_deg: row.alpha_deg,
+            });
+        }
+    }
+    best
+}
+
+/// The first row if its angle is < 0 and the last if its angle is > 0.
+fn far_rows(rows: &[AngleReport]) -> Vec<&AngleReport> {
+    let mut far = Vec::new();
+    if let Some(first) = rows.first().filter(|r| r.alpha_rad < 0.0) {
+        far.push(first);
+    }
+    if let Some(last) = rows.last().filter(|r| r.alpha_rad > 0.0) {
+        far.push(last);
+    }
+    far
+}
+
+/// The row nearest to alpha = 0, if the rows' angles span 0.
+fn row_at_zero(rows: &[AngleReport]) -> Option<&AngleReport> {
+    let (first, last) = (rows.first()?, rows.last()?);
+    if first.alpha_rad > 0.0 || last.alpha_rad < 0.0 {
+        return None;
+    }
+    rows.iter()
+        .min_by(|a, b| a.alpha_rad.abs().total_cmp(&b.alpha_rad.abs()))
+}
+
+/// The case with the largest complementarity violation.
+fn worst_complementarity(table: &ContactTable) -> Option<AtCase> {
+    let n_loads = table.loads_n.len().max(1);
+    let (index, case) = table.cases.iter().enumerate().max_by(|a, b| {
+        a.1.complementarity_violation
+            .total_cmp(&b.1.complementarity_violation)
+    })?;
+    let angle = table
+        .angles_rad
+        .get(index / n_loads)
+        .copied()
+        .unwrap_or(f64::NAN);
+    let load = table
+        .loads_n
+        .get(index % n_loads)
+        .copied()
+        .unwrap_or(f64::NAN);
+    Some(AtCase {
+        value: case.complementarity_violation,
+        alpha_deg: angle.to_degrees(),
+        load_n: load,
+    })
+}
+
+/// Fewest and most cells of a case.
+fn cells_range(table: &ContactTable) -> Option<[u32; 2]> {
+    let cells = table.cases.iter().map(|c| c.cells);
+    Some([cells.clone().min()?, cells.max()?])
+}
+
+/// One line describing the solver.
+fn solver_text(s: &SolverRecord) -> String {
+    let what = match s.solver {
+        SolverKind::Qp => "interior-point QP, clarabel",
+        SolverKind::Cg => "bound-constrained CG with FFT convolution",
+    };
+    format!("{} ({what}), tolerance {:e}", s.solver.name(), s.tolerance)
+}
+
+/// One line describing the mesh rule.
+fn mesh_text(s: &SolverRecord) -> String {
+    match s.cell_size_override_m {
+        Some([dx, dy]) => format!(
+            "fixed cell size {} mm x {} mm (--cell-size-m)",
+            trim(dx * 1e3, 4),
+            trim(dy * 1e3, 4)
+        ),
+        None => format!(
+            "automatic: {} cells across the narrowest patch dimension, cell aspect <= {}",
+            s.cells_across,
+            trim(s.max_aspect, 3)
+        ),
+    }
+}
+
+/// `value` with at most `decimals` decimals, trailing zeros removed: 10.0 -> "10".
+fn trim(value: f64, decimals: usize) -> String {
+    let s = format!("{value:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// A number for a table column: fixed-point with 4 decimals for moderate sizes, otherwise
+/// scientific, right-aligned in `width`.
+fn num(value: f64, width: usize) -> String {
+    let a = value.abs();
+    if value == 0.0 || (1e-2..1e4).contains(&a) {
+        format!("{value:>width$.4}")
+    } else {
+        format!("{value:>width$.3e}")
+    }
+}
+
+/// The report as readable text: a header block, one row per angle, and the summary.
+pub fn render_text(report: &Report, table: &ContactTable) -> String {
+    let mut out = String::new();
+    render_header(&mut out, report, table);
+    out.push('\n');
+    render_rows(&mut out, report);
+    out.push('\n');
+    render_summary(&mut out, report);
+    out
+}
+
+/// Append one `label  value` line of the header block.
+fn line(out: &mut String, label: &str, value: impl std::fmt::Display) {
+    // Writing to a String cannot fail.
+    let _ = writeln!(out, "  {label:<25}{value}");
+}
+
+/// The header block: what the table is.
+fn render_header(out: &mut String, report: &Report, table: &ContactTable) {
+    let g = &report.header.geometry;
+    out.push_str("Contact table report: fitted F = k delta_e^gamma against Hertz\n\n");
+    line(out, "software version", &report.header.software_version);
+    line(
+        out,
+        "wheel radius",
+        format!("{} mm", trim(g.wheel_radius_m * 1e3, 3)),
+    );
+    let transverse = if g.wheel_transverse_radius_m.is_infinite() {
+        "infinite (cylindrical tread)".to_string()
+    } else {
+        format!("{} mm", trim(g.wheel_transverse_radius_m * 1e3, 3))
+    };
+    line(out, "wheel transverse radius", transverse);
+    line(
+        out,
+        "rail crown radius",
+        format!("{} mm", trim(g.rail_crown_radius_m * 1e3, 3)),
+    );
+    line(
+        out,
+        "wheel surface",
+        surface_text(g, report.defect_half_angle_rad),
+    );
+    line(out, "wheel material", material_text(&g.wheel_material));
+    line(out, "rail material", material_text(&g.rail_material));
+    line(out, "solver", &report.summary.solver);
+    line(out, "mesh", &report.summary.mesh);
+    if let Some([lo, hi]) = report.summary.cells {
+        line(out, "cells per case", format!("{lo} .. {hi}"));
+    }
+    line(
+        out,
+        "angles",
+        axis_text(table.angles_rad.iter().map(|a| a.to_degrees()), "deg"),
+    );
+    line(
+        out,
+        "loads",
+        axis_text(table.loads_n.iter().map(|f| f / 1e3), "kN"),
+    );
+    line(
+        out,
+        "reference load",
+        format!(
+            "{} kN (for delta/delta_H)",
+            trim(report.reference_load_n / 1e3, 3)
+        ),
+    );
+    line(
+        out,
+        "round-wheel Hertz",
+        format!("K_H = {:.4e} N/m^1.5", report.round_wheel_hertz_constant),
+    );
+}
+
+/// The wheel surface and its dimensions.
+fn surface_text(g: &Geometry, half_angle: Option<f64>) -> String {
+    let mm = |v: f64| trim(v * 1e3, 3);
+    let spans = half_angle
+        .map(|h| format!(", spans alpha in +-{} deg", trim(h.to_degrees(), 3)))
+        .unwrap_or_default();
+    match &g.surface {
+        WheelSurface::Round => "round (no flat)".to_string(),
+        WheelSurface::FreshFlat { length_m } => format!(
+            "fresh flat: length {} mm, depth {} mm{spans}",
+            mm(*length_m),
+            mm(chord_depth(g.wheel_radius_m, *length_m))
+        ),
+        WheelSurface::RoundedFlat { length_m, depth_m } => format!(
+            "rounded flat: length {} mm, depth {} mm{spans}",
+            mm(*length_m),
+            mm(*depth_m)
+        ),
+        WheelSurface::Profile {
+            source,
+            deviation_m,
+            ..
+        } => {
+            let lo = deviation_m.iter().copied().fold(0.0, f64::min);
+            let hi = deviation_m.iter().copied().fold(0.0, f64::max);
+            format!(
+                "profile {source:?}: {} points, radius deviation {} .. {} mm",
+                deviation_m.len(),
+                mm(lo),
+                mm(hi)
+            )
+        }
+    }
+}
+
+/// E and nu of a material.
+fn material_text(m: &Material) -> String {
+    format!(
+        "E = {} GPa, nu = {}",
+        trim(m.young_pa / 1e9, 3),
+        trim(m.poisson, 4)
+    )
+}
+
+/// `n values, first .. last unit` for an axis already in display units.
+fn axis_text(values: impl Iterator<Item = f64>, unit: &str) -> String {
+    let values: Vec<f64> = values.collect();
+    match (values.first(), values.last()) {
+        (Some(first), Some(last)) => format!(
+            "{} values, {} .. {} {unit}",
+            values.len(),
+            trim(*first, 4),
+            trim(*last, 4)
+        ),
+        _ => "none".to_string(),
+    }
+}
+
+/// The per-angle table.
+fn render_rows(out: &mut String, report: &Report) {
+    let _ = writeln!(
+        out,
+        "{:>11} {:>10} {:>14} {:>8} {:>14} {:>11} {:>11} {:>10}",
+        "alpha [deg]",
+        "eta [mm]",
+        "k [N/m^gamma]",
+        "gamma",
+        "k_H [N/m^1.5]",
+        "k/k_H",
+        "d/d_H",
+        "residual"
+    );
+    for row in &report.angles {
+        let _ = writeln!(
+            out,
+            "{:>11.3} {:>10.4} {:>14.4e} {:>8.4} {:>14.4e} {} {} {:>10.2e}",
+            row.alpha_deg,
+            row.rigid_drop_m * 1e3,
+            row.k,
+            row.gamma,
+            row.k_hertz,
+            num(row.k_over_k_hertz, 11),
+            num(row.delta_over_delta_hertz, 11),
+            row.fit_residual
+        );
+    }
+}
+
+/// The summary lines.
+fn render_summary(out: &mut String, report: &Report) {
+    let s = &report.summary;
+    out.push_str("Summary\n");
+    if let (Some(lo), Some(hi)) = (s.gamma_min, s.gamma_max) {
+        line(
+            out,
+            "gamma range",
+            format!(
+                "{:.4} (at {:.3} deg) .. {:.4} (at {:.3} deg)",
+                lo.value, lo.alpha_deg, hi.value, hi.alpha_deg
+            ),
+        );
+    }
+    for (n, far) in s.far_from_flat.iter().enumerate() {
+        let label = if n == 0 { "far from the flat" } else { "" };
+        line(out, label, far_text(far));
+    }
+    if s.far_from_flat.is_empty() {
+        line(
+            out,
+            "far from the flat",
+            "no table angle away from alpha = 0",
+        );
+    } else {
+        line(
+            out,
+            "",
+            "expected: gamma -> 1.5 and k -> k_H (Hertz) far from the flat",
+        );
+    }
+    if let Some(zero) = &s.at_zero {
+        line(
+            out,
+            "at alpha = 0",
+            format!(
+                "gamma {:.4} at {:.3} deg; {}",
+                zero.gamma,
+                zero.alpha_deg,
+                zero_expectation(&report.surface_kind)
+            ),
+        );
+    }
+    if let Some(worst) = s.worst_fit_residual {
+        line(
+            out,
+            "largest fit residual",
+            format!("{:.3e} at {:.3} deg", worst.value, worst.alpha_deg),
+        );
+    }
+    if let Some(worst) = s.worst_complementarity {
+        line(
+            out,
+            "largest complementarity",
+            format!(
+                "{:.3e} at {:.3} deg, {} kN",
+                worst.value,
+                worst.alpha_deg,
+                trim(worst.load_n / 1e3, 3)
+            ),
+        );
+    }
+}
+
+/// One far-from-the-flat angle: gamma and k against Hertz.
+fn far_text(far: &AngleCheck) -> String {
+    let beyond = match far.beyond_defect {
+        Some(true) => ", beyond the flat",
+        Some(false) => ", still on the flat: the table range may be too short",
+        None => "",
+    };
+    format!(
+        "alpha {:.3} deg: gamma {:.4} ({:+.2} % from 1.5), k/k_H {:.4}, d/d_H {:.4}{beyond}",
+        far.alpha_deg,
+        far.gamma,
+        100.0 * (far.gamma / HERTZ_GAMMA - 1.0),
+        far.k_over_k_hertz,
+        far.delta_over_delta_hertz
+    )
+}
+
+/// What gamma at alpha = 0 should be, by surface kind.
+fn zero_expectation(kind: &str) -> &'static str {
+    match kind {
+        "fresh" => "expected near 1 (the whole flat on the rail: a line contact)",
+        "none" => "expected 1.5 (round wheel: Hertz)",
+        _ => "the flat's centre is at the contact",
+    }
+}
+
+/// Write the report's plots into `dir` (created if missing), each as SVG and PNG, and return
+/// the files written:
+///
+/// * `k_vs_angle`: k(alpha) and the Hertz k_H(alpha), log y axis;
+/// * `gamma_vs_angle`: gamma(alpha) and Hertz's 1.5;
+/// * `rigid_drop_vs_angle`: eta(alpha) (fine curve) with the solve angles marked;
+/// * `offset_vs_angle`: the pressure-centre offset e(alpha, F) for up to 6 loads, and the
+///   rigid first-touch offset;
+/// * `approach_vs_angle`: the total approach eta + delta_e for the same loads, and eta.
+pub fn write_plots(table: &ContactTable, dir: &Path) -> Result<Vec<PathBuf>, ContactError> {
+    let figures = [
+        ("k_vs_angle", k_figure(table)),
+        ("gamma_vs_angle", gamma_figure(table)),
+        ("rigid_drop_vs_angle", rigid_drop_figure(table)),
+        ("offset_vs_angle", offset_figure(table)),
+        ("approach_vs_angle", approach_figure(table)),
+    ];
+    let mut files = Vec::new();
+    for (stem, figure) in &figures {
+        files.extend(write_figure(figure, dir, stem)?);
+    }
+    Ok(files)
+}
+
+/// x-axis label of every plot.
+const ALPHA_LABEL: &str = "wheel angle α [deg]  (0: flat centre at the bottom)";
+
+/// The table angles in degrees.
+fn angles_deg(table: &ContactTable) -> Vec<f64> {
+    table.angles_rad.iter().map(|a| a.to_degrees()).collect()
+}
+
+/// One value per angle fit.
+fn per_angle(table: &ContactTable, value: impl Fn(&tables::AngleFit) -> f64) -> Vec<f64> {
+    table.angle_fits.iter().map(value).collect()
+}
+
+/// k(alpha) against Hertz.
+fn k_figure(table: &ContactTable) -> Figure {
+    let x = angles_deg(table);
+    Figure {
+        title: "Contact constant k of F = k·δₑ^γ against Hertz".into(),
+        x_label: ALPHA_LABEL.into(),
+        y_label: "k [N/m^γ]  (Hertz: N/m^1.5)".into(),
+        series: vec![
+            Series::line("fit k(α)", x.clone(), per_angle(table, |f| f.k)),
+            Series::dashed("Hertz k_H(α)", x, per_angle(table, |f| f.k_hertz))
+                .with_color(REFERENCE_COLOR),
+        ],
+        log_y: true,
+    }
+}
+
+/// gamma(alpha) against Hertz's 1.5.
+fn gamma_figure(table: &ContactTable) -> Figure {
+    let x = angles_deg(table);
+    let hertz = vec![HERTZ_GAMMA; x.len()];
+    Figure {
+        title: "Exponent γ of F = k·δₑ^γ against Hertz".into(),
+        x_label: ALPHA_LABEL.into(),
+        y_label: "γ [-]".into(),
+        series: vec![
+            Series::line("fit γ(α)", x.clone(), per_angle(table, |f| f.gamma)),
+            Series::dashed("Hertz γ = 1.5", x, hertz).with_color(REFERENCE_COLOR),
+        ],
+        log_y: false,
+    }
+}
+
+/// eta(alpha) from the fine curve, with the solve angles as points.
+fn rigid_drop_figure(table: &ContactTable) -> Figure {
+    let fine = &table.rigid_drop;
+    Figure {
+        title: "Rigid drop η of the wheel centre".into(),
+        x_label: ALPHA_LABEL.into(),
+        y_label: "rigid drop η [mm]".into(),
+        series: vec![
+            Series::line(
+                "η(α)",
+                fine.angles_rad.iter().map(|a| a.to_degrees()).collect(),
+                fine.rigid_drop_m.iter().map(|e| e * 1e3).collect(),
+            ),
+            Series::points(
+                "solve angles",
+                angles_deg(table),
+                per_angle(table, |f| f.rigid_drop_m * 1e3),
+            ),
+        ],
+        log_y: false,
+    }
+}
+
+/// e(alpha, F) for a few loads, and the rigid offset.
+fn offset_figure(table: &ContactTable) -> Figure {
+    let mut series = load_series(table, |c| c.pressure_centre_x_m * 1e3);
+    series.push(
+        Series::dashed(
+            "rigid first touch",
+            angles_deg(table),
+            per_angle(table, |f| f.rigid_contact_x_m * 1e3),
+        )
+        .with_color(REFERENCE_COLOR),
+    );
+    Figure {
+        title: "Pressure-centre offset e (+ in the direction of travel)".into(),
+        x_label: ALPHA_LABEL.into(),
+        y_label: "offset e [mm]".into(),
+        series,
+        log_y: false,
+    }
+}
+
+/// Total approach eta + delta_e for a few loads, and eta.
+fn approach_figure(table: &ContactTable) -> Figure {
+    let mut series = load_series(table, |c| c.total_approach_m * 1e3);
+    let fine = &table.rigid_drop;
+    series.push(
+        Series::dashed(
+            "rigid drop η (F → 0)",
+            fine.angles_rad.iter().map(|a| a.to_degrees()).collect(),
+            fine.rigid_drop_m.iter().map(|e| e * 1e3).collect(),
+        )
+        .with_color(REFERENCE_COLOR),
+    );
+    Figure {
+        title: "Total approach η + δₑ of the wheel centre".into(),
+        x_label: ALPHA_LABEL.into(),
+        y_label: "total approach η + δₑ [mm]".into(),
+        series,
+        log_y: false,
+    }
+}
+
+/// One line per representative load of `value(case)` against alpha (deg).
+fn load_series(table: &ContactTable, value: impl Fn(&tables::CaseResult) -> f64) -> Vec<Series> {
+    let x = angles_deg(table);
+    representative_loads(table.loads_n.len(), MAX_PLOTTED_LOADS)
+        .into_iter()
+        .map(|j| {
+            let y = (0..x.len())
+                .map(|i| angle_cases(table, i).get(j).map_or(f64::NAN, &value))
+                .collect();
+            Series::line(
+                format!("F = {} kN", trim(table.loads_n[j] / 1e3, 2)),
+                x.clone(),
+                y,
+            )
+        })
+        .collect()
+}
+
+/// Indices of at most `max` loads out of `n`, spread evenly and including both ends.
+fn representative_loads(n: usize, max: usize) -> Vec<usize> {
+    if n <= max || max < 2 {
+        return (0..n.min(max)).collect();
+    }
+    let mut picked: Vec<usize> = (0..max)
+        .map(|m| ((m * (n - 1)) as f64 / (max - 1) as f64).round() as usize)
+        .collect();
+    picked.dedup();
+    picked
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plot::tests::{assert_svg_and_png, TempDir};
+    use tables::{AngleFit, CaseResult, RigidDropCurve};
+
+    /// Table angles (rad): far from the flat at both ends, the flat's centre in the middle.
+    const ANGLES: [f64; 5] = [-0.1, -0.05, 0.0, 0.05, 0.1];
+    /// Table loads (N).
+    const LOADS: [f64; 3] = [10e3, 50e3, 250e3];
+    /// gamma at each angle: Hertz far away, a line contact at alpha = 0.
+    const GAMMAS: [f64; 5] = [1.5, 1.2, 1.0, 1.25, 1.5];
+    /// k / k_H at each angle.
+    const K_RATIOS: [f64; 5] = [1.0, 0.01, 2e-4, 0.02, 0.98];
+    /// k_H at every angle (N/m^1.5).
+    const K_HERTZ: f64 = 1.0e11;
+
+    /// The rigid drop of the synthetic table (m): a bump over the flat.
+    fn eta(alpha: f64) -> f64 {
+        let u = alpha / 0.09;
+        (2e-4 * (1.0 - u * u)).max(0.0)
+    }
+
+    /// A 5 angles x 3 loads table whose cases obey F = k delta^gamma exactly.
+    fn synthetic_table() -> ContactTable {
+        let angle_fits = (0..ANGLES.len())
+            .map(|i| AngleFit {
+                rigid_drop_m: eta(ANGLES[i]),
+                rigid_contact_x_m: 0.04 * ANGLES[i].signum(),
+                k: K_RATIOS[i] * K_HERTZ,
+                gamma: GAMMAS[i],
+                k_hertz: K_HERTZ,
+                fit_residual: 1e-4 * (i + 1) as f64,
+            })
+            .collect();
+        let mut cases = Vec::new();
+        for (i, &alpha) in ANGLES.iter().enumerate() {
+            for (j, &load) in LOADS.iter().enumerate() {
+                let delta = (load / (K_RATIOS[i] * K_HERTZ)).powf(1.0 / GAMMAS[i]);
+                cases.push(CaseResult {
+                    elastic_approach_m: delta,
+                    total_approach_m: eta(alpha) + delta,
+                    pressure_centre_x_m: 0.3 * alpha + 1e-8 * load,
+                    pressure_centre_y_m: 0.0,
+                    contact_area_m2: 1e-4,
+                    max_pressure_pa: 1e9,
+                    patch_x_m: [-0.005, 0.005],
+                    patch_y_m: [-0.003, 0.003],
+                    cells: 1000 + 100 * (i * LOADS.len() + j) as u32,
+                    cell_size_m: [1e-4, 1e-4],
+                    iterations: 12,
+                    // The worst case is angle 3, load 1.
+                    complementarity_violation: if (i, j) == (3, 1) { 5e-7 } else { 1e-9 },
+                });
+            }
+        }
+        let fine: Vec<f64> = (0..=20).map(|n| -0.1 + 0.01 * f64::from(n)).collect();
+        let table = ContactTable {
+            header: TableHeader {
+                software_version: "0.1.0-report-test".into(),
+                geometry: Geometry::paper(),
+                solver: SolverRecord {
+                    solver: SolverKind::Qp,
+                    tolerance: 1e-9,
+                    cells_across: 32,
+                    max_aspect: 2.0,
+                    cell_size_override_m: None,
+                },
+            },
+            angles_rad: ANGLES.to_vec(),
+            loads_n: LOADS.to_vec(),
+            angle_fits,
+            cases,
+            rigid_drop: RigidDropCurve {
+                rigid_drop_m: fine.iter().map(|&a| eta(a)).collect(),
+                angles_rad: fine,
+            },
+            round_wheel_hertz_constant: K_HERTZ,
+        };
+        table.validate().expect("the synthetic table is valid");
+        table
+    }
+
+    #[test]
+    fn summarize_recovers_the_fits() {
+        let table = synthetic_table();
+        let report = summarize(&table);
+        assert_eq!(report.angles.len(), ANGLES.len());
+        for (i, row) in report.angles.iter().enumerate() {
+            assert_eq!(row.alpha_rad, ANGLES[i]);
+            assert_eq!(row.gamma, GAMMAS[i]);
+            assert!(
+                (row.k_over_k_hertz / K_RATIOS[i] - 1.0).abs() < 1e-15,
+                "{row:?}"
+            );
+            assert_eq!(row.k_hertz, K_HERTZ);
+        }
+        // At the Hertz angles the fitted approach is the Hertz approach scaled by the ratio.
+        let far = report.angles[0];
+        assert!((far.delta_over_delta_hertz - 1.0).abs() < 1e-12, "{far:?}");
+        assert!((report.reference_load_n - 50e3).abs() < 1e-9);
+    }
+
+    #[test]
+    fn summary_reports_the_checks() {
+        let s = summarize(&synthetic_table()).summary;
+        let (lo, hi) = (s.gamma_min.unwrap(), s.gamma_max.unwrap());
+        assert_eq!((lo.value, lo.alpha_deg), (1.0, 0.0));
+        assert_eq!((hi.value, hi.alpha_deg), (1.5, -0.1f64.to_degrees()));
+        assert_eq!(s.far_from_flat.len(), 2);
+        let (left, right) = (s.far_from_flat[0], s.far_from_flat[1]);
+        assert_eq!(left.alpha_deg, -0.1f64.to_degrees());
+        assert_eq!((left.gamma, left.k_over_k_hertz), (1.5, 1.0));
+        assert_eq!(right.gamma, 1.5);
+        assert!((right.k_over_k_hertz - 0.98).abs() < 1e-15);
+        // The paper's fresh flat spans +-5.3 deg; 0.1 rad = 5.7 deg is beyond it.
+        assert_eq!(left.beyond_defect, Some(true));
+        let zero = s.at_zero.unwrap();
+        assert_eq!((zero.alpha_deg, zero.gamma), (0.0, 1.0));
+        let worst = s.worst_fit_residual.unwrap();
+        assert_eq!((worst.value, worst.alpha_deg), (5e-4, 0.1f64.to_degrees()));
+        let worst = s.worst_complementarity.unwrap();
+        assert_eq!((worst.value, worst.load_n), (5e-7, 50e3));
+        assert_eq!(worst.alpha_deg, 0.05f64.to_degrees());
+        assert_eq!(s.cells, Some([1000, 2400]));
+        assert!(s.solver.starts_with("qp"), "{}", s.solver);
+        assert!(s.mesh.contains("32 cells across"), "{}", s.mesh);
+    }
+
+    #[test]
+    fn one_sided_and_empty_tables_do_not_panic() {
+        let mut table = synthetic_table();
+        table.angles_rad = vec![0.01, 0.02];
+        table.angle_fits.truncate(2);
+        let s = summarize(&table).summary;
+        assert!(s.at_zero.is_none());
+        assert_eq!(s.far_from_flat.len(), 1);
+        table.angles_rad.clear();
+        table.angle_fits.clear();
+        table.cases.clear();
+        let report = summarize(&table);
+        assert!(report.summary.gamma_min.is_none() && report.summary.cells.is_none());
+        let _ = render_text(&report, &table);
+    }
+
+    #[test]
+    fn report_serialises_to_json() {
+        let json = serde_json::to_value(summarize(&synthetic_table())).unwrap();
+        assert_eq!(json["angles"].as_array().unwrap().len(), ANGLES.len());
+        assert_eq!(json["summary"]["at_zero"]["gamma"], 1.0);
+        assert_eq!(json["surface_kind"], "fresh");
+        // The cylindrical tread's infinite transverse radius becomes null.
+        assert!(json["header"]["geometry"]["wheel_transverse_radius_m"].is_null());
+    }
+
+    #[test]
+    fn text_has_every_row_and_the_header() {
+        let table = synthetic_table();
+        let text = render_text(&summarize(&table), &table);
+        for alpha in ANGLES {
+            let cell = format!("{:>11.3} ", alpha.to_degrees());
+            assert!(
+                text.lines().any(|l| l.starts_with(&cell)),
+                "no row for {alpha}:\n{text}"
+            );
+        }
+        for fact in [
+            "0.1.0-report-test",
+            "wheel radius             500 mm",
+            "fresh flat: length 92.7 mm, depth 2.153 mm, spans alpha in +-5.319 deg",
+            "rail crown radius        300 mm",
+            "E = 210 GPa, nu = 0.3",
+            "qp (interior-point QP, clarabel)",
+            "32 cells across",
+            "k [N/m^gamma]",
+            "k_H [N/m^1.5]",
+            "gamma range",
+            "far from the flat",
+            "at alpha = 0",
+            "largest fit residual",
+            "largest complementarity  5.000e-7 at 2.865 deg, 50 kN",
+        ] {
+            assert!(text.contains(fact), "missing {fact:?} in:\n{text}");
+        }
+    }
+
+    #[test]
+    fn write_plots_writes_five_svg_png_pairs() {
+        let dir = TempDir::new("report-plots");
+        let out = dir.path().join("plots");
+        let files = write_plots(&synthetic_table(), &out).unwrap();
+        assert_eq!(files.len(), 10);
+        for pair in files.chunks(2) {
+            assert_svg_and_png(pair);
+        }
+        for stem in [
+            "k_vs_angle",
+            "gamma_vs_angle",
+            "rigid_drop_vs_angle",
+            "offset_vs_angle",
+            "approach_vs_angle",
+        ] {
+            for ext in ["svg", "png"] {
+                let path = out.join(format!("{stem}.{ext}"));
+                assert!(
+                    std::fs::metadata(&path).unwrap().len() > 0,
+                    "{}",
+                    path.display()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn representative_loads_span_the_range() {
+        assert_eq!(representative_loads(3, 6), vec![0, 1, 2]);
+        assert_eq!(representative_loads(25, 6), vec![0, 5, 10, 14, 19, 24]);
+        assert_eq!(representative_loads(7, 6), vec![0, 1, 2, 4, 5, 6]);
+        assert!(representative_loads(0, 6).is_empty());
+    }
+}
