@@ -364,6 +364,14 @@ mod tests {
             .unwrap();
         let (a, b) = moment_semi_axes(&case);
         let rel = |x: f64, y: f64| (x / y - 1.0).abs();
+        println!(
+            "Hertz 100 kN, {} cells: delta {:+.3} %, a {:+.3} %, b {:+.3} %, p0 {:+.3} %",
+            case.result.cells,
+            100.0 * (case.result.elastic_approach_m / hertz.approach_m - 1.0),
+            100.0 * (a / hertz.semi_axis_x_m - 1.0),
+            100.0 * (b / hertz.semi_axis_y_m - 1.0),
+            100.0 * (case.result.max_pressure_pa / hertz.max_pressure_pa - 1.0)
+        );
         assert!(
             rel(case.result.elastic_approach_m, hertz.approach_m) < 0.01,
             "{:?}",
@@ -379,6 +387,28 @@ mod tests {
             "b = {b}, Hertz {}",
             hertz.semi_axis_y_m
         );
+        assert!(rel(case.result.max_pressure_pa, hertz.max_pressure_pa) < 0.01);
+    }
+
+    #[test]
+    fn crowned_tread_on_a_softer_rail_matches_hertz_within_1pct() {
+        // A transverse wheel radius and two materials change A, B and E*; Hertz follows.
+        let mut g = Geometry::paper();
+        g.surface = WheelSurface::Round;
+        g.wheel_transverse_radius_m = 0.4;
+        g.rail_material = tables::Material {
+            young_pa: 180e9,
+            poisson: 0.27,
+        };
+        let m = ContactModel::new(&g).unwrap();
+        let hertz = m.hertz().solve(6e4).unwrap();
+        let case = m
+            .solve_case(&QpSolver::default(), &CaseSettings::default(), 0.0, 6e4)
+            .unwrap();
+        let (a, b) = moment_semi_axes(&case);
+        let rel = |x: f64, y: f64| (x / y - 1.0).abs();
+        assert!(rel(case.result.elastic_approach_m, hertz.approach_m) < 0.01);
+        assert!(rel(a, hertz.semi_axis_x_m) < 0.01 && rel(b, hertz.semi_axis_y_m) < 0.01);
         assert!(rel(case.result.max_pressure_pa, hertz.max_pressure_pa) < 0.01);
     }
 
@@ -442,6 +472,10 @@ mod tests {
             .unwrap()
             .result;
         let change = (coarse.elastic_approach_m / fine.elastic_approach_m - 1.0).abs();
+        println!(
+            "round wheel 100 kN, 8 -> 16 cells across: delta changes {:.3} %",
+            100.0 * change
+        );
         assert!(change < 0.005, "{change}");
     }
 

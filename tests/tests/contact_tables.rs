@@ -43,6 +43,11 @@ fn round_wheel_fit_recovers_hertz_gamma_and_k() {
     )
     .unwrap();
     let fit = s.table.angle_fits[0];
+    println!(
+        "round wheel fit: gamma {:.5}, k/k_H {:.5}",
+        fit.gamma,
+        fit.k / fit.k_hertz
+    );
     assert!((fit.gamma - 1.5).abs() < 0.01, "gamma = {}", fit.gamma);
     assert!(
         (fit.k / fit.k_hertz - 1.0).abs() < 0.02,
@@ -58,6 +63,7 @@ fn fresh_flat_in_full_contact_is_nearly_linear() {
     let p = plan(WheelSurface::FreshFlat { length_m: 0.0927 }, "0", &LOADS);
     let s = run_sweep(&p, &options(dir.join("t.rmct"), 2)).unwrap();
     let fit = s.table.angle_fits[0];
+    println!("fresh flat, full contact: gamma {:.4}", fit.gamma);
     assert!(
         (0.9..=1.2).contains(&fit.gamma),
         "gamma at alpha = 0: {}",
