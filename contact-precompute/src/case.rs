@@ -135,22 +135,38 @@ impl ContactModel {
         load_n: f64,
         approach_scale_m: f64,
     ) -> ContactProblem {
-        ContactProblem {
+        ContactProblem::new(
             grid,
-            gap_m: self.geometry.gap_on(touch, &grid),
-            kernel: InfluenceKernel::new(&grid, self.effective_modulus),
+            self.geometry.gap_on(touch, &grid),
+            InfluenceKernel::new(&grid, self.effective_modulus),
             load_n,
             approach_scale_m,
-        }
+        )
     }
 
-    /// Solve the case (alpha rad, load N) with `solver`.
+    /// Solve the case (alpha rad, load N) with `solver`, from no prior knowledge.
     pub fn solve_case(
         &self,
         solver: &dyn ContactSolver,
         settings: &CaseSettings,
         alpha: f64,
         load_n: f64,
+    ) -> Result<CaseSolution, ContactError> {
+        self.solve_case_from(solver, settings, alpha, load_n, None)
+    }
+
+    /// Solve the case with a predicted elastic approach (m), e.g. extrapolated from the
+    /// previous loads at the same angle: the box and mesh come straight from the rigid
+    /// interpenetration at half that approach (exact for Hertz: a^2 = R delta), without the
+    /// coarse locating solve, and the solver starts from the matching pressure. With `None`
+    /// the case is located from the Hertz approach by a coarse solve first.
+    pub fn solve_case_from(
+        &self,
+        solver: &dyn ContactSolver,
+        settings: &CaseSettings,
+        alpha: f64,
+        load_n: f64,
+        predicted_approach_m: Option<f64>,
     ) -> Result<CaseSolution, ContactError> {
         if !(load_n > 0.0 && load_n.is_finite()) {
             return Err(ContactError::invalid(
@@ -165,28 +181,43 @@ impl ContactModel {
             ));
         }
         let touch = self.geometry.rigid_touch(alpha);
-        let approach_scale = self.hertz.solve(load_n)?.approach_m;
         let mesh = &settings.mesh;
-        let located = self.geometry.interpenetration_box(&touch, approach_scale);
-        let coarse = (mesh.cells_across / 2).max(8);
-        let (dx, dy) = mesh.cell_size_for(located.extents(), coarse);
         let edges = self.geometry.sharp_edges_x(&touch);
-        let mut grid = Grid::aligned(&located, dx, dy, &edges);
+        let predicted = predicted_approach_m.filter(|d| *d > 0.0 && d.is_finite());
+        let (mut grid, mut final_mesh, mut approach) = match predicted {
+            Some(d) => {
+                let patch = self.geometry.interpenetration_box(&touch, 0.5 * d);
+                let (dx, dy) = mesh.cell_size_for(patch.extents(), mesh.cells_across);
+                let bbox = symmetric_in_y(&patch.grown(mesh.margin, dx, dy));
+                (Grid::aligned(&bbox, dx, dy, &edges), true, d)
+            }
+            None => {
+                let d = self.hertz.solve(load_n)?.approach_m;
+                let located = self.geometry.interpenetration_box(&touch, d);
+                let coarse = (mesh.cells_across / 2).max(8);
+                let (dx, dy) = mesh.cell_size_for(located.extents(), coarse);
+                (Grid::aligned(&located, dx, dy, &edges), false, d)
+            }
+        };
+        let mut warm = predicted.is_some();
         let (mut enlargements, mut remeshes, mut solves) = (0, 0, 0);
-        let mut final_mesh = false;
         loop {
-            let problem = self.problem(&touch, grid, load_n, approach_scale);
-            let solution = solver
-                .solve(&problem)
-                .map_err(|f| ContactError::SolverFailed {
+            let problem = self.problem(&touch, grid, load_n, approach);
+            let start = warm.then(|| start_pressure(&problem, approach));
+            let solution = solver.solve(&problem, start.as_deref()).map_err(|f| {
+                ContactError::SolverFailed {
                     solver: solver.kind().name(),
                     status: f.status,
                     angle_deg: alpha.to_degrees(),
                     load_n,
                     cells: grid.len(),
                     hint: f.hint,
-                })?;
+                }
+            })?;
             solves += 1;
+            // Later solves of this case start from what this one found.
+            approach = solution.approach_m;
+            warm = true;
             let patch = patch_of(&grid, &solution.pressure_pa, settings.contact_threshold);
             if patch.touches_boundary.iter().any(|&t| t) {
                 enlargements += 1;
@@ -235,6 +266,17 @@ impl ContactModel {
             });
         }
     }
+}
+
+/// A starting pressure for an approach `delta`: sqrt(max(0, delta/2 - h)), scaled by the
+/// solver to the load. For Hertz contact this is the exact solution's shape (the patch is the
+/// rigid interpenetration at delta/2, and p^2 is a paraboloid); elsewhere it is close.
+fn start_pressure(problem: &ContactProblem, delta: f64) -> Vec<f64> {
+    problem
+        .gap_m
+        .iter()
+        .map(|h| (0.5 * delta - h).max(0.0).sqrt())
+        .collect()
 }
 
 /// The geometry is symmetric about y = 0: keep boxes symmetric so the rows are too.

@@ -4,6 +4,7 @@
 use crate::case::{CaseSettings, ContactModel};
 use crate::config::{parse_angles_deg, parse_solver, FlatKind, GeometryInput, SweepConfig};
 use crate::error::ContactError;
+use crate::shard::{merge_parts, run_shard_sweep, ShardSpec};
 use crate::sweep::{run_sweep, SolverSpec, SweepOptions, SweepPlan};
 use clap::{Args, Parser, Subcommand};
 use serde_json::json;
@@ -90,7 +91,7 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Sweep angles x loads and write a contact table.
+    /// Sweep angles x loads and write a contact table (with --shard, a part of one).
     Sweep {
         /// TOML configuration (see `contact-precompute config`)
         #[arg(long, conflicts_with = "preset", value_name = "FILE.toml")]
@@ -104,12 +105,16 @@ enum Command {
         /// Loads (N), comma-separated, increasing
         #[arg(long, value_delimiter = ',', value_name = "F1,F2,...")]
         loads_n: Option<Vec<f64>>,
-        /// The table file to write
+        /// The table file to write (with --shard: the part file)
         #[arg(long, value_name = "FILE")]
         out: PathBuf,
         /// Continue an interrupted sweep from OUT.partial
         #[arg(long)]
         resume: bool,
+        /// Compute only shard I of N (whole angles i with i % N = I - 1) into a part file
+        /// for `merge`
+        #[arg(long, value_name = "I/N", value_parser = parse_shard)]
+        shard: Option<ShardSpec>,
         /// Worker threads [default: all cores]
         #[arg(long)]
         threads: Option<usize>,
@@ -119,6 +124,15 @@ enum Command {
         /// Stop after solving N cases, as if interrupted (to try --resume)
         #[arg(long, hide = true, value_name = "N")]
         stop_after: Option<usize>,
+    },
+    /// Check that shard part files are all the shards of one sweep and write its table.
+    Merge {
+        /// The part files written by `sweep --shard I/N`, one per shard, in any order
+        #[arg(required = true, value_name = "PART")]
+        parts: Vec<PathBuf>,
+        /// The table file to write
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
     },
     /// Print a table's fits against Hertz, and plot them.
     Report {
@@ -153,6 +167,13 @@ enum Command {
         #[arg(long, value_name = "FILE.toml")]
         config: Option<PathBuf>,
     },
+}
+
+fn parse_shard(s: &str) -> Result<ShardSpec, String> {
+    ShardSpec::parse(s).map_err(|e| match e {
+        ContactError::Invalid { detail, .. } => detail,
+        other => other.to_string(),
+    })
 }
 
 fn parse_cell_size(s: &str) -> Result<[f64; 2], String> {
@@ -205,6 +226,7 @@ fn solver_spec(config: &SweepConfig) -> Result<SolverSpec, ContactError> {
     Ok(SolverSpec {
         kind: parse_solver(config.solver.kind.as_deref().unwrap_or("qp"))?,
         qp: config.solver.qp.clone(),
+        cg: config.solver.cg.clone(),
     })
 }
 
@@ -249,6 +271,7 @@ fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), ContactError> {
             loads_n,
             out: table,
             resume,
+            shard,
             threads,
             quiet,
             stop_after,
@@ -267,16 +290,33 @@ fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), ContactError> {
             let _ = ctrlc::set_handler(|| {
                 crate::sweep::INTERRUPTED.store(true, std::sync::atomic::Ordering::Relaxed)
             });
-            let summary = run_sweep(
-                &plan,
-                &SweepOptions {
-                    out: table.clone(),
-                    resume: *resume,
-                    threads: *threads,
-                    progress: !*quiet,
-                    stop_after: *stop_after,
-                },
-            )?;
+            let options = SweepOptions {
+                out: table.clone(),
+                resume: *resume,
+                threads: *threads,
+                progress: !*quiet,
+                stop_after: *stop_after,
+            };
+            if let Some(shard) = shard {
+                let summary = run_shard_sweep(&plan, &options, *shard)?;
+                return w(
+                    out,
+                    format!(
+                        "wrote shard {shard} to {} ({} of {} angles x {} loads; {} cases solved, \
+                         {} resumed) in {:.1} s; once all {} shards are done: \
+                         contact-precompute merge PART... --out TABLE",
+                        table.display(),
+                        summary.angles,
+                        plan.angles_rad.len(),
+                        plan.loads_n.len(),
+                        summary.solved,
+                        summary.resumed,
+                        started.elapsed().as_secs_f64(),
+                        shard.count()
+                    ),
+                );
+            }
+            let summary = run_sweep(&plan, &options)?;
             w(
                 out,
                 format!(
@@ -287,6 +327,19 @@ fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), ContactError> {
                     summary.solved,
                     summary.resumed,
                     started.elapsed().as_secs_f64()
+                ),
+            )
+        }
+        Command::Merge { parts, out: table } => {
+            let summary = merge_parts(parts, table)?;
+            w(
+                out,
+                format!(
+                    "merged {} shards into {} ({} angles x {} loads)",
+                    summary.shards,
+                    table.display(),
+                    summary.table.angles_rad.len(),
+                    summary.table.loads_n.len()
                 ),
             )
         }

@@ -3,7 +3,7 @@
 
 use crate::case::CaseSettings;
 use crate::error::ContactError;
-use crate::solver::QpSettings;
+use crate::solver::{CgSettings, QpSettings};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use tables::{Geometry, Material, SolverKind, WheelSurface};
@@ -182,6 +182,9 @@ pub struct SolverInput {
     /// clarabel settings.
     #[serde(default)]
     pub qp: QpSettings,
+    /// CG settings.
+    #[serde(default)]
+    pub cg: CgSettings,
 }
 
 /// A sweep configuration file (TOML). Unknown keys are errors.

@@ -99,6 +99,13 @@ pub enum ContactError {
         checkpoint: PathBuf,
     },
 
+    /// The part files given to `merge` are not all the shards of one finished sweep.
+    #[error("cannot merge: {detail}")]
+    Merge {
+        /// Which file is wrong and how, and what to do.
+        detail: String,
+    },
+
     /// A table could not be read, written or exported.
     #[error(transparent)]
     Table(#[from] tables::TableError),

@@ -93,6 +93,18 @@ impl InfluenceKernel {
         }
     }
 
+    /// out += weight * (column `j` of C): the displacement of `weight` newtons on cell `j`.
+    pub fn add_column(&self, j: usize, weight: f64, out: &mut [f64]) {
+        let (jx, jy) = (j % self.nx, j / self.nx);
+        for iy in 0..self.ny {
+            let row = &mut out[iy * self.nx..(iy + 1) * self.nx];
+            let k = &self.values[iy.abs_diff(jy) * self.nx..];
+            for (ix, u) in row.iter_mut().enumerate() {
+                *u += weight * k[ix.abs_diff(jx)];
+            }
+        }
+    }
+
     /// u = C f for cell forces f (N): the dense O(N^2) product (the QP path; the CG solver
     /// applies the same kernel by FFT).
     pub fn apply_dense(&self, forces: &[f64], out: &mut [f64]) {

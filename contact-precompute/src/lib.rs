@@ -10,10 +10,12 @@
 //! | closed-form Hertz (the reference) | [`hertz`], [`elliptic`] |
 //! | cells and the mesh rule | [`mesh`] |
 //! | Love's influence coefficients of the half-space | [`influence`] |
+//! | the influence operator by zero-padded FFT | [`convolution`] |
 //! | the contact problem and the solver trait | [`problem`] |
-//! | the solvers (clarabel QP) | [`solver`] |
+//! | the solvers: clarabel QP and bound-constrained CG | [`solver`] |
 //! | one case: adaptive box, mesh, solve, results | [`case`] |
 //! | the angle x load sweep, checkpoint, table assembly | [`sweep`] |
+//! | sharded sweeps for clusters: part files and `merge` | [`shard`] |
 //! | the fit F = k delta_e^gamma | [`fit`] |
 //! | report and plots against Hertz | [`report`], [`plot`] |
 //! | inputs, presets, TOML | [`config`] |
@@ -29,6 +31,7 @@
 pub mod case;
 pub mod cli;
 pub mod config;
+pub mod convolution;
 pub mod elliptic;
 pub mod error;
 pub mod fit;
@@ -40,6 +43,7 @@ pub mod numeric;
 pub mod plot;
 pub mod problem;
 pub mod report;
+pub mod shard;
 pub mod solver;
 pub mod sweep;
 pub mod wheel;

@@ -6,8 +6,10 @@
 //! p = 0 and g = 0 where p > 0, with the total load fixed, sum(f) = F, f = p dx dy. This is
 //! the QP  min 1/2 f'Cf + h'f  s.t. f >= 0, sum(f) = F, whose equality multiplier is -delta.
 
+use crate::convolution::{ConvolutionScratch, FftConvolution};
 use crate::influence::InfluenceKernel;
 use crate::mesh::Grid;
+use std::sync::OnceLock;
 use tables::SolverKind;
 
 /// One contact problem: cells, undeformed gap, influence operator and total load.
@@ -23,6 +25,8 @@ pub struct ContactProblem {
     pub load_n: f64,
     /// Expected size of the approach (m), used to scale the unknowns to order one.
     pub approach_scale_m: f64,
+    /// The FFT plan of the kernel, built on first use by [`ContactProblem::convolution`].
+    pub convolution: OnceLock<FftConvolution>,
 }
 
 /// A solver's answer to a [`ContactProblem`].
@@ -52,8 +56,13 @@ pub trait ContactSolver: Sync {
     fn kind(&self) -> SolverKind;
     /// Relative tolerance the solver runs to (recorded in table headers).
     fn tolerance(&self) -> f64;
-    /// Solve `problem`.
-    fn solve(&self, problem: &ContactProblem) -> Result<ContactSolution, SolveFailure>;
+    /// Solve `problem`, optionally starting from the cell pressures `start` (Pa), e.g. the
+    /// solution at the previous load (a solver may ignore the start).
+    fn solve(
+        &self,
+        problem: &ContactProblem,
+        start: Option<&[f64]>,
+    ) -> Result<ContactSolution, SolveFailure>;
 }
 
 impl ContactProblem {
@@ -67,12 +76,48 @@ impl ContactProblem {
         self.gap_m.is_empty()
     }
 
+    /// A problem on `grid` with gap `gap_m` (one value per cell).
+    pub fn new(
+        grid: Grid,
+        gap_m: Vec<f64>,
+        kernel: InfluenceKernel,
+        load_n: f64,
+        approach_scale_m: f64,
+    ) -> Self {
+        ContactProblem {
+            grid,
+            gap_m,
+            kernel,
+            load_n,
+            approach_scale_m,
+            convolution: OnceLock::new(),
+        }
+    }
+
+    /// The kernel's FFT convolution plan (built once, on first use).
+    pub fn convolution(&self) -> &FftConvolution {
+        self.convolution
+            .get_or_init(|| FftConvolution::new(&self.kernel))
+    }
+
+    /// Surface displacement u = C f (m) for cell forces f (N): dense for small grids, by
+    /// FFT above 1024 cells.
+    pub fn displacement(&self, forces: &[f64]) -> Vec<f64> {
+        let mut u = vec![0.0; self.len()];
+        if self.len() <= 1024 {
+            self.kernel.apply_dense(forces, &mut u);
+        } else {
+            self.convolution()
+                .apply(forces, &mut u, &mut ConvolutionScratch::default());
+        }
+        u
+    }
+
     /// Deformed gap g = h + C f - delta at every cell (m), for pressures `p` and approach `delta`.
     pub fn deformed_gap(&self, pressure_pa: &[f64], approach_m: f64) -> Vec<f64> {
         let area = self.grid.cell_area();
         let forces: Vec<f64> = pressure_pa.iter().map(|p| p * area).collect();
-        let mut u = vec![0.0; self.len()];
-        self.kernel.apply_dense(&forces, &mut u);
+        let u = self.displacement(&forces);
         u.iter()
             .zip(&self.gap_m)
             .map(|(u, h)| h + u - approach_m)

@@ -9,12 +9,17 @@
 //! [`SweepPlan`] and software version, then one record per finished case, flushed as it is
 //! written. `--resume` reads it back, checks that it belongs to the same plan, and solves
 //! only the missing cases.
+//!
+//! A sharded sweep (`--shard I/N`, [`crate::shard`]) runs the same loop over the cases of its
+//! shard only, with the shard in the checkpoint header, and writes a part file instead of a
+//! table; `merge` assembles the parts with [`assemble_table`], as [`run_sweep`] does.
 
 use crate::case::{CaseSettings, ContactModel};
 use crate::error::ContactError;
 use crate::fit::fit_power_law;
 use crate::problem::ContactSolver;
-use crate::solver::{QpSettings, QpSolver};
+use crate::shard::ShardSpec;
+use crate::solver::{CgSettings, CgSolver, QpSettings, QpSolver};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -37,6 +42,8 @@ pub struct SolverSpec {
     pub kind: SolverKind,
     /// clarabel settings (used by `qp`).
     pub qp: QpSettings,
+    /// CG settings (used by `cg`).
+    pub cg: CgSettings,
 }
 
 impl SolverSpec {
@@ -46,10 +53,9 @@ impl SolverSpec {
             SolverKind::Qp => Ok(Box::new(QpSolver {
                 settings: self.qp.clone(),
             })),
-            SolverKind::Cg => Err(ContactError::invalid(
-                "--solver",
-                "cg: the matrix-free CG solver is not part of this build yet; use --solver qp (clarabel)",
-            )),
+            SolverKind::Cg => Ok(Box::new(CgSolver {
+                settings: self.cg.clone(),
+            })),
         }
     }
 }
@@ -99,7 +105,7 @@ impl SweepPlan {
 /// How to run a sweep.
 #[derive(Clone, Debug, Default)]
 pub struct SweepOptions {
-    /// The table to write.
+    /// The table to write (for a shard, [`crate::shard::run_shard_sweep`], the part file).
     pub out: PathBuf,
     /// Continue from the checkpoint `OUT.partial` if there is one.
     pub resume: bool,
@@ -127,16 +133,20 @@ pub struct SweepSummary {
     pub resumed: usize,
 }
 
+/// The header record of a checkpoint, and of a shard part file.
 #[derive(Serialize, Deserialize, PartialEq)]
-struct CheckpointHeader {
-    software_version: String,
-    plan: SweepPlan,
+pub(crate) struct CheckpointHeader {
+    pub(crate) software_version: String,
+    pub(crate) plan: SweepPlan,
+    /// The shard this checkpoint or part belongs to; `None` for an unsharded sweep.
+    pub(crate) shard: Option<ShardSpec>,
 }
 
+/// One finished case: its index in the plan (angle-major) and its results.
 #[derive(Serialize, Deserialize)]
-struct CaseRecord {
-    index: u64,
-    result: CaseResult,
+pub(crate) struct CaseRecord {
+    pub(crate) index: u64,
+    pub(crate) result: CaseResult,
 }
 
 /// Path of the checkpoint that belongs to the table `out`.
@@ -148,21 +158,69 @@ pub fn checkpoint_path(out: &Path) -> PathBuf {
 
 /// Run the sweep and write the table to `options.out`.
 pub fn run_sweep(plan: &SweepPlan, options: &SweepOptions) -> Result<SweepSummary, ContactError> {
+    let done = solve_cases(plan, options, None)?;
+    let results: Vec<CaseResult> = done
+        .results
+        .into_iter()
+        .map(|r| r.expect("every case solved"))
+        .collect();
+    let table = assemble_table(plan, &done.model, done.solver.as_ref(), results)?;
+    tables::write_file(&options.out, &table)?;
+    let _ = std::fs::remove_file(checkpoint_path(&options.out));
+    Ok(SweepSummary {
+        table,
+        solved: done.solved,
+        resumed: done.resumed,
+    })
+}
+
+/// The cases of a sweep, or of one shard of it, all solved.
+pub(crate) struct SolvedCases {
+    /// The contact model of the plan's geometry.
+    pub(crate) model: ContactModel,
+    /// The plan's solver.
+    pub(crate) solver: Box<dyn ContactSolver>,
+    /// One slot per case of the plan (angle-major); `Some` for every case of the shard.
+    pub(crate) results: Vec<Option<CaseResult>>,
+    /// Cases solved in this run.
+    pub(crate) solved: usize,
+    /// Cases taken from the checkpoint.
+    pub(crate) resumed: usize,
+}
+
+/// Solve the cases of `shard` (all cases if `None`) that the checkpoint `OUT.partial` does
+/// not hold yet, appending each to the checkpoint as it finishes. The checkpoint is left in
+/// place: the caller removes it once the table or part file is written.
+pub(crate) fn solve_cases(
+    plan: &SweepPlan,
+    options: &SweepOptions,
+    shard: Option<ShardSpec>,
+) -> Result<SolvedCases, ContactError> {
     let model = plan.validate()?;
     let solver = plan.solver.build()?;
-    let (mut log, done) = open_checkpoint(plan, options)?;
+    if let Some(shard) = shard {
+        shard.check_plan(plan)?;
+    }
+    let nl = plan.loads_n.len();
+    let in_shard = |index: usize| shard.is_none_or(|s| s.owns_angle(index / nl));
+    let (mut log, done) = open_checkpoint(plan, options, shard)?;
     let mut results: Vec<Option<CaseResult>> = vec![None; plan.case_count()];
     for record in done {
-        if let Some(slot) = results.get_mut(record.index as usize) {
+        let index = record.index as usize;
+        if let Some(slot) = results.get_mut(index).filter(|_| in_shard(index)) {
             *slot = Some(record.result);
         }
     }
     let resumed = results.iter().filter(|r| r.is_some()).count();
-    let todo: Vec<usize> = (0..results.len())
-        .filter(|&i| results[i].is_none())
-        .collect();
-    let progress = progress_bar(todo.len() as u64, resumed as u64, options.progress);
-    let nl = plan.loads_n.len();
+    let todo = (0..results.len())
+        .filter(|&i| results[i].is_none() && in_shard(i))
+        .count();
+    let total = resumed + todo;
+    let label = match shard {
+        Some(s) => format!("shard {s}"),
+        None => "sweep".to_string(),
+    };
+    let progress = progress_bar(todo as u64, resumed as u64, &label, options.progress);
     let log_mutex = Mutex::new(&mut log);
     let started = AtomicUsize::new(0);
     let finished = AtomicUsize::new(0);
@@ -174,59 +232,70 @@ pub fn run_sweep(plan: &SweepPlan, options: &SweepOptions) -> Result<SweepSummar
     };
     let stop = || ContactError::Interrupted {
         done: resumed + finished.load(Ordering::Relaxed),
-        total: plan.case_count(),
+        total,
         checkpoint: checkpoint_path(&options.out),
     };
-    let solve_all = || {
-        todo.par_iter()
-            .map(|&index| {
-                if interrupted() {
-                    return Err(stop());
+    // Angles in parallel; the loads of one angle in increasing order, each case started
+    // from the approach predicted by the finished lower loads of that angle. The prediction
+    // uses only stored results, so a resumed sweep computes exactly what an uninterrupted one
+    // would have.
+    let solve_all = |results: &mut [Option<CaseResult>]| {
+        results
+            .par_chunks_mut(nl)
+            .enumerate()
+            .filter(|(i, _)| shard.is_none_or(|s| s.owns_angle(*i)))
+            .try_for_each(|(i, row)| {
+                for j in 0..nl {
+                    if row[j].is_some() {
+                        continue;
+                    }
+                    if interrupted() {
+                        return Err(stop());
+                    }
+                    let load = plan.loads_n[j];
+                    let predicted = predict_approach(&plan.loads_n[..j], &row[..j], load);
+                    let case = model.solve_case_from(
+                        solver.as_ref(),
+                        &plan.case,
+                        plan.angles_rad[i],
+                        load,
+                        predicted,
+                    )?;
+                    let record = CaseRecord {
+                        index: (i * nl + j) as u64,
+                        result: case.result,
+                    };
+                    log_mutex
+                        .lock()
+                        .unwrap_or_else(|p| p.into_inner())
+                        .append(&record)?;
+                    finished.fetch_add(1, Ordering::Relaxed);
+                    progress.inc(1);
+                    row[j] = Some(case.result);
                 }
-                let (alpha, load) = (plan.angles_rad[index / nl], plan.loads_n[index % nl]);
-                let case = model.solve_case(solver.as_ref(), &plan.case, alpha, load)?;
-                let record = CaseRecord {
-                    index: index as u64,
-                    result: case.result,
-                };
-                log_mutex
-                    .lock()
-                    .unwrap_or_else(|p| p.into_inner())
-                    .append(&record)?;
-                finished.fetch_add(1, Ordering::Relaxed);
-                progress.inc(1);
-                Ok((index, case.result))
+                Ok(())
             })
-            .collect::<Result<Vec<_>, ContactError>>()
     };
-    let solved = match options.threads {
+    let outcome = match options.threads {
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build()
             .map_err(|e| ContactError::invalid("--threads", e.to_string()))?
-            .install(solve_all),
-        None => solve_all(),
+            .install(|| solve_all(&mut results)),
+        None => solve_all(&mut results),
     };
     progress.finish_and_clear();
-    let solved = match solved {
+    match outcome {
         // Report the count after the cases in flight have finished.
         Err(ContactError::Interrupted { .. }) => return Err(stop()),
         other => other?,
-    };
-    let solved_count = solved.len();
-    for (index, result) in solved {
-        results[index] = Some(result);
     }
-    let results: Vec<CaseResult> = results
-        .into_iter()
-        .map(|r| r.expect("every case solved"))
-        .collect();
-    let table = assemble_table(plan, &model, solver.as_ref(), results)?;
-    tables::write_file(&options.out, &table)?;
+    let solved_count = finished.load(Ordering::Relaxed);
     drop(log);
-    let _ = std::fs::remove_file(checkpoint_path(&options.out));
-    Ok(SweepSummary {
-        table,
+    Ok(SolvedCases {
+        model,
+        solver,
+        results,
         solved: solved_count,
         resumed,
     })
@@ -235,11 +304,13 @@ pub fn run_sweep(plan: &SweepPlan, options: &SweepOptions) -> Result<SweepSummar
 fn open_checkpoint(
     plan: &SweepPlan,
     options: &SweepOptions,
+    shard: Option<ShardSpec>,
 ) -> Result<(RecordLog, Vec<CaseRecord>), ContactError> {
     let path = checkpoint_path(&options.out);
     let header = CheckpointHeader {
         software_version: SOFTWARE_VERSION.to_string(),
         plan: plan.clone(),
+        shard,
     };
     if !path.exists() {
         return Ok((RecordLog::create(&path, &header)?, Vec::new()));
@@ -270,6 +341,20 @@ fn open_checkpoint(
             detail: "geometry, grid, mesh or solver settings differ".into(),
         });
     }
+    if found.shard != header.shard {
+        let name = |s: Option<ShardSpec>| match s {
+            Some(s) => format!("shard {s}"),
+            None => "the unsharded sweep".to_string(),
+        };
+        return Err(ContactError::CheckpointMismatch {
+            path,
+            detail: format!(
+                "it holds {}, this run is {}",
+                name(found.shard),
+                name(header.shard)
+            ),
+        });
+    }
     if let TailStatus::DroppedIncomplete { bytes, .. } = tail {
         eprintln!(
             "checkpoint: dropped an incomplete last record ({bytes} bytes) from the interruption"
@@ -278,7 +363,7 @@ fn open_checkpoint(
     Ok((RecordLog::open_append(&path)?, records))
 }
 
-fn progress_bar(len: u64, already: u64, show: bool) -> ProgressBar {
+fn progress_bar(len: u64, already: u64, label: &str, show: bool) -> ProgressBar {
     if !show || len == 0 {
         return ProgressBar::hidden();
     }
@@ -290,11 +375,28 @@ fn progress_bar(len: u64, already: u64, show: bool) -> ProgressBar {
         .expect("constant template is valid"),
     );
     if already > 0 {
-        bar.set_prefix(format!("sweep ({already} resumed)"));
+        bar.set_prefix(format!("{label} ({already} resumed)"));
     } else {
-        bar.set_prefix("sweep");
+        bar.set_prefix(label.to_string());
     }
     bar
+}
+
+/// The elastic approach expected at `load` from the finished lower loads of one angle:
+/// a power law through the last two (exponent clamped to [1, 2.5]), or the Hertz exponent 1.5
+/// through the last one; `None` before any is finished.
+fn predict_approach(loads: &[f64], done: &[Option<CaseResult>], load: f64) -> Option<f64> {
+    let mut finished = loads
+        .iter()
+        .zip(done)
+        .rev()
+        .filter_map(|(&f, r)| r.map(|r| (f, r.elastic_approach_m)));
+    let (f1, d1) = finished.next()?;
+    let gamma = match finished.next() {
+        Some((f2, d2)) if d2 > 0.0 && d1 > d2 => ((f1 / f2).ln() / (d1 / d2).ln()).clamp(1.0, 2.5),
+        _ => 1.5,
+    };
+    Some(d1 * (load / f1).powf(1.0 / gamma))
 }
 
 /// Fits per angle, the fine eta curve and the header, around the finished cases.

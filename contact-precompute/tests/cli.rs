@@ -204,6 +204,32 @@ fn user_errors_exit_1_and_name_the_flag() {
     );
     assert_user_error(&["report", "/nonexistent.rmct"], "/nonexistent.rmct");
     assert_user_error(&["solve", "--bogus"], "--bogus");
+    for shard in ["0/4", "5/4", "2", "a/b"] {
+        assert_user_error(
+            &["sweep", "--shard", shard, "--out", "/tmp/x.part"],
+            "--shard",
+        );
+    }
+    // A shard owns whole angles: no more shards than angles.
+    assert_user_error(
+        &[
+            "sweep",
+            "--angles-deg",
+            "0:1:2",
+            "--loads-n",
+            "2e4,1e5",
+            "--shard",
+            "4/4",
+            "--out",
+            "/tmp/x.part",
+        ],
+        "at most 3 shards",
+    );
+    assert_user_error(&["merge", "--out", "/tmp/x.rmct"], "<PART>");
+    assert_user_error(
+        &["merge", "/nonexistent.part", "--out", "/tmp/x.rmct"],
+        "/nonexistent.part",
+    );
 }
 
 #[test]

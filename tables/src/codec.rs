@@ -34,7 +34,9 @@
 //!
 //! # Record logs
 //!
-//! [`RecordLog`] is an append-only file of serde values used for checkpoints of long sweeps:
+//! [`RecordLog`] is an append-only file of serde values used for checkpoints of long sweeps
+//! and, written at once by [`RecordLog::write_complete`], for the finished parts of a sharded
+//! sweep:
 //!
 //! | offset | size | content                                                  |
 //! |-------:|-----:|----------------------------------------------------------|
@@ -385,6 +387,23 @@ impl RecordLog {
         bytes.extend_from_slice(&frame(header)?);
         write_atomically(path, &bytes)?;
         Self::open_for_append(path, TailStatus::Complete)
+    }
+
+    /// Write a whole log at once, atomically: `header`, then `records` in the order given.
+    /// The bytes depend only on the values (the same header and records always give the same
+    /// file), and `path` holds either its old content or the complete new log, never a part
+    /// of it. contact-precompute writes finished shard parts this way.
+    pub fn write_complete<R: Serialize>(
+        path: impl AsRef<Path>,
+        header: &impl Serialize,
+        records: &[R],
+    ) -> Result<(), TableError> {
+        let mut bytes = RECORD_LOG_MAGIC.to_vec();
+        bytes.extend_from_slice(&frame(header)?);
+        for record in records {
+            bytes.extend_from_slice(&frame(record)?);
+        }
+        write_atomically(path.as_ref(), &bytes)
     }
 
     /// Open an existing log for appending, first cutting off an incomplete last record.
@@ -1057,6 +1076,18 @@ mod tests {
         assert_eq!(r, cases(5));
         assert_eq!(tail, TailStatus::Complete);
         assert_eq!(&fs::read(&path).unwrap()[..8], b"RMCKPT\0\x01");
+    }
+
+    #[test]
+    fn a_log_written_at_once_equals_one_appended_record_by_record() {
+        let dir = TempDir::new("log-complete");
+        let (appended, whole) = (dir.path().join("a"), dir.path().join("b"));
+        write_log(&appended, &cases(4));
+        RecordLog::write_complete(&whole, &header(), &cases(4)).unwrap();
+        assert_eq!(fs::read(&appended).unwrap(), fs::read(&whole).unwrap());
+        let (h, r, tail) = RecordLog::read::<Header, Case>(&whole).unwrap();
+        assert_eq!((h, r, tail), (header(), cases(4), TailStatus::Complete));
+        assert!(!dir.path().join("b.tmp").exists());
     }
 
     #[test]

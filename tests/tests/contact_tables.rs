@@ -18,6 +18,7 @@ fn plan(surface: WheelSurface, angles_deg: &str, loads_n: &[f64]) -> SweepPlan {
         solver: SolverSpec {
             kind: SolverKind::Qp,
             qp: Default::default(),
+            cg: Default::default(),
         },
     }
 }

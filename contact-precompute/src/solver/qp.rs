@@ -107,7 +107,11 @@ impl ContactSolver for QpSolver {
         self.settings.tolerance
     }
 
-    fn solve(&self, problem: &ContactProblem) -> Result<ContactSolution, SolveFailure> {
+    fn solve(
+        &self,
+        problem: &ContactProblem,
+        _start: Option<&[f64]>,
+    ) -> Result<ContactSolution, SolveFailure> {
         let n = problem.len();
         let ds = problem.approach_scale_m;
         let p = upper_triangle(problem, problem.load_n / ds);

@@ -1,0 +1,42 @@
+use contact_precompute::case::ContactModel;
+use contact_precompute::mesh::{BoundingBox, Grid};
+use contact_precompute::problem::{ContactProblem, ContactSolver};
+use contact_precompute::solver::{CgSettings, CgSolver};
+use tables::{Geometry, WheelSurface};
+fn main() {
+    let mut g = Geometry::paper();
+    g.surface = WheelSurface::Round;
+    let m = ContactModel::new(&g).unwrap();
+    let h = m.hertz().solve(1e5).unwrap();
+    let (a, b) = (1.25 * h.semi_axis_x_m, 1.25 * h.semi_axis_y_m);
+    let bbox = BoundingBox {
+        x: [-a, a],
+        y: [-b, b],
+    };
+    let grid = Grid::covering(
+        &bbox,
+        2.0 * a / 256.0 * (1.0 + 1e-12),
+        2.0 * b / 256.0 * (1.0 + 1e-12),
+    );
+    let touch = m.geometry().rigid_touch(0.0);
+    let p = m.problem(&touch, grid, 1e5, h.approach_m);
+    let solver = CgSolver {
+        settings: CgSettings {
+            tolerance: 1e-8,
+            ..Default::default()
+        },
+    };
+    let t = std::time::Instant::now();
+    for _ in 0..20 {
+        let fresh = ContactProblem::new(
+            p.grid,
+            p.gap_m.clone(),
+            p.kernel.clone(),
+            p.load_n,
+            p.approach_scale_m,
+        );
+        let s = solver.solve(&fresh, None).unwrap();
+        std::hint::black_box(s);
+    }
+    println!("{:?} per solve", t.elapsed() / 20);
+}

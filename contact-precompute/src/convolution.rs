@@ -1,0 +1,281 @@
+//! The influence operator applied by zero-padded 2-D FFT: u = C f in O(N log N) time and O(N)
+//! memory, without forming C (the matrix-free path of the CG solver).
+//!
+//! C is block-Toeplitz with Toeplitz blocks (it depends on cell offsets only), so u = C f is
+//! the *linear* convolution of the kernel K(di, dj), |di| < nx, |dj| < ny, with f. Embedding K
+//! in a circulant of size mx x my with mx >= 2 nx - 1, my >= 2 ny - 1 and zero-padding f makes
+//! the circular convolution exact for the non-periodic half-space (Liu, Wang & Liu 2000,
+//! "A versatile method of discrete convolution and FFT (DC-FFT) for contact analyses",
+//! Wear 243). The 2-D transform is done as real FFTs along x (realfft) then complex FFTs along
+//! y (rustfft), on a transposed spectrum so that both passes run over contiguous memory.
+
+use crate::influence::InfluenceKernel;
+use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
+use rustfft::num_complex::Complex;
+use rustfft::{Fft, FftPlanner};
+use std::sync::Arc;
+
+/// A planned convolution with one influence kernel on one grid.
+#[derive(Clone)]
+pub struct FftConvolution {
+    nx: usize,
+    ny: usize,
+    mx: usize,
+    my: usize,
+    r2c: Arc<dyn RealToComplex<f64>>,
+    c2r: Arc<dyn ComplexToReal<f64>>,
+    fft_y: Arc<dyn Fft<f64>>,
+    ifft_y: Arc<dyn Fft<f64>>,
+    /// Kernel spectrum divided by mx my, transposed: `[kx * my + ky]`. The kernel is even in
+    /// both offsets, so its spectrum is real.
+    kernel_hat: Vec<f64>,
+}
+
+impl std::fmt::Debug for FftConvolution {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "FftConvolution({}x{} cells on {}x{})",
+            self.nx, self.ny, self.mx, self.my
+        )
+    }
+}
+
+/// Work space of [`FftConvolution::apply`], reusable across calls.
+#[derive(Clone, Debug, Default)]
+pub struct ConvolutionScratch {
+    row: Vec<f64>,
+    /// BLOCK row spectra, row-major.
+    block: Vec<Complex<f64>>,
+    spectrum: Vec<Complex<f64>>,
+    fft_scratch: Vec<Complex<f64>>,
+}
+
+/// Rows transposed together: 8 complex values are two 64-byte cache lines.
+const BLOCK: usize = 8;
+
+/// Smallest even length >= n whose prime factors are 2, 3 and 5 (fast FFT sizes).
+fn fast_even_length(n: usize) -> usize {
+    let mut m = n.max(2);
+    loop {
+        if m.is_multiple_of(2) {
+            let mut r = m;
+            for p in [2, 3, 5] {
+                while r.is_multiple_of(p) {
+                    r /= p;
+                }
+            }
+            if r == 1 {
+                return m;
+            }
+        }
+        m += 1;
+    }
+}
+
+impl FftConvolution {
+    /// Plan the convolution with `kernel` (its grid size fixes nx, ny).
+    pub fn new(kernel: &InfluenceKernel) -> Self {
+        let (nx, ny) = kernel.shape();
+        let (mx, my) = (fast_even_length(2 * nx - 1), fast_even_length(2 * ny - 1));
+        let mut real = RealFftPlanner::<f64>::new();
+        let mut complex = FftPlanner::<f64>::new();
+        let mut conv = FftConvolution {
+            nx,
+            ny,
+            mx,
+            my,
+            r2c: real.plan_fft_forward(mx),
+            c2r: real.plan_fft_inverse(mx),
+            fft_y: complex.plan_fft_forward(my),
+            ifft_y: complex.plan_fft_inverse(my),
+            kernel_hat: Vec::new(),
+        };
+        // Circulant embedding: offset di sits at index di (di >= 0) or mx + di (di < 0).
+        let wrap = |j: usize, n: usize, m: usize| -> Option<isize> {
+            if j < n {
+                Some(j as isize)
+            } else if j > m - n {
+                Some(j as isize - m as isize)
+            } else {
+                None
+            }
+        };
+        let mut scratch = ConvolutionScratch::default();
+        conv.ensure(&mut scratch);
+        let norm = 1.0 / (mx * my) as f64;
+        for jy0 in (0..my).step_by(BLOCK) {
+            let rows = BLOCK.min(my - jy0);
+            for r in 0..rows {
+                let row = &mut scratch.row;
+                row.iter_mut().for_each(|v| *v = 0.0);
+                if let Some(dj) = wrap(jy0 + r, ny, my) {
+                    for (jx, v) in row.iter_mut().enumerate() {
+                        if let Some(di) = wrap(jx, nx, mx) {
+                            *v = kernel.value(di, dj) * norm;
+                        }
+                    }
+                }
+                conv.forward_row(&mut scratch, r);
+            }
+            conv.store_block(&mut scratch, jy0, rows);
+        }
+        conv.transform_columns(&mut scratch, false);
+        conv.kernel_hat = scratch.spectrum.iter().map(|c| c.re).collect();
+        conv
+    }
+
+    /// Grid size (nx, ny) and padded transform size (mx, my).
+    pub fn sizes(&self) -> ((usize, usize), (usize, usize)) {
+        ((self.nx, self.ny), (self.mx, self.my))
+    }
+
+    fn ensure(&self, s: &mut ConvolutionScratch) {
+        let half = self.mx / 2 + 1;
+        s.row.resize(self.mx, 0.0);
+        s.block.resize(BLOCK * half, Complex::default());
+        s.spectrum.resize(half * self.my, Complex::default());
+        let need = self
+            .r2c
+            .get_scratch_len()
+            .max(self.c2r.get_scratch_len())
+            .max(self.fft_y.get_inplace_scratch_len())
+            .max(self.ifft_y.get_inplace_scratch_len());
+        s.fft_scratch.resize(need, Complex::default());
+    }
+
+    /// Real FFT of `s.row` into row `slot` of the block buffer.
+    fn forward_row(&self, s: &mut ConvolutionScratch, slot: usize) {
+        let half = self.mx / 2 + 1;
+        let out = &mut s.block[slot * half..(slot + 1) * half];
+        self.r2c
+            .process_with_scratch(&mut s.row, out, &mut s.fft_scratch)
+            .expect("buffer lengths match the plan");
+    }
+
+    /// Write the `rows` row spectra of the block buffer into columns jy0.. of the transposed
+    /// spectrum (blocked, so that each write touches consecutive memory).
+    fn store_block(&self, s: &mut ConvolutionScratch, jy0: usize, rows: usize) {
+        let half = self.mx / 2 + 1;
+        for kx in 0..half {
+            let column = &mut s.spectrum[kx * self.my + jy0..kx * self.my + jy0 + rows];
+            for (r, c) in column.iter_mut().enumerate() {
+                *c = s.block[r * half + kx];
+            }
+        }
+    }
+
+    /// The reverse of [`Self::store_block`].
+    fn load_block(&self, s: &mut ConvolutionScratch, jy0: usize, rows: usize) {
+        let half = self.mx / 2 + 1;
+        for kx in 0..half {
+            let column = &s.spectrum[kx * self.my + jy0..kx * self.my + jy0 + rows];
+            for (r, c) in column.iter().enumerate() {
+                s.block[r * half + kx] = *c;
+            }
+        }
+    }
+
+    /// FFT (or inverse FFT) along y of every transposed column.
+    fn transform_columns(&self, s: &mut ConvolutionScratch, inverse: bool) {
+        let plan = if inverse { &self.ifft_y } else { &self.fft_y };
+        for column in s.spectrum.chunks_exact_mut(self.my) {
+            plan.process_with_scratch(column, &mut s.fft_scratch);
+        }
+    }
+
+    /// out = C f, the displacement (m) at every cell for cell forces f (N); `f` and `out`
+    /// have nx ny entries numbered `iy * nx + ix`. Equal to
+    /// [`InfluenceKernel::apply_dense`] to round-off.
+    pub fn apply(&self, forces: &[f64], out: &mut [f64], s: &mut ConvolutionScratch) {
+        let (nx, ny) = (self.nx, self.ny);
+        assert!(
+            forces.len() == nx * ny && out.len() == nx * ny,
+            "field size must match the grid"
+        );
+        self.ensure(s);
+        let half = self.mx / 2 + 1;
+        // Rows ny.. of the padded input are zero, and so are their spectra.
+        for column in s.spectrum.chunks_exact_mut(self.my) {
+            column[ny..]
+                .iter_mut()
+                .for_each(|c| *c = Complex::default());
+        }
+        for jy0 in (0..ny).step_by(BLOCK) {
+            let rows = BLOCK.min(ny - jy0);
+            for r in 0..rows {
+                let iy = jy0 + r;
+                s.row[..nx].copy_from_slice(&forces[iy * nx..(iy + 1) * nx]);
+                s.row[nx..].iter_mut().for_each(|v| *v = 0.0);
+                self.forward_row(s, r);
+            }
+            self.store_block(s, jy0, rows);
+        }
+        self.transform_columns(s, false);
+        for (c, &k) in s.spectrum.iter_mut().zip(&self.kernel_hat) {
+            *c *= k;
+        }
+        self.transform_columns(s, true);
+        for jy0 in (0..ny).step_by(BLOCK) {
+            let rows = BLOCK.min(ny - jy0);
+            self.load_block(s, jy0, rows);
+            for r in 0..rows {
+                let iy = jy0 + r;
+                let spec = &mut s.block[r * half..(r + 1) * half];
+                // A real signal has real DC and Nyquist bins; drop the round-off.
+                spec[0].im = 0.0;
+                spec[half - 1].im = 0.0;
+                self.c2r
+                    .process_with_scratch(spec, &mut s.row, &mut s.fft_scratch)
+                    .expect("buffer lengths match the plan");
+                out[iy * nx..(iy + 1) * nx].copy_from_slice(&s.row[..nx]);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::Grid;
+
+    fn grid(nx: usize, ny: usize) -> Grid {
+        Grid {
+            nx,
+            ny,
+            dx: 2e-4,
+            dy: 1.5e-4,
+            x0: 0.0,
+            y0: 0.0,
+        }
+    }
+
+    #[test]
+    fn fast_lengths_are_even_and_5_smooth() {
+        assert_eq!(fast_even_length(1), 2);
+        assert_eq!(fast_even_length(7), 8);
+        assert_eq!(fast_even_length(511), 512);
+        assert_eq!(fast_even_length(61), 64);
+        assert_eq!(fast_even_length(33), 36);
+    }
+
+    #[test]
+    fn fft_product_equals_the_dense_product_on_awkward_sizes() {
+        // Sizes 1, 2, 3 and odd/prime ones, as faer's tests sweep awkward sizes.
+        for &(nx, ny) in &[(1, 1), (2, 1), (1, 3), (3, 2), (7, 5), (13, 17), (32, 9)] {
+            let g = grid(nx, ny);
+            let k = InfluenceKernel::new(&g, 1.15e11);
+            let conv = FftConvolution::new(&k);
+            let f: Vec<f64> = (0..nx * ny)
+                .map(|i| ((i * 7919) % 13) as f64 - 4.0)
+                .collect();
+            let (mut dense, mut fast) = (vec![0.0; nx * ny], vec![0.0; nx * ny]);
+            k.apply_dense(&f, &mut dense);
+            conv.apply(&f, &mut fast, &mut ConvolutionScratch::default());
+            let scale = dense.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (a, b) in dense.iter().zip(&fast) {
+                assert!((a - b).abs() <= 1e-12 * scale, "{nx}x{ny}: {a} vs {b}");
+            }
+        }
+    }
+}

@@ -1,0 +1,516 @@
+//! Sweeps split over the tasks of a cluster job: `sweep --shard I/N` solves a fixed 1/N of a
+//! sweep's cases into a *part file*, and `merge` checks that a set of parts is one complete
+//! sweep and assembles the table, byte for byte the table of the unsharded sweep.
+//!
+//! # Which cases a shard owns
+//!
+//! Shard I of N (1 <= I <= N) owns whole angles: the angle indices i (0-based, in increasing
+//! angle) with `i % N == I - 1`, each with all its loads ([`ShardSpec::owns_angle`]). Whole
+//! angles, so that the loads of an angle can be solved in sequence, each case warm-started
+//! from the previous load; round-robin, so that the expensive angles (near the flat) spread
+//! over all shards. The choice depends on the plan and on (I, N) only, so every task of a job
+//! array computes the same shard however often it is restarted. A sweep can be split into at
+//! most as many shards as it has angles.
+//!
+//! # Part files
+//!
+//! A part is a [`RecordLog`] (the checkpoint format, see [`tables::codec`]): a header record
+//! holding the software version, the full [`SweepPlan`] and the shard (I, N), then one record
+//! per case of the shard, `(case index, CaseResult)` in increasing case index (the index is
+//! angle-major: angle i, load j is case `i * loads + j`). It is written at once and
+//! atomically when the shard's last case is done, so its bytes depend only on the plan and
+//! the shard. While the shard runs, its checkpoint is `PART.partial`, in the same format with
+//! the records in the order they finished; `--resume` continues it as for an unsharded sweep.
+//!
+//! # Merging
+//!
+//! [`merge_parts`] refuses parts that do not belong together (another software version or
+//! plan, another N, a shard given twice, a shard missing, a shard that has not finished, a
+//! case in two parts) with a message that names the files. It then assembles the table with
+//! [`assemble_table`], the function the unsharded sweep uses. A shard solves each of its
+//! angles with the same inputs as the unsharded sweep, so the merged table is byte-identical
+//! to the unsharded sweep's.
+
+use crate::error::ContactError;
+use crate::sweep::{
+    assemble_table, checkpoint_path, solve_cases, CaseRecord, CheckpointHeader, SweepOptions,
+    SweepPlan, SOFTWARE_VERSION,
+};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::{Path, PathBuf};
+use tables::codec::{RecordLog, TailStatus};
+use tables::{CaseResult, ContactTable};
+
+/// Shard I of N: which 1/N of a sweep's cases a task computes. See the module docs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct ShardSpec {
+    index: u32,
+    count: u32,
+}
+
+impl ShardSpec {
+    /// Shard `index` of `count`, 1 <= index <= count.
+    pub fn new(index: u32, count: u32) -> Result<Self, ContactError> {
+        let spec = ShardSpec { index, count };
+        if count == 0 || index == 0 || index > count {
+            return Err(ContactError::invalid(
+                "--shard",
+                format!(
+                    "{spec}: give I/N with 1 <= I <= N, e.g. --shard 2/8 for the second of 8 shards"
+                ),
+            ));
+        }
+        Ok(spec)
+    }
+
+    /// Parse `I/N`, as given to `--shard`.
+    pub fn parse(text: &str) -> Result<Self, ContactError> {
+        let bad = || {
+            ContactError::invalid(
+                "--shard",
+                format!("'{text}' is not I/N; give two whole numbers with 1 <= I <= N, e.g. 2/8"),
+            )
+        };
+        let (i, n) = text.split_once('/').ok_or_else(bad)?;
+        let number = |s: &str| s.trim().parse::<u32>().map_err(|_| bad());
+        Self::new(number(i)?, number(n)?)
+    }
+
+    /// I, from 1.
+    pub fn index(self) -> u32 {
+        self.index
+    }
+
+    /// N, the number of shards.
+    pub fn count(self) -> u32 {
+        self.count
+    }
+
+    /// Whether this shard owns the angle with index `angle_index` (0-based), and so all of
+    /// that angle's cases.
+    pub fn owns_angle(self, angle_index: usize) -> bool {
+        angle_index % self.count as usize == (self.index - 1) as usize
+    }
+
+    /// The indices of the angles of a sweep with `angles` angles that this shard owns.
+    pub fn angle_indices(self, angles: usize) -> impl Iterator<Item = usize> {
+        ((self.index - 1) as usize..angles).step_by(self.count as usize)
+    }
+
+    /// The number of cases of `plan` this shard owns.
+    pub fn case_count(self, plan: &SweepPlan) -> usize {
+        self.angle_indices(plan.angles_rad.len()).count() * plan.loads_n.len()
+    }
+
+    /// Check that `plan` can be split into this many shards: none of them may be empty.
+    pub fn check_plan(self, plan: &SweepPlan) -> Result<(), ContactError> {
+        let angles = plan.angles_rad.len();
+        if self.count as usize > angles {
+            return Err(ContactError::invalid(
+                "--shard",
+                format!(
+                    "{self}: the sweep has {angles} angles and a shard owns whole angles, so it \
+                     can be split into at most {angles} shards; use a smaller N (and job array)"
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// A shard spec read from a file is one [`ShardSpec::new`] accepts.
+    fn is_valid(self) -> bool {
+        self.count > 0 && (1..=self.count).contains(&self.index)
+    }
+}
+
+impl fmt::Display for ShardSpec {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// What a finished shard sweep did.
+#[derive(Clone, Debug)]
+pub struct ShardSummary {
+    /// The shard.
+    pub shard: ShardSpec,
+    /// Angles the shard owns.
+    pub angles: usize,
+    /// Cases the shard owns (all of them are in the part file).
+    pub cases: usize,
+    /// Cases solved in this run.
+    pub solved: usize,
+    /// Cases taken from the checkpoint, or from a finished part file (`--resume`).
+    pub resumed: usize,
+}
+
+/// Solve the cases of `shard` and write them to the part file `options.out`.
+///
+/// As for [`crate::sweep::run_sweep`], the checkpoint is `OUT.partial` and `options.resume`
+/// continues it. With `options.resume` and no checkpoint, a finished part of the same plan
+/// and shard at `options.out` is kept as it is and nothing is solved, so that rerunning a
+/// finished task of a job array is harmless.
+pub fn run_shard_sweep(
+    plan: &SweepPlan,
+    options: &SweepOptions,
+    shard: ShardSpec,
+) -> Result<ShardSummary, ContactError> {
+    plan.validate()?;
+    shard.check_plan(plan)?;
+    let angles = shard.angle_indices(plan.angles_rad.len()).count();
+    let cases = shard.case_count(plan);
+    let header = CheckpointHeader {
+        software_version: SOFTWARE_VERSION.to_string(),
+        plan: plan.clone(),
+        shard: Some(shard),
+    };
+    if options.resume
+        && !checkpoint_path(&options.out).exists()
+        && is_finished_part(&options.out, &header, shard, cases)
+    {
+        return Ok(ShardSummary {
+            shard,
+            angles,
+            cases,
+            solved: 0,
+            resumed: cases,
+        });
+    }
+    let done = solve_cases(plan, options, Some(shard))?;
+    let records: Vec<CaseRecord> = done
+        .results
+        .iter()
+        .enumerate()
+        .filter_map(|(index, r)| {
+            r.map(|result| CaseRecord {
+                index: index as u64,
+                result,
+            })
+        })
+        .collect();
+    RecordLog::write_complete(&options.out, &header, &records)?;
+    let _ = std::fs::remove_file(checkpoint_path(&options.out));
+    Ok(ShardSummary {
+        shard,
+        angles,
+        cases: records.len(),
+        solved: done.solved,
+        resumed: done.resumed,
+    })
+}
+
+/// Whether `path` is a finished part of `shard` with this header: all `cases` of the shard,
+/// each once, in increasing order.
+fn is_finished_part(
+    path: &Path,
+    header: &CheckpointHeader,
+    shard: ShardSpec,
+    cases: usize,
+) -> bool {
+    if !path.exists() {
+        return false;
+    }
+    let Ok((found, records, TailStatus::Complete)) =
+        RecordLog::read::<CheckpointHeader, CaseRecord>(path)
+    else {
+        return false;
+    };
+    let (n, nl) = (header.plan.case_count(), header.plan.loads_n.len());
+    let owned = |r: &CaseRecord| (r.index as usize) < n && shard.owns_angle(r.index as usize / nl);
+    found == *header
+        && records.len() == cases
+        && records.windows(2).all(|w| w[0].index < w[1].index)
+        && records.iter().all(owned)
+}
+
+/// What a merge did.
+#[derive(Clone, Debug)]
+pub struct MergeSummary {
+    /// The table written.
+    pub table: ContactTable,
+    /// The number of shards (and part files) merged.
+    pub shards: u32,
+}
+
+/// A part file as read by [`merge_parts`].
+struct Part {
+    path: PathBuf,
+    shard: ShardSpec,
+    software_version: String,
+    plan: SweepPlan,
+    records: Vec<CaseRecord>,
+}
+
+/// Check that `parts` are all the shards of one sweep, assemble the table and write it to
+/// `out` (atomically, with [`tables::write_file`]). The table is the one the unsharded sweep
+/// of the same plan writes, byte for byte. Errors name the files and what is wrong with them.
+pub fn merge_parts(parts: &[PathBuf], out: &Path) -> Result<MergeSummary, ContactError> {
+    if parts.is_empty() {
+        return Err(merge_error(
+            "no part files given; pass every PART written by `sweep --shard I/N --out PART`",
+        ));
+    }
+    let parts = parts
+        .iter()
+        .map(|p| read_part(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    check_parts_belong_together(&parts)?;
+    let plan = &parts[0].plan;
+    let results = collect_cases(plan, &parts)?;
+    let model = plan.validate()?;
+    let solver = plan.solver.build()?;
+    let table = assemble_table(plan, &model, solver.as_ref(), results)?;
+    tables::write_file(out, &table)?;
+    Ok(MergeSummary {
+        table,
+        shards: parts[0].shard.count,
+    })
+}
+
+fn merge_error(detail: impl Into<String>) -> ContactError {
+    ContactError::Merge {
+        detail: detail.into(),
+    }
+}
+
+/// A file name for messages: the path as given.
+fn name(path: &Path) -> String {
+    path.display().to_string()
+}
+
+fn read_part(path: &Path) -> Result<Part, ContactError> {
+    let (header, records, tail) =
+        RecordLog::read::<CheckpointHeader, CaseRecord>(path).map_err(|e| {
+            merge_error(format!(
+                "{e}; merge takes the part files that `sweep --shard I/N --out PART` writes"
+            ))
+        })?;
+    let file = name(path);
+    if let TailStatus::DroppedIncomplete { bytes, .. } = tail {
+        return Err(merge_error(format!(
+            "{file} ends in an incomplete record ({bytes} bytes): it was cut short while being \
+             copied, or it is the checkpoint of a shard that is still running or was \
+             interrupted; copy it again, or finish the shard with `sweep ... --resume`"
+        )));
+    }
+    let Some(shard) = header.shard else {
+        return Err(merge_error(format!(
+            "{file} is the checkpoint of an unsharded sweep, not a shard part: finish it with \
+             `sweep ... --resume`, or compute parts with `sweep ... --shard I/N`"
+        )));
+    };
+    if !shard.is_valid() {
+        return Err(merge_error(format!(
+            "{file} names shard {shard}, which does not exist (the file is damaged); recompute \
+             that shard"
+        )));
+    }
+    Ok(Part {
+        path: path.to_path_buf(),
+        shard,
+        software_version: header.software_version,
+        plan: header.plan,
+        records,
+    })
+}
+
+/// Same software version (this one) and plan, the same N, each shard once, none missing.
+fn check_parts_belong_together(parts: &[Part]) -> Result<(), ContactError> {
+    let first = &parts[0];
+    let mut seen: BTreeMap<u32, &Part> = BTreeMap::new();
+    for part in parts {
+        let file = name(&part.path);
+        if part.software_version != SOFTWARE_VERSION {
+            return Err(merge_error(format!(
+                "{file} was computed by {}, but this is {SOFTWARE_VERSION}; merge with the \
+                 version that computed the shards, or recompute them with this one",
+                part.software_version
+            )));
+        }
+        if part.plan != first.plan {
+            return Err(merge_error(format!(
+                "{file} was computed with a different plan than {} ({}); every shard must come \
+                 from the same sweep command (config, --angles-deg, --loads-n, geometry, mesh \
+                 and solver flags)",
+                name(&first.path),
+                plan_difference(&first.plan, &part.plan)
+            )));
+        }
+        if part.shard.count != first.shard.count {
+            return Err(merge_error(format!(
+                "{file} is shard {} but {} is shard {}: they come from sweeps split {} and {} \
+                 ways; merge the parts of one split",
+                part.shard,
+                name(&first.path),
+                first.shard,
+                part.shard.count,
+                first.shard.count
+            )));
+        }
+        if let Some(earlier) = seen.insert(part.shard.index, part) {
+            return Err(merge_error(format!(
+                "part {file} is shard {} but {} is shard {} too; give each shard once",
+                part.shard,
+                name(&earlier.path),
+                earlier.shard
+            )));
+        }
+    }
+    let count = first.shard.count;
+    let missing: Vec<String> = (1..=count)
+        .filter(|i| !seen.contains_key(i))
+        .map(|i| format!("{i}/{count}"))
+        .collect();
+    if !missing.is_empty() {
+        let (what, verb) = if missing.len() == 1 {
+            ("shard", "is")
+        } else {
+            ("shards", "are")
+        };
+        let how = if missing.len() == 1 {
+            format!("`sweep ... --shard {}`", missing[0])
+        } else {
+            format!("`sweep ... --shard I/{count}` for each")
+        };
+        return Err(merge_error(format!(
+            "{what} {} {verb} missing ({} of {count} parts given); compute {} with {how} and \
+             merge all {count} parts",
+            missing.join(", "),
+            parts.len(),
+            if missing.len() == 1 { "it" } else { "them" },
+        )));
+    }
+    first.shard.check_plan(&first.plan)?;
+    Ok(())
+}
+
+/// Which parts of two plans differ, e.g. "geometry differs".
+fn plan_difference(a: &SweepPlan, b: &SweepPlan) -> String {
+    let mut parts = Vec::new();
+    if a.geometry != b.geometry {
+        parts.push("geometry");
+    }
+    if a.angles_rad != b.angles_rad {
+        parts.push("angles");
+    }
+    if a.loads_n != b.loads_n {
+        parts.push("loads");
+    }
+    if a.case != b.case {
+        parts.push("case settings (contact box and mesh rule)");
+    }
+    if a.solver != b.solver {
+        parts.push("solver");
+    }
+    match parts.len() {
+        0 => "the plans differ".to_string(),
+        1 => format!("{} differs", parts[0]),
+        _ => format!("{} differ", parts.join(", ")),
+    }
+}
+
+/// Every case of the plan from the parts, in case order: each record must be a case of its
+/// part's shard and appear once, and each part must hold all the cases of its shard.
+fn collect_cases(plan: &SweepPlan, parts: &[Part]) -> Result<Vec<CaseResult>, ContactError> {
+    let nl = plan.loads_n.len();
+    let n = plan.case_count();
+    let mut results: Vec<Option<(CaseResult, &Path)>> = vec![None; n];
+    let describe = |index: usize| {
+        format!(
+            "case {index} (angle {} deg, load {} N)",
+            plan.angles_rad[index / nl].to_degrees(),
+            plan.loads_n[index % nl]
+        )
+    };
+    for part in parts {
+        let file = name(&part.path);
+        for record in &part.records {
+            let index = record.index as usize;
+            if index >= n {
+                return Err(merge_error(format!(
+                    "{file} holds case {index}, but the plan has {n} cases (the file is \
+                     damaged); recompute shard {}",
+                    part.shard
+                )));
+            }
+            if !part.shard.owns_angle(index / nl) {
+                return Err(merge_error(format!(
+                    "{file} is shard {} but holds {}, which belongs to another shard (the file \
+                     is damaged); recompute shard {}",
+                    part.shard,
+                    describe(index),
+                    part.shard
+                )));
+            }
+            if let Some((_, other)) = results[index] {
+                return Err(merge_error(format!(
+                    "{} is in both {} and {file}; each case must be in one part",
+                    describe(index),
+                    name(other)
+                )));
+            }
+            results[index] = Some((record.result, &part.path));
+        }
+        let expected = part.shard.case_count(plan);
+        if part.records.len() != expected {
+            return Err(merge_error(format!(
+                "{file} holds {} of the {expected} cases of shard {}: the shard has not \
+                 finished (is it the checkpoint of an interrupted run?); finish it with \
+                 `sweep ... --shard {} --resume` and merge again",
+                part.records.len(),
+                part.shard,
+                part.shard
+            )));
+        }
+    }
+    results
+        .into_iter()
+        .enumerate()
+        .map(|(index, r)| {
+            r.map(|(result, _)| result)
+                .ok_or_else(|| merge_error(format!("{} is in none of the parts", describe(index))))
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parse_accepts_i_of_n_and_refuses_the_rest() {
+        let s = ShardSpec::parse("2/8").unwrap();
+        assert_eq!((s.index(), s.count()), (2, 8));
+        assert_eq!(s.to_string(), "2/8");
+        assert_eq!(
+            ShardSpec::parse(" 1 / 1 ").unwrap(),
+            ShardSpec::new(1, 1).unwrap()
+        );
+        for bad in [
+            "", "3", "0/4", "5/4", "1/0", "-1/4", "a/b", "1/2/3", "1.5/4",
+        ] {
+            let e = ShardSpec::parse(bad).unwrap_err().to_string();
+            assert!(e.contains("--shard") && e.contains("I/N"), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn shards_own_whole_angles_round_robin_and_cover_each_angle_once() {
+        for n in 1..=7u32 {
+            let shards: Vec<ShardSpec> = (1..=n).map(|i| ShardSpec::new(i, n).unwrap()).collect();
+            for angle in 0..23 {
+                let owners = shards.iter().filter(|s| s.owns_angle(angle)).count();
+                assert_eq!(owners, 1, "angle {angle} of {n} shards");
+            }
+            for s in &shards {
+                let listed: Vec<usize> = s.angle_indices(23).collect();
+                let owned: Vec<usize> = (0..23).filter(|&a| s.owns_angle(a)).collect();
+                assert_eq!(listed, owned);
+            }
+        }
+        let s = ShardSpec::new(2, 3).unwrap();
+        assert_eq!(s.angle_indices(8).collect::<Vec<_>>(), [1, 4, 7]);
+    }
+}

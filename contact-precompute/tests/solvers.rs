@@ -1,0 +1,154 @@
+//! The two solvers on the same contact problems: the matrix-free CG solver agrees with the
+//! clarabel QP on the same mesh, and on a fine mesh it reproduces closed-form Hertz.
+
+use contact_precompute::case::{CaseSettings, ContactModel};
+use contact_precompute::problem::{ContactProblem, ContactSolution, ContactSolver};
+use contact_precompute::solver::{CgSolver, QpSolver};
+use tables::{Geometry, WheelSurface};
+
+fn model(surface: WheelSurface) -> ContactModel {
+    let mut g = Geometry::paper();
+    g.surface = surface;
+    ContactModel::new(&g).unwrap()
+}
+
+/// The final problem of an adaptive clarabel case: a realistic mesh of at most 1600 cells.
+fn problem(m: &ContactModel, alpha_deg: f64, load: f64, cells_across: u32) -> ContactProblem {
+    let mut s = CaseSettings::default();
+    s.mesh.cells_across = cells_across;
+    let case = m
+        .solve_case(&QpSolver::default(), &s, alpha_deg.to_radians(), load)
+        .unwrap();
+    assert!(case.problem.len() <= 1600, "{} cells", case.problem.len());
+    case.problem
+}
+
+fn centre_x(p: &ContactProblem, s: &ContactSolution) -> f64 {
+    let g = &p.grid;
+    let (mut sum, mut sx) = (0.0, 0.0);
+    for iy in 0..g.ny {
+        for ix in 0..g.nx {
+            let v = s.pressure_pa[iy * g.nx + ix];
+            sum += v;
+            sx += v * g.x(ix);
+        }
+    }
+    sx / sum
+}
+
+#[test]
+fn cg_agrees_with_clarabel_on_the_same_mesh() {
+    let cases = [
+        (model(WheelSurface::Round), 0.0, 1e5, 16),
+        (model(WheelSurface::Round), 0.0, 1e5, 26),
+        (
+            model(WheelSurface::FreshFlat { length_m: 0.0927 }),
+            0.0,
+            1e5,
+            12,
+        ),
+        (
+            model(WheelSurface::FreshFlat { length_m: 0.0927 }),
+            2.5,
+            5e4,
+            16,
+        ),
+        (
+            model(WheelSurface::FreshFlat { length_m: 0.0927 }),
+            -5.5,
+            2e5,
+            16,
+        ),
+        (
+            model(WheelSurface::RoundedFlat {
+                length_m: 0.15,
+                depth_m: 2.15e-3,
+            }),
+            1.0,
+            1e5,
+            16,
+        ),
+    ];
+    for (m, alpha, load, n) in cases {
+        let p = problem(&m, alpha, load, n);
+        let qp = QpSolver::default().solve(&p, None).unwrap();
+        let cg = CgSolver::default().solve(&p, None).unwrap();
+        let pmax = qp.pressure_pa.iter().fold(0.0f64, |a, &b| a.max(b));
+        let dp = qp
+            .pressure_pa
+            .iter()
+            .zip(&cg.pressure_pa)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        let dd = (cg.approach_m / qp.approach_m - 1.0).abs();
+        let dc = (centre_x(&p, &cg) - centre_x(&p, &qp)).abs() / p.grid.dx;
+        println!(
+            "alpha {alpha:5} deg, {load:7} N, {:4} cells: delta {dd:.2e} rel, pressure {:.2e} pmax, centre {dc:.2e} dx; iterations qp {} cg {}",
+            p.len(),
+            dp / pmax,
+            qp.iterations,
+            cg.iterations
+        );
+        assert!(dd < 1e-6, "approach differs by {dd:e}");
+        assert!(
+            dp < 1e-4 * pmax,
+            "pressure differs by {:e} of pmax",
+            dp / pmax
+        );
+        assert!(dc < 1e-3, "pressure centre differs by {dc:e} cells");
+    }
+}
+
+#[test]
+fn cg_on_a_fine_mesh_matches_hertz_within_0_3pct() {
+    let m = model(WheelSurface::Round);
+    let hertz = m.hertz().solve(1e5).unwrap();
+    let mut s = CaseSettings::default();
+    s.mesh.cell_size_m = Some([1e-4, 1e-4]);
+    let case = m.solve_case(&CgSolver::default(), &s, 0.0, 1e5).unwrap();
+    // Semi-axes from the pressure's second moments, <x^2> = a^2 / 5 for Hertz's pressure.
+    let (g, p) = (&case.problem.grid, &case.solution.pressure_pa);
+    let (mut s0, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+    for iy in 0..g.ny {
+        for ix in 0..g.nx {
+            let v = p[iy * g.nx + ix];
+            s0 += v;
+            sxx += v * g.x(ix).powi(2);
+            syy += v * g.y(iy).powi(2);
+        }
+    }
+    let (a, b) = ((5.0 * sxx / s0).sqrt(), (5.0 * syy / s0).sqrt());
+    let r = case.result;
+    let errors = [
+        r.elastic_approach_m / hertz.approach_m - 1.0,
+        a / hertz.semi_axis_x_m - 1.0,
+        b / hertz.semi_axis_y_m - 1.0,
+        r.max_pressure_pa / hertz.max_pressure_pa - 1.0,
+    ];
+    println!(
+        "Hertz, 0.1 mm cells ({} cells): delta {:+.4} %, a {:+.4} %, b {:+.4} %, p0 {:+.4} %",
+        r.cells,
+        100.0 * errors[0],
+        100.0 * errors[1],
+        100.0 * errors[2],
+        100.0 * errors[3]
+    );
+    assert!(errors.iter().all(|e| e.abs() < 0.003), "{errors:?}");
+}
+
+#[test]
+fn cg_warm_start_converges_to_the_same_solution_in_fewer_iterations() {
+    let m = model(WheelSurface::FreshFlat { length_m: 0.0927 });
+    let p = problem(&m, 3.0, 1e5, 16);
+    let cold = CgSolver::default().solve(&p, None).unwrap();
+    // Start from the converged field of a nearby load, rescaled by the solver.
+    let start: Vec<f64> = cold.pressure_pa.iter().map(|v| 0.8 * v).collect();
+    let warm = CgSolver::default().solve(&p, Some(&start)).unwrap();
+    assert!((warm.approach_m / cold.approach_m - 1.0).abs() < 1e-8);
+    assert!(
+        warm.iterations < cold.iterations,
+        "{} vs {}",
+        warm.iterations,
+        cold.iterations
+    );
+}
