@@ -56,6 +56,15 @@ impl CaseSettings {
     }
 }
 
+/// What the finished lower loads of the same angle say about a case.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CasePrior {
+    /// Predicted elastic approach (m).
+    pub approach_m: f64,
+    /// The loaded patch at the previous load, and the load ratio F / F_prev (>= 1).
+    pub previous_patch: Option<(BoundingBox, f64)>,
+}
+
 /// Everything one case produced: the last problem and solution, and the table record.
 #[derive(Clone, Debug)]
 pub struct CaseSolution {
@@ -144,6 +153,25 @@ impl ContactModel {
         )
     }
 
+    /// The patch expected for `prior` (for the cell size) and the box that should contain it.
+    ///
+    /// The patch is the rigid interpenetration at half the predicted approach (exact for
+    /// Hertz, a^2 = R delta), joined with the previous load's patch grown as a Hertz patch,
+    /// by (F/F_prev)^(1/3). The box also allows the faster growth of a line contact's width,
+    /// (F/F_prev)^(1/2).
+    fn predicted_patch(&self, touch: &RigidTouch, prior: &CasePrior) -> (BoundingBox, BoundingBox) {
+        let rigid = self
+            .geometry
+            .interpenetration_box(touch, 0.5 * prior.approach_m);
+        match prior.previous_patch {
+            Some((previous, ratio)) if ratio >= 1.0 => (
+                rigid.union(&previous.scaled(ratio.cbrt())),
+                rigid.union(&previous.scaled(ratio.sqrt())),
+            ),
+            _ => (rigid, rigid),
+        }
+    }
+
     /// Solve the case (alpha rad, load N) with `solver`, from no prior knowledge.
     pub fn solve_case(
         &self,
@@ -155,18 +183,17 @@ impl ContactModel {
         self.solve_case_from(solver, settings, alpha, load_n, None)
     }
 
-    /// Solve the case with a predicted elastic approach (m), e.g. extrapolated from the
-    /// previous loads at the same angle: the box and mesh come straight from the rigid
-    /// interpenetration at half that approach (exact for Hertz: a^2 = R delta), without the
-    /// coarse locating solve, and the solver starts from the matching pressure. With `None`
-    /// the case is located from the Hertz approach by a coarse solve first.
+    /// Solve the case with what the finished lower loads of the same angle say about it
+    /// (`prior`): the box and mesh come straight from the predicted patch, without the coarse
+    /// locating solve, and the solver starts from the matching pressure. With `None` the case
+    /// is located from the Hertz approach by a coarse solve first.
     pub fn solve_case_from(
         &self,
         solver: &dyn ContactSolver,
         settings: &CaseSettings,
         alpha: f64,
         load_n: f64,
-        predicted_approach_m: Option<f64>,
+        prior: Option<&CasePrior>,
     ) -> Result<CaseSolution, ContactError> {
         if !(load_n > 0.0 && load_n.is_finite()) {
             return Err(ContactError::invalid(
@@ -183,23 +210,22 @@ impl ContactModel {
         let touch = self.geometry.rigid_touch(alpha);
         let mesh = &settings.mesh;
         let edges = self.geometry.sharp_edges_x(&touch);
-        let predicted = predicted_approach_m.filter(|d| *d > 0.0 && d.is_finite());
-        let (mut grid, mut final_mesh, mut approach) = match predicted {
-            Some(d) => {
-                let patch = self.geometry.interpenetration_box(&touch, 0.5 * d);
-                let (dx, dy) = mesh.cell_size_for(patch.extents(), mesh.cells_across);
-                let bbox = symmetric_in_y(&patch.grown(mesh.margin, dx, dy));
-                (Grid::aligned(&bbox, dx, dy, &edges), true, d)
+        let prior = prior.filter(|p| p.approach_m > 0.0 && p.approach_m.is_finite());
+        let (mut grid, mut final_mesh, mut approach) = match prior {
+            Some(prior) => {
+                let (patch, bbox) = self.predicted_patch(&touch, prior);
+                let (dx, dy) = mesh.final_cell_size(patch.extents(), holds_edge(&patch, &edges));
+                let bbox = symmetric_in_y(&bbox.grown(mesh.margin, dx, dy));
+                (Grid::aligned(&bbox, dx, dy, &edges), true, prior.approach_m)
             }
             None => {
                 let d = self.hertz.solve(load_n)?.approach_m;
                 let located = self.geometry.interpenetration_box(&touch, d);
-                let coarse = (mesh.cells_across / 2).max(8);
-                let (dx, dy) = mesh.cell_size_for(located.extents(), coarse);
+                let (dx, dy) = mesh.coarse_cell_size(located.extents());
                 (Grid::aligned(&located, dx, dy, &edges), false, d)
             }
         };
-        let mut warm = predicted.is_some();
+        let mut warm = prior.is_some();
         let (mut enlargements, mut remeshes, mut solves) = (0, 0, 0);
         loop {
             let problem = self.problem(&touch, grid, load_n, approach);
@@ -237,15 +263,17 @@ impl ContactModel {
                 );
                 continue;
             }
-            let wanted = mesh.cells_across as usize;
-            let under_resolved =
-                mesh.cell_size_m.is_none() && patch.cells_x.min(patch.cells_y) + 1 < wanted;
+            // Re-mesh a patch that came out narrower than planned by more than 15 %.
+            let at_edge = holds_edge(&patch.bbox, &edges);
+            let wanted = mesh.across(at_edge) as f64;
+            let under_resolved = mesh.cell_size_m.is_none()
+                && ((patch.cells_x.min(patch.cells_y)) as f64) < 0.85 * wanted;
             if !final_mesh || (under_resolved && remeshes < settings.max_remesh) {
                 if final_mesh {
                     remeshes += 1;
                 }
                 final_mesh = true;
-                let (dx, dy) = mesh.cell_size_for(patch.bbox.extents(), mesh.cells_across);
+                let (dx, dy) = mesh.final_cell_size(patch.bbox.extents(), at_edge);
                 let bbox = patch.bbox.grown(mesh.margin, dx, dy);
                 grid = Grid::aligned(&symmetric_in_y(&bbox), dx, dy, &edges);
                 continue;
@@ -277,6 +305,15 @@ fn start_pressure(problem: &ContactProblem, delta: f64) -> Vec<f64> {
         .iter()
         .map(|h| (0.5 * delta - h).max(0.0).sqrt())
         .collect()
+}
+
+/// Whether one of the sharp-edge positions `edges` (x, m) lies in `patch`, or within a
+/// tenth of its length of it.
+fn holds_edge(patch: &BoundingBox, edges: &[f64]) -> bool {
+    let pad = 0.1 * (patch.x[1] - patch.x[0]);
+    edges
+        .iter()
+        .any(|&x| x >= patch.x[0] - pad && x <= patch.x[1] + pad)
 }
 
 /// The geometry is symmetric about y = 0: keep boxes symmetric so the rows are too.
@@ -370,6 +407,14 @@ mod tests {
     use crate::solver::{QpSettings, QpSolver};
     use tables::WheelSurface;
 
+    /// The clarabel tests run on the coarse mesh rule.
+    fn qp_settings() -> CaseSettings {
+        CaseSettings {
+            mesh: MeshSettings::coarse(),
+            ..CaseSettings::default()
+        }
+    }
+
     fn model(surface: WheelSurface) -> ContactModel {
         let mut g = Geometry::paper();
         g.surface = surface;
@@ -402,7 +447,7 @@ mod tests {
         let m = model(WheelSurface::Round);
         let hertz = m.hertz().solve(1e5).unwrap();
         let case = m
-            .solve_case(&QpSolver::default(), &CaseSettings::default(), 0.0, 1e5)
+            .solve_case(&QpSolver::default(), &qp_settings(), 0.0, 1e5)
             .unwrap();
         let (a, b) = moment_semi_axes(&case);
         let rel = |x: f64, y: f64| (x / y - 1.0).abs();
@@ -445,7 +490,7 @@ mod tests {
         let m = ContactModel::new(&g).unwrap();
         let hertz = m.hertz().solve(6e4).unwrap();
         let case = m
-            .solve_case(&QpSolver::default(), &CaseSettings::default(), 0.0, 6e4)
+            .solve_case(&QpSolver::default(), &qp_settings(), 0.0, 6e4)
             .unwrap();
         let (a, b) = moment_semi_axes(&case);
         let rel = |x: f64, y: f64| (x / y - 1.0).abs();
@@ -461,7 +506,7 @@ mod tests {
             let case = m
                 .solve_case(
                     &QpSolver::default(),
-                    &CaseSettings::default(),
+                    &qp_settings(),
                     f64::to_radians(alpha_deg),
                     load,
                 )
@@ -485,7 +530,7 @@ mod tests {
     #[test]
     fn fresh_flat_results_are_mirror_symmetric_in_alpha() {
         let m = model(WheelSurface::FreshFlat { length_m: 0.0927 });
-        let s = CaseSettings::default();
+        let s = qp_settings();
         let a = m
             .solve_case(&QpSolver::default(), &s, 3f64.to_radians(), 8e4)
             .unwrap()
@@ -502,7 +547,7 @@ mod tests {
     #[test]
     fn halving_the_round_wheel_mesh_changes_the_approach_by_under_half_a_percent() {
         let m = model(WheelSurface::Round);
-        let mut s = CaseSettings::default();
+        let mut s = qp_settings();
         s.mesh.cells_across = 8;
         let coarse = m
             .solve_case(&QpSolver::default(), &s, 0.0, 1e5)
@@ -525,7 +570,7 @@ mod tests {
     fn the_narrowest_patch_dimension_gets_the_requested_cells() {
         let m = model(WheelSurface::FreshFlat { length_m: 0.0927 });
         let case = m
-            .solve_case(&QpSolver::default(), &CaseSettings::default(), 0.0, 1e5)
+            .solve_case(&QpSolver::default(), &qp_settings(), 0.0, 1e5)
             .unwrap();
         let r = case.result;
         let across_y = ((r.patch_y_m[1] - r.patch_y_m[0]) / r.cell_size_m[1]).round() as u32;
@@ -545,7 +590,7 @@ mod tests {
             },
         };
         let e = m
-            .solve_case(&solver, &CaseSettings::default(), 0.0, 1e5)
+            .solve_case(&solver, &qp_settings(), 0.0, 1e5)
             .unwrap_err()
             .to_string();
         assert!(e.contains("MaxIterations") && e.contains("max_iter"), "{e}");

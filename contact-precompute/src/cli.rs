@@ -60,10 +60,10 @@ struct GeometryArgs {
     /// Cell size DX or DX,DY (m), instead of the automatic mesh rule
     #[arg(long, global = true, value_name = "DX[,DY]", value_parser = parse_cell_size)]
     cell_size_m: Option<[f64; 2]>,
-    /// Cells across the narrowest patch dimension (automatic mesh rule) [default: 16]
+    /// Cells across the narrowest patch dimension (automatic mesh rule) [default: 24]
     #[arg(long, global = true, value_name = "N")]
     cells_across: Option<u32>,
-    /// Normal-contact solver: qp (clarabel, the reference) or cg [default: qp]
+    /// Normal-contact solver: cg (fast, matrix-free) or qp (clarabel, the exact reference) [default: cg]
     #[arg(long, global = true, value_name = "qp|cg")]
     solver: Option<String>,
 }
@@ -209,14 +209,15 @@ impl GeometryArgs {
     /// `config` with every flag the user gave applied on top.
     fn apply(&self, mut config: SweepConfig) -> SweepConfig {
         config.geometry = config.geometry.overridden_by(&self.input());
+        if self.solver.is_some() {
+            config.solver.kind = self.solver.clone();
+        }
+        config.use_the_solvers_mesh_rule();
         if self.cell_size_m.is_some() {
             config.case.mesh.cell_size_m = self.cell_size_m;
         }
         if let Some(n) = self.cells_across {
             config.case.mesh.cells_across = n;
-        }
-        if self.solver.is_some() {
-            config.solver.kind = self.solver.clone();
         }
         config
     }
@@ -224,7 +225,7 @@ impl GeometryArgs {
 
 fn solver_spec(config: &SweepConfig) -> Result<SolverSpec, ContactError> {
     Ok(SolverSpec {
-        kind: parse_solver(config.solver.kind.as_deref().unwrap_or("qp"))?,
+        kind: parse_solver(config.solver.kind.as_deref().unwrap_or("cg"))?,
         qp: config.solver.qp.clone(),
         cg: config.solver.cg.clone(),
     })

@@ -3,6 +3,7 @@
 
 use crate::case::CaseSettings;
 use crate::error::ContactError;
+use crate::mesh::MeshSettings;
 use crate::solver::{CgSettings, QpSettings};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -177,7 +178,7 @@ pub struct GridInput {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SolverInput {
-    /// `qp` (clarabel) or `cg`.
+    /// `cg` (default) or `qp` (clarabel).
     pub kind: Option<String>,
     /// clarabel settings.
     #[serde(default)]
@@ -207,17 +208,24 @@ pub struct SweepConfig {
 
 impl SweepConfig {
     /// The built-in `paper` preset: the paper's wheel (R 0.5 m, fresh flat 92.7 mm, crown
-    /// 0.3 m, steel), alpha from -10 to +10 deg by 0.5 deg, nine loads from 10 to 250 kN, the
-    /// default mesh rule and clarabel: 369 cases, a few minutes on 2 cores.
+    /// 0.3 m, steel), alpha from -10 to +10 deg by 0.1 deg, 25 loads from 10 to 250 kN by
+    /// 10 kN (5025 cases), the default (fine) mesh rule and the CG solver.
     pub fn paper() -> Self {
         SweepConfig {
             sweep: GridInput {
-                angles_deg: Some("-10:0.5:10".into()),
-                loads_n: Some(vec![
-                    10e3, 25e3, 50e3, 75e3, 100e3, 125e3, 150e3, 200e3, 250e3,
-                ]),
+                angles_deg: Some("-10:0.1:10".into()),
+                loads_n: Some((1..=25).map(|k| k as f64 * 10e3).collect()),
             },
             ..SweepConfig::default()
+        }
+    }
+
+    /// The default mesh rule depends on the solver: the fine rule ([`MeshSettings::default`])
+    /// for cg, the coarse one ([`MeshSettings::coarse`]) for the dense qp solve, whose memory
+    /// grows as the square of the cell count. A mesh rule the user changed is kept.
+    pub fn use_the_solvers_mesh_rule(&mut self) {
+        if self.solver.kind.as_deref() == Some("qp") && self.case.mesh == MeshSettings::default() {
+            self.case.mesh = MeshSettings::coarse();
         }
     }
 
@@ -259,7 +267,7 @@ pub fn render_toml(config: &SweepConfig) -> Result<String, ContactError> {
         rail_poisson: Some(g.rail_material.poisson),
     };
     if full.solver.kind.is_none() {
-        full.solver.kind = Some("qp".into());
+        full.solver.kind = Some("cg".into());
     }
     let body = toml::to_string_pretty(&full)
         .map_err(|e| ContactError::invalid("config", e.to_string()))?;
@@ -412,5 +420,25 @@ mod tests {
         let g = file.overridden_by(&flags);
         assert_eq!(g.wheel_radius_m, Some(0.45));
         assert_eq!(g.poisson, Some(0.28));
+    }
+
+    #[test]
+    fn the_qp_solver_defaults_to_the_coarse_mesh_and_keeps_a_users_rule() {
+        let mut c = SweepConfig::paper();
+        c.use_the_solvers_mesh_rule();
+        assert_eq!(
+            c.case.mesh,
+            MeshSettings::default(),
+            "cg keeps the fine rule"
+        );
+        c.solver.kind = Some("qp".into());
+        c.use_the_solvers_mesh_rule();
+        assert_eq!(c.case.mesh, MeshSettings::coarse());
+        let mut c = SweepConfig::paper();
+        c.solver.kind = Some("qp".into());
+        c.case.mesh.cells_across = 20;
+        c.use_the_solvers_mesh_rule();
+        assert_eq!(c.case.mesh.cells_across, 20);
+        assert_eq!(c.case.mesh.cells_along, MeshSettings::default().cells_along);
     }
 }

@@ -51,6 +51,13 @@ pub struct ConvolutionScratch {
     fft_scratch: Vec<Complex<f64>>,
 }
 
+thread_local! {
+    /// FFT planners keep the plans (twiddle factors) of the sizes they have seen: one pair per
+    /// thread, so a sweep plans each size once per worker.
+    static PLANNERS: std::cell::RefCell<(RealFftPlanner<f64>, FftPlanner<f64>)> =
+        std::cell::RefCell::new((RealFftPlanner::new(), FftPlanner::new()));
+}
+
 /// Rows transposed together: 8 complex values are two 64-byte cache lines.
 const BLOCK: usize = 8;
 
@@ -78,9 +85,7 @@ impl FftConvolution {
     pub fn new(kernel: &InfluenceKernel) -> Self {
         let (nx, ny) = kernel.shape();
         let (mx, my) = (fast_even_length(2 * nx - 1), fast_even_length(2 * ny - 1));
-        let mut real = RealFftPlanner::<f64>::new();
-        let mut complex = FftPlanner::<f64>::new();
-        let mut conv = FftConvolution {
+        let mut conv = PLANNERS.with_borrow_mut(|(real, complex)| FftConvolution {
             nx,
             ny,
             mx,
@@ -90,7 +95,7 @@ impl FftConvolution {
             fft_y: complex.plan_fft_forward(my),
             ifft_y: complex.plan_fft_inverse(my),
             kernel_hat: Vec::new(),
-        };
+        });
         // Circulant embedding: offset di sits at index di (di >= 0) or mx + di (di < 0).
         let wrap = |j: usize, n: usize, m: usize| -> Option<isize> {
             if j < n {

@@ -105,7 +105,8 @@ impl ContactGeometry {
     /// First touch of the rigid wheel at angle `alpha` (rad): maximise r(phi+alpha) cos(phi).
     pub fn rigid_touch(&self, alpha: f64) -> RigidTouch {
         let w = self.search_window();
-        let n = 4000;
+        // Samples 0.2 mrad apart or closer; the maximum is then refined between neighbours.
+        let n = ((2.0 * w / 2e-4).ceil() as usize).clamp(200, 4000);
         let step = 2.0 * w / n as f64;
         let mut best = (0.0, self.reach(alpha, 0.0));
         for k in 0..=n {
@@ -207,7 +208,8 @@ impl ContactGeometry {
         let r = self.wheel.nominal_radius();
         let half_span = r * (self.wheel.defect_half_angle().min(0.5) + (2.0 * depth / r).sqrt())
             + 4.0 * (2.0 * r * depth).sqrt();
-        let n = 4000;
+        // Samples at most 0.1 mm apart; the boundary is then found by root finding.
+        let n = ((2.0 * half_span / 1e-4).ceil() as usize).clamp(100, 4000);
         let step = 2.0 * half_span / n as f64;
         let inside = |x: f64| self.gap_at(touch, x, 0.0) < depth;
         let (mut first, mut last) = (None, None);

@@ -48,22 +48,41 @@ pub struct InfluenceKernel {
 
 impl InfluenceKernel {
     /// Kernel of `grid` for the contact modulus `effective_modulus` (Pa).
+    ///
+    /// The four corners of offset (di, dj) are the lattice points ((di +- 1/2) dx,
+    /// (dj +- 1/2) dy), shared with the neighbouring offsets, and G is odd in each argument;
+    /// so G is evaluated once per lattice point (i + 1/2, j + 1/2), i < nx, j < ny.
     pub fn new(grid: &Grid, effective_modulus: f64) -> Self {
+        let (nx, ny) = (grid.nx, grid.ny);
         let (a, b) = (0.5 * grid.dx, 0.5 * grid.dy);
+        let lattice: Vec<f64> = (0..ny)
+            .flat_map(|j| (0..nx).map(move |i| (i, j)))
+            .map(|(i, j)| corner(a + i as f64 * grid.dx, b + j as f64 * grid.dy))
+            .collect();
+        // G at corner index (i, j) for the signed lattice: index -1 is the mirror of 0.
+        let g = |i: isize, j: isize| {
+            let (si, ui) = if i < 0 {
+                (-1.0, (-1 - i) as usize)
+            } else {
+                (1.0, i as usize)
+            };
+            let (sj, uj) = if j < 0 {
+                (-1.0, (-1 - j) as usize)
+            } else {
+                (1.0, j as usize)
+            };
+            si * sj * lattice[uj * nx + ui]
+        };
         let scale = 1.0 / (std::f64::consts::PI * effective_modulus * grid.dx * grid.dy);
-        let mut values = Vec::with_capacity(grid.nx * grid.ny);
-        for dj in 0..grid.ny {
-            for di in 0..grid.nx {
-                values.push(
-                    scale * rectangle_integral(di as f64 * grid.dx, dj as f64 * grid.dy, a, b),
-                );
+        let mut values = Vec::with_capacity(nx * ny);
+        for dj in 0..ny as isize {
+            for di in 0..nx as isize {
+                // Corners X +- a = (di +- 1/2) dx sit at lattice indices di and di - 1.
+                let integral = g(di, dj) - g(di - 1, dj) - g(di, dj - 1) + g(di - 1, dj - 1);
+                values.push(scale * integral);
             }
         }
-        InfluenceKernel {
-            nx: grid.nx,
-            ny: grid.ny,
-            values,
-        }
+        InfluenceKernel { nx, ny, values }
     }
 
     /// Displacement (m) at offset (di, dj) cells per newton on the source cell.
@@ -198,6 +217,36 @@ mod tests {
         let r = 400.0;
         let i = rectangle_integral(r * 0.6, r * 0.8, a, b);
         assert!((i * r / (4.0 * a * b) - 1.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn lattice_kernel_equals_the_four_corner_formula() {
+        let grid = Grid {
+            nx: 9,
+            ny: 4,
+            dx: 7e-4,
+            dy: 3e-4,
+            x0: 0.0,
+            y0: 0.0,
+        };
+        let k = InfluenceKernel::new(&grid, 1e11);
+        let scale = 1.0 / (std::f64::consts::PI * 1e11 * grid.dx * grid.dy);
+        for dj in 0..4 {
+            for di in 0..9 {
+                let direct = scale
+                    * rectangle_integral(
+                        di as f64 * grid.dx,
+                        dj as f64 * grid.dy,
+                        0.5 * grid.dx,
+                        0.5 * grid.dy,
+                    );
+                let v = k.value(di, dj);
+                assert!(
+                    (v / direct - 1.0).abs() < 1e-12,
+                    "({di}, {dj}): {v} vs {direct}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -123,6 +123,27 @@ impl BoundingBox {
         (0.5 * (self.x[0] + self.x[1]), 0.5 * (self.y[0] + self.y[1]))
     }
 
+    /// The smallest box holding both.
+    pub fn union(&self, other: &BoundingBox) -> BoundingBox {
+        BoundingBox {
+            x: [self.x[0].min(other.x[0]), self.x[1].max(other.x[1])],
+            y: [self.y[0].min(other.y[0]), self.y[1].max(other.y[1])],
+        }
+    }
+
+    /// The box scaled by `factor` about its centre.
+    pub fn scaled(&self, factor: f64) -> BoundingBox {
+        let (cx, cy) = self.centre();
+        let (hx, hy) = (
+            0.5 * factor * (self.x[1] - self.x[0]),
+            0.5 * factor * (self.y[1] - self.y[0]),
+        );
+        BoundingBox {
+            x: [cx - hx, cx + hx],
+            y: [cy - hy, cy + hy],
+        }
+    }
+
     /// The box grown on every side by `fraction` of its extent plus `pad_x`/`pad_y`.
     pub fn grown(&self, fraction: f64, pad_x: f64, pad_y: f64) -> BoundingBox {
         let (ex, ey) = self.extents();
@@ -138,13 +159,17 @@ impl BoundingBox {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MeshSettings {
-    /// Cells across the narrowest dimension of the contact patch. Default 16: the Hertz
-    /// approach, semi-axes and peak pressure come out within 0.4 % (README validation table).
+    /// Cells across the narrowest dimension of the contact patch. Default 24.
     pub cells_across: u32,
-    /// Largest cell aspect ratio max(dx, dy)/min(dx, dy). Along the longer patch dimension
-    /// the cells are stretched up to this ratio, but never so far that the longer dimension
-    /// gets fewer than `cells_across` cells. Default 25, which bounds the cell count of the
-    /// long, narrow patch of a fresh flat in full contact (93 mm x 1.4 mm at 10 kN).
+    /// Cells across the narrowest dimension instead of `cells_across` when a sharp tread edge
+    /// (a fresh flat's end) lies in the patch: the pressure concentrates along the edge and
+    /// delta_e converges more slowly there. Default 32.
+    pub edge_cells_across: u32,
+    /// Cells along the longer dimension of the patch, at least. Default 64: a patch bounded by
+    /// a fresh flat's sharp edge converges to first order in the cell length across the edge.
+    pub cells_along: u32,
+    /// Largest cell aspect ratio max(dx, dy)/min(dx, dy), either way: where the two counts
+    /// would make cells more elongated, the coarser direction is refined. Default 4.
     pub max_aspect: f64,
     /// Margin of the potential contact box around the located patch, as a fraction of the
     /// patch extent on each side (plus one cell). Default 0.1.
@@ -154,12 +179,33 @@ pub struct MeshSettings {
 }
 
 impl Default for MeshSettings {
+    /// The fine rule (24 across, 32 at a sharp edge, 64 along, aspect <= 4): under 0.5 % mesh error on delta_e over
+    /// the paper's wheel-flat table, measured against meshes 4x finer in each direction
+    /// (README). Meant for the CG solver: 1500–4000 cells per case, 35k for a fresh flat in
+    /// full contact at 10 kN.
     fn default() -> Self {
         MeshSettings {
-            cells_across: 16,
-            max_aspect: 25.0,
+            cells_across: 24,
+            edge_cells_across: 32,
+            cells_along: 64,
+            max_aspect: 4.0,
             margin: 0.1,
             cell_size_m: None,
+        }
+    }
+}
+
+impl MeshSettings {
+    /// A coarse rule for the dense clarabel solver (16 across, 16 along, aspect <= 25): Hertz
+    /// within 0.4 %, 200–1200 cells per case, but about 1 % stiff for a fresh flat in full
+    /// contact.
+    pub fn coarse() -> Self {
+        MeshSettings {
+            cells_across: 16,
+            edge_cells_across: 16,
+            cells_along: 16,
+            max_aspect: 25.0,
+            ..MeshSettings::default()
         }
     }
 }
@@ -171,6 +217,18 @@ impl MeshSettings {
             return Err(ContactError::invalid(
                 "mesh.cells_across",
                 format!("{}; allowed 4 to 2000", self.cells_across),
+            ));
+        }
+        if !(4..=2000).contains(&self.edge_cells_across) {
+            return Err(ContactError::invalid(
+                "mesh.edge_cells_across",
+                format!("{}; allowed 4 to 2000", self.edge_cells_across),
+            ));
+        }
+        if !(1..=20000).contains(&self.cells_along) {
+            return Err(ContactError::invalid(
+                "mesh.cells_along",
+                format!("{}; allowed 1 to 20000", self.cells_along),
             ));
         }
         if !(self.max_aspect >= 1.0 && self.max_aspect <= 100.0) {
@@ -196,20 +254,47 @@ impl MeshSettings {
         Ok(())
     }
 
-    /// Cell size (dx, dy) for a patch of extents (ex, ey), with `cells` across the narrowest.
-    pub fn cell_size_for(&self, patch_extents: (f64, f64), cells: u32) -> (f64, f64) {
+    /// Cell size (dx, dy) for a patch of extents (ex, ey): `across` cells across the narrowest
+    /// dimension, at least `along` (and `across`) cells along the longer one, and no cell
+    /// with an aspect ratio above `max_aspect`. The override `cell_size_m` wins.
+    pub fn cell_size_for(&self, patch_extents: (f64, f64), across: u32, along: u32) -> (f64, f64) {
         if let Some([dx, dy]) = self.cell_size_m {
             return (dx, dy);
         }
         let (ex, ey) = patch_extents;
-        let n = cells as f64;
-        let narrow = ex.min(ey) / n;
-        let long = (ex.max(ey) / n).min(self.max_aspect * narrow);
+        let narrow = ex.min(ey) / across as f64;
+        let long = (ex.max(ey) / along.max(across) as f64).min(self.max_aspect * narrow);
+        let narrow = narrow.min(self.max_aspect * long);
         if ex <= ey {
             (narrow, long)
         } else {
             (long, narrow)
         }
+    }
+
+    /// Cells across the narrowest dimension of a patch with or without a sharp edge in it
+    /// (at an edge, never fewer than `cells_across`).
+    pub fn across(&self, at_sharp_edge: bool) -> u32 {
+        if at_sharp_edge {
+            self.edge_cells_across.max(self.cells_across)
+        } else {
+            self.cells_across
+        }
+    }
+
+    /// Cell size of the final mesh for a patch of `patch_extents`.
+    pub fn final_cell_size(&self, patch_extents: (f64, f64), at_sharp_edge: bool) -> (f64, f64) {
+        self.cell_size_for(patch_extents, self.across(at_sharp_edge), self.cells_along)
+    }
+
+    /// Cell size of the coarse locating solve: half the final counts (at least 8).
+    pub fn coarse_cell_size(&self, patch_extents: (f64, f64)) -> (f64, f64) {
+        let half = |n: u32| (n / 2).max(8);
+        self.cell_size_for(
+            patch_extents,
+            half(self.cells_across),
+            half(self.cells_along),
+        )
     }
 }
 
@@ -258,10 +343,15 @@ mod tests {
             max_aspect: 4.0,
             ..MeshSettings::default()
         };
-        let (dx, dy) = s.cell_size_for((0.09, 0.004), 20);
+        // A long thin patch: the aspect cap, not `along`, sets dx.
+        let (dx, dy) = s.cell_size_for((0.09, 0.004), 20, 20);
         assert!((dy - 0.004 / 20.0).abs() < 1e-18);
         assert!((dx / dy - 4.0).abs() < 1e-12, "aspect capped");
-        let (dx, dy) = s.cell_size_for((0.010, 0.008), 20);
-        assert!((dy - 0.008 / 20.0).abs() < 1e-18 && (dx - 0.010 / 20.0).abs() < 1e-18);
+        // A compact patch: `across` sets the narrow side, `along` the long one.
+        let (dx, dy) = s.cell_size_for((0.010, 0.008), 20, 40);
+        assert!((dy - 0.008 / 20.0).abs() < 1e-18 && (dx - 0.010 / 40.0).abs() < 1e-18);
+        // Never a cell more elongated than the cap, in either direction.
+        let (dx, dy) = s.cell_size_for((0.010, 0.009), 4, 400);
+        assert!(dy / dx <= 4.0 + 1e-12, "{dx} {dy}");
     }
 }

@@ -14,9 +14,10 @@
 //! shard only, with the shard in the checkpoint header, and writes a part file instead of a
 //! table; `merge` assembles the parts with [`assemble_table`], as [`run_sweep`] does.
 
-use crate::case::{CaseSettings, ContactModel};
+use crate::case::{CasePrior, CaseSettings, ContactModel};
 use crate::error::ContactError;
 use crate::fit::fit_power_law;
+use crate::mesh::BoundingBox;
 use crate::problem::ContactSolver;
 use crate::shard::ShardSpec;
 use crate::solver::{CgSettings, CgSolver, QpSettings, QpSolver};
@@ -253,13 +254,13 @@ pub(crate) fn solve_cases(
                         return Err(stop());
                     }
                     let load = plan.loads_n[j];
-                    let predicted = predict_approach(&plan.loads_n[..j], &row[..j], load);
+                    let prior = case_prior(&plan.loads_n[..j], &row[..j], load);
                     let case = model.solve_case_from(
                         solver.as_ref(),
                         &plan.case,
                         plan.angles_rad[i],
                         load,
-                        predicted,
+                        prior.as_ref(),
                     )?;
                     let record = CaseRecord {
                         index: (i * nl + j) as u64,
@@ -382,21 +383,31 @@ fn progress_bar(len: u64, already: u64, label: &str, show: bool) -> ProgressBar 
     bar
 }
 
-/// The elastic approach expected at `load` from the finished lower loads of one angle:
-/// a power law through the last two (exponent clamped to [1, 2.5]), or the Hertz exponent 1.5
-/// through the last one; `None` before any is finished.
-fn predict_approach(loads: &[f64], done: &[Option<CaseResult>], load: f64) -> Option<f64> {
+/// What the finished lower loads of one angle say about the case at `load`: the approach
+/// by a power law through the last two (exponent clamped to [1, 2.5]) or with the Hertz
+/// exponent 1.5 through the last one, and the last one's patch; `None` before any is done.
+fn case_prior(loads: &[f64], done: &[Option<CaseResult>], load: f64) -> Option<CasePrior> {
     let mut finished = loads
         .iter()
         .zip(done)
         .rev()
-        .filter_map(|(&f, r)| r.map(|r| (f, r.elastic_approach_m)));
-    let (f1, d1) = finished.next()?;
+        .filter_map(|(&f, r)| r.map(|r| (f, r)));
+    let (f1, r1) = finished.next()?;
+    let d1 = r1.elastic_approach_m;
     let gamma = match finished.next() {
-        Some((f2, d2)) if d2 > 0.0 && d1 > d2 => ((f1 / f2).ln() / (d1 / d2).ln()).clamp(1.0, 2.5),
+        Some((f2, r2)) if r2.elastic_approach_m > 0.0 && d1 > r2.elastic_approach_m => {
+            ((f1 / f2).ln() / (d1 / r2.elastic_approach_m).ln()).clamp(1.0, 2.5)
+        }
         _ => 1.5,
     };
-    Some(d1 * (load / f1).powf(1.0 / gamma))
+    let patch = BoundingBox {
+        x: r1.patch_x_m,
+        y: r1.patch_y_m,
+    };
+    Some(CasePrior {
+        approach_m: d1 * (load / f1).powf(1.0 / gamma),
+        previous_patch: Some((patch, load / f1)),
+    })
 }
 
 /// Fits per angle, the fine eta curve and the header, around the finished cases.

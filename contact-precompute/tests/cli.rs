@@ -57,7 +57,7 @@ fn solve_json_has_the_contract_keys() {
     ] {
         assert!(v.get(key).is_some(), "solve --json lacks {key}: {v}");
     }
-    assert_eq!(v["solver"], "qp");
+    assert_eq!(v["solver"], "cg", "cg is the default solver");
     assert_eq!(v["patch_x_m"].as_array().unwrap().len(), 2);
     assert!((v["angle_rad"].as_f64().unwrap() - 2f64.to_radians()).abs() < 1e-15);
 }

@@ -8,7 +8,10 @@ use contact_precompute::solver::QpSolver;
 use tables::{Geometry, WheelSurface};
 
 fn approach(model: &ContactModel, cells_across: u32, alpha_deg: f64, load: f64) -> (f64, u32) {
-    let mut s = CaseSettings::default();
+    let mut s = CaseSettings {
+        mesh: contact_precompute::mesh::MeshSettings::coarse(),
+        ..CaseSettings::default()
+    };
     s.mesh.cells_across = cells_across;
     let r = model
         .solve_case(&QpSolver::default(), &s, alpha_deg.to_radians(), load)
@@ -61,4 +64,64 @@ fn round_wheel_hertz_error_decreases_with_the_mesh() {
         errors.push(e);
     }
     assert!(errors[2] < errors[0] && errors[2] < 0.002);
+}
+
+/// The fine default mesh (CG), as the sweep uses it (warm-started along the loads): delta_e
+/// within 0.5 % of a sweep on a mesh 4x finer in each direction, over the flat region of the
+/// paper's table (alpha -6..6 deg by 0.2 deg, 10 to 250 kN).
+#[test]
+#[ignore = "convergence study: a minute; run scripts/convergence.sh"]
+fn fine_default_mesh_is_within_half_a_percent_of_a_4x_finer_mesh() {
+    use contact_precompute::sweep::{run_sweep, SolverSpec, SweepOptions, SweepPlan};
+    let dir = std::env::temp_dir().join(format!("cp-convergence-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let plan = |refine: u32| {
+        let mut case = CaseSettings::default();
+        case.mesh.cells_across *= refine;
+        case.mesh.edge_cells_across *= refine;
+        case.mesh.cells_along *= refine;
+        SweepPlan {
+            geometry: Geometry::paper(),
+            angles_rad: (0..=60)
+                .map(|k| (-6.0 + 0.2 * k as f64).to_radians())
+                .collect(),
+            loads_n: vec![10e3, 40e3, 70e3, 100e3, 130e3, 160e3, 190e3, 220e3, 250e3],
+            case,
+            solver: SolverSpec {
+                kind: tables::SolverKind::Cg,
+                qp: Default::default(),
+                cg: Default::default(),
+            },
+        }
+    };
+    let sweep = |refine: u32| {
+        let options = SweepOptions {
+            out: dir.join(format!("r{refine}.rmct")),
+            ..Default::default()
+        };
+        run_sweep(&plan(refine), &options).unwrap().table
+    };
+    let (fine, reference) = (sweep(1), sweep(4));
+    let mut histogram = [0usize; 5];
+    let (mut worst, mut at) = (0.0f64, 0);
+    for (k, (a, b)) in fine.cases.iter().zip(&reference.cases).enumerate() {
+        let error = (a.elastic_approach_m / b.elastic_approach_m - 1.0).abs();
+        histogram[((error / 0.001) as usize).min(4)] += 1;
+        if error > worst {
+            (worst, at) = (error, k);
+        }
+    }
+    let nl = fine.loads_n.len();
+    println!(
+        "cases by mesh error: <0.1 %: {}, 0.1-0.2 %: {}, 0.2-0.3 %: {}, 0.3-0.4 %: {}, >=0.4 %: {}",
+        histogram[0], histogram[1], histogram[2], histogram[3], histogram[4]
+    );
+    println!(
+        "largest {:.3} % at alpha {:.1} deg, {} N",
+        100.0 * worst,
+        fine.angles_rad[at / nl].to_degrees(),
+        fine.loads_n[at % nl]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(worst < 0.005);
 }

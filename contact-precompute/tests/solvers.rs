@@ -14,7 +14,10 @@ fn model(surface: WheelSurface) -> ContactModel {
 
 /// The final problem of an adaptive clarabel case: a realistic mesh of at most 1600 cells.
 fn problem(m: &ContactModel, alpha_deg: f64, load: f64, cells_across: u32) -> ContactProblem {
-    let mut s = CaseSettings::default();
+    let mut s = CaseSettings {
+        mesh: contact_precompute::mesh::MeshSettings::coarse(),
+        ..CaseSettings::default()
+    };
     s.mesh.cells_across = cells_across;
     let case = m
         .solve_case(&QpSolver::default(), &s, alpha_deg.to_radians(), load)
@@ -103,7 +106,10 @@ fn cg_agrees_with_clarabel_on_the_same_mesh() {
 fn cg_on_a_fine_mesh_matches_hertz_within_0_3pct() {
     let m = model(WheelSurface::Round);
     let hertz = m.hertz().solve(1e5).unwrap();
-    let mut s = CaseSettings::default();
+    let mut s = CaseSettings {
+        mesh: contact_precompute::mesh::MeshSettings::coarse(),
+        ..CaseSettings::default()
+    };
     s.mesh.cell_size_m = Some([1e-4, 1e-4]);
     let case = m.solve_case(&CgSolver::default(), &s, 0.0, 1e5).unwrap();
     // Semi-axes from the pressure's second moments, <x^2> = a^2 / 5 for Hertz's pressure.

@@ -1,4 +1,5 @@
-//! End to end: geometry -> sweep -> table file -> fits, interpolation and exports.
+//! End to end: geometry -> sweep -> table file -> fits, interpolation and exports, with the
+//! default solver (CG) and mesh rule.
 
 use contact_precompute::case::CaseSettings;
 use contact_precompute::config::{parse_angles_deg, GeometryInput};
@@ -16,7 +17,7 @@ fn plan(surface: WheelSurface, angles_deg: &str, loads_n: &[f64]) -> SweepPlan {
         loads_n: loads_n.to_vec(),
         case: CaseSettings::default(),
         solver: SolverSpec {
-            kind: SolverKind::Qp,
+            kind: SolverKind::Cg,
             qp: Default::default(),
             cg: Default::default(),
         },

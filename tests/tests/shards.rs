@@ -19,7 +19,7 @@ fn plan(surface: WheelSurface, angles_deg: &str, loads_n: &[f64]) -> SweepPlan {
         loads_n: loads_n.to_vec(),
         case: CaseSettings::default(),
         solver: SolverSpec {
-            kind: SolverKind::Qp,
+            kind: SolverKind::Cg,
             qp: Default::default(),
             cg: Default::default(),
         },

@@ -31,7 +31,7 @@ use tables::SolverKind;
 #[serde(deny_unknown_fields, default)]
 pub struct CgSettings {
     /// Stop when the relative change of the cell forces, sum|f - f_old| / F, falls below
-    /// this. Default 1e-10 (the approach then agrees with clarabel to ~1e-9).
+    /// this. Default 1e-8 (the approach then agrees with clarabel to ~1e-8).
     pub tolerance: f64,
     /// Iteration limit. Default 20000.
     pub max_iter: u32,
@@ -40,7 +40,7 @@ pub struct CgSettings {
 impl Default for CgSettings {
     fn default() -> Self {
         CgSettings {
-            tolerance: 1e-10,
+            tolerance: 1e-8,
             max_iter: 20_000,
         }
     }
@@ -147,7 +147,7 @@ impl ContactSolver for CgSolver {
             let den = rt - r_sum / ncf * t_sum;
             if den <= 0.0 || big_g == 0.0 {
                 // The gap is exactly level on the contact set: converged.
-                return Ok(finish(problem, f, iteration));
+                return Ok(finish(problem, f, &u, iteration));
             }
             let tau = num / den;
             // 4. Projected step and overlap cells; remember where f departs from f - tau t.
@@ -196,7 +196,7 @@ impl ContactSolver for CgSolver {
                 });
             }
             if change < self.settings.tolerance {
-                return Ok(finish(problem, f, iteration));
+                return Ok(finish(problem, f, &u, iteration));
             }
         }
         Err(SolveFailure {
@@ -206,12 +206,9 @@ impl ContactSolver for CgSolver {
     }
 }
 
-/// Pressures and the approach (mean of h + C f over the contact set) of the final forces.
-fn finish(problem: &ContactProblem, f: Vec<f64>, iterations: u32) -> ContactSolution {
-    let mut u = vec![0.0; f.len()];
-    problem
-        .convolution()
-        .apply(&f, &mut u, &mut ConvolutionScratch::default());
+/// Pressures and the approach (mean of h + u over the contact set) of the final forces f,
+/// with u = C f as kept up to date by the iteration.
+fn finish(problem: &ContactProblem, f: Vec<f64>, u: &[f64], iterations: u32) -> ContactSolution {
     let (mut sum, mut nc) = (0.0, 0usize);
     for i in 0..f.len() {
         if f[i] > 0.0 {

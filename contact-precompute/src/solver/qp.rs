@@ -30,6 +30,9 @@ pub struct QpSettings {
     pub max_iter: u32,
     /// Threads of clarabel's KKT solve. Default 1: a sweep parallelises over cases instead.
     pub threads: u32,
+    /// Largest grid the dense solve accepts. Default 6000 cells (about 0.6 GB for the matrix
+    /// and its factor); a larger grid is refused with a hint instead of exhausting memory.
+    pub max_cells: usize,
 }
 
 impl Default for QpSettings {
@@ -38,6 +41,7 @@ impl Default for QpSettings {
             tolerance: 1e-10,
             max_iter: 200,
             threads: 1,
+            max_cells: 6000,
         }
     }
 }
@@ -113,6 +117,15 @@ impl ContactSolver for QpSolver {
         _start: Option<&[f64]>,
     ) -> Result<ContactSolution, SolveFailure> {
         let n = problem.len();
+        if n > self.settings.max_cells {
+            return Err(SolveFailure {
+                status: format!(
+                    "grid of {n} cells refused: the dense clarabel solve takes at most qp.max_cells = {}",
+                    self.settings.max_cells
+                ),
+                hint: "; use --solver cg, a coarser mesh (--cells-across, --cell-size-m) or raise qp.max_cells".into(),
+            });
+        }
         let ds = problem.approach_scale_m;
         let p = upper_triangle(problem, problem.load_n / ds);
         let q: Vec<f64> = problem.gap_m.iter().map(|h| h / ds).collect();

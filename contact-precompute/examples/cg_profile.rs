@@ -1,3 +1,4 @@
+//! Profiling aid: 20 CG solves of the 256 x 256 Hertz problem (run under `perf record`).
 use contact_precompute::case::ContactModel;
 use contact_precompute::mesh::{BoundingBox, Grid};
 use contact_precompute::problem::{ContactProblem, ContactSolver};
