@@ -56,6 +56,10 @@ pub enum ContactError {
         cells: usize,
     },
 
+    /// A plot could not be written.
+    #[error(transparent)]
+    Plot(#[from] railmodal_plot::PlotError),
+
     /// Reading or writing a file failed.
     #[error("{action} {path}: {source}")]
     Io {

@@ -17,7 +17,7 @@
 //! | the angle x load sweep, checkpoint, table assembly | [`sweep`] |
 //! | sharded sweeps for clusters: part files and `merge` | [`shard`] |
 //! | the fit F = k delta_e^gamma | [`fit`] |
-//! | report and plots against Hertz | [`report`], [`plot`] |
+//! | report and plots against Hertz (plots by `railmodal-plot`) | [`report`] |
 //! | inputs, presets, TOML | [`config`] |
 //! | command line | [`cli`] |
 //!
@@ -40,7 +40,6 @@ pub mod hertz;
 pub mod influence;
 pub mod mesh;
 pub mod numeric;
-pub mod plot;
 pub mod problem;
 pub mod report;
 pub mod shard;

@@ -14,7 +14,7 @@
 //! same stiffness as Hertz there, > 1 softer).
 //!
 //! [`render_text`] prints the report as a fixed-width table; [`write_plots`] draws k, gamma,
-//! eta, e and the total approach against alpha as SVG and PNG (see [`crate::plot`]).
+//! eta, e and the total approach against alpha as SVG and PNG (drawn by `railmodal_plot`).
 //!
 //! The table stores SI units; the report shows mm, kN, GPa and degrees for reading, and its
 //! JSON form ([`Report`] serialised) keeps SI units, with the angle also in degrees
@@ -29,7 +29,7 @@ use tables::{
 };
 
 use crate::error::ContactError;
-use crate::plot::{write_figure, Figure, Series};
+use railmodal_plot::{write_figure, Figure, Series};
 
 /// The exponent of the Hertz law F = k_H delta^1.5.
 pub const HERTZ_GAMMA: f64 = 1.5;
@@ -800,7 +800,7 @@ fn representative_loads(n: usize, max: usize) -> Vec<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plot::tests::{assert_svg_and_png, TempDir};
+    use railmodal_plot::testing::{assert_svg_and_png, TempDir};
     use tables::{AngleFit, CaseResult, RigidDropCurve};
 
     /// Table angles (rad): far from the flat at both ends, the flat's centre in the middle.

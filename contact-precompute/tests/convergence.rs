@@ -1,7 +1,7 @@
-//! Mesh-convergence studies, too slow for the default suite with the dense QP solver.
-//! Run them with `scripts/convergence.sh` (or `cargo test --release -p contact-precompute
-//! --test convergence -- --ignored --nocapture`). The cheap versions of these checks run in
-//! the default suite (`case::tests`).
+//! Mesh-convergence studies. The full studies are ignored (minutes): run them with
+//! `scripts/convergence.sh` (or `cargo test --release -p contact-precompute --test convergence
+//! -- --ignored --nocapture`). Their cheap versions run in the default suite: the first test
+//! below, and `case::tests::halving_the_round_wheel_mesh_...`.
 
 use contact_precompute::case::{CaseSettings, ContactModel};
 use contact_precompute::solver::QpSolver;
@@ -18,6 +18,44 @@ fn approach(model: &ContactModel, cells_across: u32, alpha_deg: f64, load: f64) 
         .unwrap()
         .result;
     (r.elastic_approach_m, r.cells)
+}
+
+/// Mesh halving on the default (fine) rule with the default solver (CG): delta_e changes by
+/// less than 0.5 % when every cell count is doubled, for a fresh flat in full contact
+/// (alpha = 0), just off it (0.2 deg, the worst angle of the 4x study below), in edge contact
+/// (3 deg) and on the round tread (8 deg), at a light and a heavy load.
+#[test]
+fn default_mesh_halving_changes_the_fresh_flat_approach_by_under_half_a_percent() {
+    use contact_precompute::solver::CgSolver;
+    let model = ContactModel::new(&Geometry::paper()).unwrap();
+    let fine = CaseSettings::default();
+    let mut finer = CaseSettings::default();
+    finer.mesh.cells_across *= 2;
+    finer.mesh.edge_cells_across *= 2;
+    finer.mesh.cells_along *= 2;
+    let delta = |s: &CaseSettings, alpha_deg: f64, load: f64| {
+        let r = model
+            .solve_case(&CgSolver::default(), s, f64::to_radians(alpha_deg), load)
+            .unwrap()
+            .result;
+        (r.elastic_approach_m, r.cells)
+    };
+    let mut worst: f64 = 0.0;
+    for alpha_deg in [0.0, 0.2, 3.0, 8.0] {
+        for load in [10e3, 150e3] {
+            let ((d1, c1), (d2, c2)) = (
+                delta(&fine, alpha_deg, load),
+                delta(&finer, alpha_deg, load),
+            );
+            let change = (d1 / d2 - 1.0).abs();
+            println!(
+                "alpha {alpha_deg:4.1} deg, {load:>8} N: delta {d1:.6e} ({c1} cells) -> {d2:.6e} ({c2} cells): {:.3} %",
+                100.0 * change
+            );
+            worst = worst.max(change);
+        }
+    }
+    assert!(worst < 0.005, "largest change {:.3} %", 100.0 * worst);
 }
 
 /// Mesh halving (SPEC §7): delta_e changes by less than 0.5 % from 16 to 32 cells across,

@@ -1,4 +1,5 @@
-//! Small line plots written both as SVG and as PNG, for the `report` command.
+//! Small line plots written both as SVG and as PNG, shared by the railmodal tools
+//! (`contact-precompute report`, `railmodal simulate`).
 //!
 //! A [`Figure`] is a title, two axis labels and a list of [`Series`] (solid lines, dashed
 //! lines or points). [`write_figure`] draws it twice with the same layout: `DIR/STEM.svg`
@@ -13,6 +14,8 @@
 //! Text in PNGs is drawn with the DejaVu Sans font embedded in the binary
 //! (`assets/DejaVuSans.ttf`, Bitstream Vera licence in `assets/DejaVuSans-LICENSE.txt`), so
 //! no system font library is needed.
+
+#![warn(missing_docs)]
 
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -29,7 +32,6 @@ use plotters::style::{
     register_font, Color, FontStyle, IntoFont, RGBColor, ShapeStyle, TextStyle, WHITE,
 };
 
-use crate::error::ContactError;
 
 /// Width of the PNG (and of the SVG's canvas), in pixels.
 pub const WIDTH_PX: u32 = 1000;
@@ -38,6 +40,46 @@ pub const HEIGHT_PX: u32 = 700;
 
 /// Width of the legend strip on the right, in pixels.
 const LEGEND_WIDTH_PX: u32 = 240;
+/// What can go wrong when writing a figure.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// A series or the font is unusable.
+    #[error("invalid {what}: {detail}")]
+    Invalid {
+        /// The series or item at fault.
+        what: String,
+        /// What was wrong.
+        detail: String,
+    },
+    /// A file or directory could not be written.
+    #[error("{action} {path}: {source}")]
+    Io {
+        /// What was being done ("writing", "creating").
+        action: &'static str,
+        /// The file or directory.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+}
+
+impl PlotError {
+    fn invalid(what: impl Into<String>, detail: impl Into<String>) -> Self {
+        PlotError::Invalid {
+            what: what.into(),
+            detail: detail.into(),
+        }
+    }
+
+    fn io(action: &'static str, path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        PlotError::Io {
+            action,
+            path: path.into(),
+            source,
+        }
+    }
+}
+
 /// Font family every text of a figure uses (registered by [`ensure_font`]).
 const FONT: &str = "sans-serif";
 /// The embedded font (DejaVu Sans, see the module docs).
@@ -141,14 +183,14 @@ pub struct Figure {
 /// Draw `fig` into `dir/stem.svg` and `dir/stem.png` (creating `dir` if needed) and return
 /// the two paths, SVG first.
 ///
-/// Errors: [`ContactError::Io`] when a file or the directory cannot be written;
-/// [`ContactError::Invalid`] when a series has different numbers of x and y values or the
+/// Errors: [`PlotError::Io`] when a file or the directory cannot be written;
+/// [`PlotError::Invalid`] when a series has different numbers of x and y values or the
 /// plotting library fails for another reason.
-pub fn write_figure(fig: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, ContactError> {
-    std::fs::create_dir_all(dir).map_err(|e| ContactError::io("creating", dir, e))?;
+pub fn write_figure(fig: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, PlotError> {
+    std::fs::create_dir_all(dir).map_err(|e| PlotError::io("creating", dir, e))?;
     let svg_path = dir.join(format!("{stem}.svg"));
     let svg = render_svg(fig)?;
-    std::fs::write(&svg_path, svg).map_err(|e| ContactError::io("writing", &svg_path, e))?;
+    std::fs::write(&svg_path, svg).map_err(|e| PlotError::io("writing", &svg_path, e))?;
     let png_path = dir.join(format!("{stem}.png"));
     write_png(fig, &png_path)?;
     Ok(vec![svg_path, png_path])
@@ -157,7 +199,7 @@ pub fn write_figure(fig: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>
 /// Draw `fig` as an SVG document ([`WIDTH_PX`] x [`HEIGHT_PX`]) and return its text.
 ///
 /// Errors as for [`write_figure`], except that nothing is written.
-pub fn render_svg(fig: &Figure) -> Result<String, ContactError> {
+pub fn render_svg(fig: &Figure) -> Result<String, PlotError> {
     let layout = Layout::of(fig)?;
     let mut svg = String::new();
     {
@@ -170,11 +212,11 @@ pub fn render_svg(fig: &Figure) -> Result<String, ContactError> {
 }
 
 /// Draw `fig` into the PNG file `path`.
-fn write_png(fig: &Figure, path: &Path) -> Result<(), ContactError> {
+fn write_png(fig: &Figure, path: &Path) -> Result<(), PlotError> {
     let layout = Layout::of(fig)?;
     // Opening the file first turns the common failures (no permission, not a directory)
     // into a plain IO error; the bitmap backend's own errors are harder to read.
-    std::fs::File::create(path).map_err(|e| ContactError::io("writing", path, e))?;
+    std::fs::File::create(path).map_err(|e| PlotError::io("writing", path, e))?;
     let root = BitMapBackend::new(path, (WIDTH_PX, HEIGHT_PX)).into_drawing_area();
     draw_figure(fig, &layout, &root).map_err(|e| png_failed(path, e))?;
     root.present().map_err(|e| png_failed(path, e))
@@ -190,10 +232,10 @@ struct Layout {
 
 impl Layout {
     /// Check the series, register the font and choose the ranges.
-    fn of(fig: &Figure) -> Result<Self, ContactError> {
+    fn of(fig: &Figure) -> Result<Self, PlotError> {
         for s in &fig.series {
             if s.x.len() != s.y.len() {
-                return Err(ContactError::invalid(
+                return Err(PlotError::invalid(
                     format!("plot series \"{}\" of \"{}\"", s.label, fig.title),
                     format!(
                         "it has {} x values but {} y values; they must be as many",
@@ -218,7 +260,7 @@ impl Layout {
 }
 
 /// Register the embedded font under [`FONT`], once per process.
-fn ensure_font() -> Result<(), ContactError> {
+fn ensure_font() -> Result<(), PlotError> {
     static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
     REGISTERED
         .get_or_init(|| {
@@ -226,7 +268,7 @@ fn ensure_font() -> Result<(), ContactError> {
                 .map_err(|_| "the embedded font assets/DejaVuSans.ttf is not a valid font".into())
         })
         .clone()
-        .map_err(|detail| ContactError::invalid("plot font", detail))
+        .map_err(|detail| PlotError::invalid("plot font", detail))
 }
 
 /// The drawable points of a series, in plot coordinates (log10 of y on a log axis), split
@@ -397,8 +439,8 @@ fn draw_sample<DB: DrawingBackend>(
 }
 
 /// A drawing failure that is not a file error.
-fn plot_failed(path: &Path, error: &dyn std::error::Error) -> ContactError {
-    ContactError::invalid(
+fn plot_failed(path: &Path, error: &dyn std::error::Error) -> PlotError {
+    PlotError::invalid(
         format!("plot {}", path.display()),
         format!("the plotting library failed: {error}"),
     )
@@ -410,30 +452,30 @@ fn plot_failed(path: &Path, error: &dyn std::error::Error) -> ContactError {
 fn png_failed<E: std::error::Error + Send + Sync>(
     path: &Path,
     error: DrawingAreaErrorKind<E>,
-) -> ContactError {
+) -> PlotError {
     match error {
         DrawingAreaErrorKind::BackendError(e) => {
-            ContactError::io("writing", path, std::io::Error::other(e.to_string()))
+            PlotError::io("writing", path, std::io::Error::other(e.to_string()))
         }
         other => plot_failed(path, &other),
     }
 }
 
-#[cfg(test)]
-pub(crate) mod tests {
-    use super::*;
+/// Helpers for the tests of crates that write figures.
+pub mod testing {
+    use std::path::{Path, PathBuf};
     use std::sync::atomic::{AtomicUsize, Ordering};
 
     /// A fresh directory under the system's temporary directory, removed on drop.
-    pub(crate) struct TempDir(PathBuf);
+    pub struct TempDir(PathBuf);
 
     impl TempDir {
         /// A new, empty directory whose name contains `name`.
-        pub(crate) fn new(name: &str) -> Self {
+        pub fn new(name: &str) -> Self {
             static COUNTER: AtomicUsize = AtomicUsize::new(0);
             let n = COUNTER.fetch_add(1, Ordering::Relaxed);
             let path = std::env::temp_dir().join(format!(
-                "contact-precompute-{}-{n}-{name}",
+                "railmodal-plot-{}-{n}-{name}",
                 std::process::id()
             ));
             let _ = std::fs::remove_dir_all(&path);
@@ -442,7 +484,7 @@ pub(crate) mod tests {
         }
 
         /// The directory.
-        pub(crate) fn path(&self) -> &Path {
+        pub fn path(&self) -> &Path {
             &self.0
         }
     }
@@ -454,16 +496,23 @@ pub(crate) mod tests {
     }
 
     /// The first bytes of every PNG file.
-    pub(crate) const PNG_SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A];
+    pub const PNG_SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A];
 
     /// Check that `files` are a non-empty SVG and a PNG, in that order.
-    pub(crate) fn assert_svg_and_png(files: &[PathBuf]) {
+    pub fn assert_svg_and_png(files: &[PathBuf]) {
         assert_eq!(files.len(), 2, "{files:?}");
         let svg = std::fs::read_to_string(&files[0]).expect("the SVG is UTF-8 text");
         assert!(svg.contains("<svg"), "{}", files[0].display());
         let png = std::fs::read(&files[1]).unwrap();
         assert!(png.starts_with(&PNG_SIGNATURE), "{}", files[1].display());
     }
+
+}
+
+#[cfg(test)]
+mod tests {
+    use super::testing::{assert_svg_and_png, TempDir};
+    use super::*;
 
     fn figure(series: Vec<Series>, log_y: bool) -> Figure {
         Figure {
@@ -556,7 +605,7 @@ pub(crate) mod tests {
         let dir = TempDir::new("mismatch");
         let fig = figure(vec![Series::line("bad", vec![0.0, 1.0], vec![1.0])], false);
         let err = write_figure(&fig, dir.path(), "bad").unwrap_err();
-        assert!(matches!(err, ContactError::Invalid { .. }), "{err}");
+        assert!(matches!(err, PlotError::Invalid { .. }), "{err}");
         assert!(
             err.to_string().contains("2 x values but 1 y values"),
             "{err}"
@@ -573,6 +622,6 @@ pub(crate) mod tests {
             false,
         );
         let err = write_figure(&fig, &file, "x").unwrap_err();
-        assert!(matches!(err, ContactError::Io { .. }), "{err}");
+        assert!(matches!(err, PlotError::Io { .. }), "{err}");
     }
 }
