@@ -15,7 +15,7 @@
 
 use crate::error::ContactError;
 use crate::mesh::{BoundingBox, Grid};
-use crate::numeric::{brent_root, golden_max};
+use tables::numeric::{brent_root, golden_max};
 use crate::wheel::Wheel;
 use tables::Geometry;
 

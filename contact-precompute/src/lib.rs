@@ -39,7 +39,6 @@ pub mod geometry;
 pub mod hertz;
 pub mod influence;
 pub mod mesh;
-pub mod numeric;
 pub mod problem;
 pub mod report;
 pub mod shard;

@@ -121,6 +121,7 @@ pub mod codec;
 pub mod error;
 pub mod export;
 pub mod interp;
+pub mod numeric;
 pub mod model;
 pub mod validate;
 

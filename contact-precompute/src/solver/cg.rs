@@ -16,7 +16,7 @@
 //!
 //! C f is not recomputed each iteration: f changes by -tau t (whose image C t is already
 //! known) plus the few cells the projection moved, so u = C f is updated from those, and
-//! recomputed by FFT every 32 iterations or when many cells moved. One FFT product per
+//! recomputed by FFT every 32 iterations or when more than a few cells moved. One FFT product per
 //! iteration instead of two.
 //!
 //! The approach is recovered at the end as the mean of h + C f over the contact set.
@@ -25,6 +25,11 @@ use crate::convolution::ConvolutionScratch;
 use crate::problem::{ContactProblem, ContactSolution, ContactSolver, SolveFailure};
 use serde::{Deserialize, Serialize};
 use tables::SolverKind;
+
+/// Most cells the projection may move before u = C f is recomputed by FFT instead of being
+/// corrected column by column (measured on the 256 x 256 Hertz benchmark: 4 gives the fewest
+/// iterations and the shortest time of 2, 4, 8 and 24).
+const MAX_SPARSE_CORRECTIONS: usize = 4;
 
 /// Settings of the CG solve. Every field has a documented default.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -179,7 +184,9 @@ impl ContactSolver for CgSolver {
                 change += (f[i] - f_old[i]).abs();
             }
             change /= load;
-            if iteration % 32 == 0 || corrections.len() > 24 {
+            // Each corrected cell costs a full pass over u (a kernel column); beyond a few, one
+            // FFT product is cheaper and also exact.
+            if iteration % 32 == 0 || corrections.len() > MAX_SPARSE_CORRECTIONS {
                 conv.apply(&f, &mut u, &mut scratch);
             } else {
                 for &(j, df) in &corrections {
