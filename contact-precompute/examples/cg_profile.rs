@@ -37,6 +37,9 @@ fn main() {
             p.approach_scale_m,
         );
         let s = solver.solve(&fresh, None).unwrap();
+        if std::env::var_os("CG_ITERS").is_some() {
+            eprintln!("{} iterations", s.iterations);
+        }
         std::hint::black_box(s);
     }
     println!("{:?} per solve", t.elapsed() / 20);

@@ -15,8 +15,8 @@
 
 use crate::error::ContactError;
 use crate::mesh::{BoundingBox, Grid};
-use tables::numeric::{brent_root, golden_max};
 use crate::wheel::Wheel;
+use tables::numeric::{brent_root, golden_max};
 use tables::Geometry;
 
 /// Rigid contact geometry of one wheel and rail.

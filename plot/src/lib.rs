@@ -32,7 +32,6 @@ use plotters::style::{
     register_font, Color, FontStyle, IntoFont, RGBColor, ShapeStyle, TextStyle, WHITE,
 };
 
-
 /// Width of the PNG (and of the SVG's canvas), in pixels.
 pub const WIDTH_PX: u32 = 1000;
 /// Height of the PNG (and of the SVG's canvas), in pixels.
@@ -474,10 +473,8 @@ pub mod testing {
         pub fn new(name: &str) -> Self {
             static COUNTER: AtomicUsize = AtomicUsize::new(0);
             let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-            let path = std::env::temp_dir().join(format!(
-                "railmodal-plot-{}-{n}-{name}",
-                std::process::id()
-            ));
+            let path = std::env::temp_dir()
+                .join(format!("railmodal-plot-{}-{n}-{name}", std::process::id()));
             let _ = std::fs::remove_dir_all(&path);
             std::fs::create_dir_all(&path).expect("create a temporary directory");
             TempDir(path)
@@ -506,7 +503,6 @@ pub mod testing {
         let png = std::fs::read(&files[1]).unwrap();
         assert!(png.starts_with(&PNG_SIGNATURE), "{}", files[1].display());
     }
-
 }
 
 #[cfg(test)]

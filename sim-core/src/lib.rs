@@ -8,6 +8,7 @@
 //! | stage | module |
 //! |-------|--------|
 //! | beam cross-sections and materials (Table 1) | [`beam`] |
+//! | track layout and settings | [`track`] |
 //! | rail modes: analytic free-free Timoshenko beam | [`rail_modes`] |
 //! | sleeper modes: analytic free-free Euler beam on Winkler foundation | [`sleeper_modes`] |
 //! | mode shapes tabulated for evaluation at moving points | [`mode_table`] |
@@ -15,8 +16,15 @@
 //! | railpad force laws, eq. (10) | [`railpad`] |
 //! | ballast: linear Winkler, tension-less, voided sleepers | [`ballast`] |
 //! | the vehicle: rigid bodies on linear suspensions, eq. (7) | [`vehicle`] |
+//! | wheel–rail contact: Hertz, eq. (8), or a table, eq. (9) | [`contact`] |
 //! | wheel flats, out-of-roundness, corrugation, roughness | [`irregularity`] |
 //! | time integration: adaptive Runge–Kutta and fixed-step RK4 | [`integrate`] |
+//! | the scenario file (TOML) and the built-in benchmark | [`scenario`] |
+//! | the assembled model and its right-hand side, eqs. (1)–(7) | [`model`] |
+//! | a run: static equilibrium, integration, history.csv, summary.json | [`simulate`] |
+//! | plots of a run | [`plots`] |
+//! | the energy balance of a run (a test invariant) | [`energy`] |
+//! | the `railmodal` command line | [`cli`] |
 //!
 //! Conventions (SPEC §3): x along the rail in the direction of travel, y transverse, z up; SI
 //! units inside.
@@ -27,14 +35,22 @@
 
 pub mod ballast;
 pub mod beam;
+pub mod cli;
+pub mod contact;
+pub mod energy;
 pub mod error;
 pub mod fe;
 pub mod integrate;
 pub mod irregularity;
 pub mod mode_table;
+pub mod model;
+pub mod plots;
 pub mod rail_modes;
 pub mod railpad;
+pub mod scenario;
+pub mod simulate;
 pub mod sleeper_modes;
+pub mod track;
 pub mod vehicle;
 
 pub use error::SimError;

@@ -121,8 +121,8 @@ pub mod codec;
 pub mod error;
 pub mod export;
 pub mod interp;
-pub mod numeric;
 pub mod model;
+pub mod numeric;
 pub mod validate;
 
 #[cfg(test)]

@@ -1,1 +1,23 @@
-//! (in progress)
+//! Finite-element beams: the reference model against which the modal (analytic) model is
+//! validated (SPEC §6–7), and the building blocks of the FE track model.
+//!
+//! - [`element`]: two-node element matrices — the interdependent-interpolation Timoshenko element
+//!   (Friedman & Kosmatka 1993; consistent mass with rotary inertia) and the Euler–Bernoulli
+//!   Hermite element with a consistent Winkler foundation (Przemieniecki 1968);
+//! - [`band`]: symmetric banded storage and its LDLᵀ factorisation;
+//! - [`beam`]: assembly of uniform free-free beams;
+//! - [`eigen`]: lowest eigenvalues by Sturm-sequence bisection, eigenvectors by inverse iteration,
+//!   a dense cross-check;
+//! - [`quadrature`]: Gauss–Legendre rules;
+//! - [`track`]: the FE reference model of the whole track (both rails, sleepers, pads, ballast).
+
+pub mod band;
+pub mod beam;
+pub mod eigen;
+pub mod element;
+pub mod quadrature;
+pub mod track;
+
+pub use band::{BandLdlt, SymBandMatrix};
+pub use beam::{euler_winkler_beam, timoshenko_beam, BeamFe};
+pub use eigen::{count_below, dense_eigenvalues, eigenvector, lowest_eigenvalues};

@@ -1,0 +1,185 @@
+//! Wall time of the benchmark scenario (SPEC §8: "faster than real time on one core").
+//!
+//! Cases, each 1 s simulated at 100 km/h (27.8 m of travel) with Hertz contact and the
+//! benchmark's rounded flat (150 mm x 2.15 mm) on wheel 1, default solver (Tsit5, rtol 1e-6,
+//! atol 1e-9, max step 0.1 ms), contact forces sampled at the default 20 kHz:
+//!
+//! | case | track | rail modes | states |
+//! | --- | --- | --- | --- |
+//! | `wheelset` | the benchmark: 51 sleepers, 32.5 m | 90 | 1290 |
+//! | `car` | 101 sleepers, 65 m (*) | 90 | 2214 |
+//! | `car-180` | 101 sleepers, 65 m (*) | 180 (the benchmark's modes per metre) | 2574 |
+//!
+//! (*) The car's wheelsets span 20.5 m: with the rear wheelset starting mid third bay, 1 s at
+//! 100 km/h needs 1.6 + 20.5 + 27.8 m of rail, more than the benchmark's 32.5 m; 101 sleepers
+//! (65 m) hold it. With 90 modes the longer rail's modes are twice as sparse (about half the
+//! frequency range of the benchmark); `car-180` keeps the benchmark's modal density.
+//!
+//! What is timed: the time integration from the static equilibrium (built and solved before
+//! the clock starts), with an observer that evaluates the forces at every output sample and
+//! stores the contact forces in memory, as `simulate::run` does, but writes no `history.csv`
+//! (the row formatting and writing cost is measured separately, once, in the table:
+//! the `simulate::run` row, which writes history.csv and summary.json to a temporary folder).
+//! The integration is single-threaded.
+//!
+//! Run: `cargo bench -p sim-core --bench simulate`. A table (one run per case) is printed
+//! first; then criterion measures each case with 10 samples of one run each
+//! (`cargo bench -p sim-core --bench simulate -- wheelset` for one case).
+
+use std::hint::black_box;
+use std::ops::ControlFlow;
+use std::time::{Duration, Instant};
+
+use criterion::{Criterion, SamplingMode};
+use sim_core::integrate::{integrate, OdeSystem, Stats, TimeSpan};
+use sim_core::model::Model;
+use sim_core::scenario::Scenario;
+use sim_core::simulate::{run, RunOptions};
+use sim_core::vehicle::VehicleKind;
+
+/// Simulated time of every case (s).
+const SIMULATED_S: f64 = 1.0;
+
+/// The scenario of a case.
+fn scenario(case: &str) -> Scenario {
+    let mut s = Scenario::benchmark();
+    s.output.plots = false;
+    s.run.speed_kmh = 100.0;
+    s.run.duration_s = Some(SIMULATED_S);
+    match case {
+        "wheelset" => {}
+        "car" | "car-180" => {
+            s.vehicle.kind = VehicleKind::Car;
+            s.track.sleepers = 101;
+            s.output.rail_seat_sleepers = vec![51];
+            if case == "car-180" {
+                s.track.rail_modes = 180;
+            }
+        }
+        _ => unreachable!("unknown case {case}"),
+    }
+    s
+}
+
+/// A built model and its static equilibrium (not timed).
+struct Prepared {
+    scenario: Scenario,
+    model: Model,
+    y0: Vec<f64>,
+}
+
+fn prepare(case: &str) -> Prepared {
+    let scenario = scenario(case);
+    let mut model = Model::new(&scenario).expect("valid benchmark scenario");
+    model
+        .check_wheels_on_the_track(SIMULATED_S)
+        .expect("the track holds the whole run");
+    let y0 = model
+        .static_equilibrium()
+        .expect("static equilibrium")
+        .state;
+    Prepared {
+        scenario,
+        model,
+        y0,
+    }
+}
+
+/// One timed run: the integration with in-memory outputs. Returns the work counters and the
+/// largest contact force.
+fn simulate(p: &mut Prepared) -> (Stats, f64) {
+    let dt = 1.0 / p.scenario.run.output_rate_hz;
+    let span = TimeSpan::new(0.0, SIMULATED_S, dt);
+    let nw = p.model.wheel_count();
+    let mut forces = Vec::with_capacity(nw * (span.sample_count() as usize + 1));
+    let mut scratch = vec![0.0; p.model.dim()];
+    let mut observer = |m: &mut Model, t: f64, y: &[f64]| {
+        m.rhs(t, y, &mut scratch);
+        forces.extend_from_slice(&m.forces.contact_n);
+        ControlFlow::Continue(())
+    };
+    let out = integrate(
+        &mut p.model,
+        &p.scenario.solver,
+        &span,
+        &p.y0,
+        &mut observer,
+    )
+    .expect("the benchmark run finishes");
+    let peak = forces.iter().fold(0.0f64, |m, &f| m.max(f));
+    (out.stats, black_box(peak))
+}
+
+const CASES: [&str; 3] = ["wheelset", "car", "car-180"];
+
+fn table() {
+    println!(
+        "\n{:<28} {:>7} {:>8} {:>9} {:>10} {:>10} {:>14}",
+        "case (1 s at 100 km/h)", "states", "steps", "rhs", "peak kN", "wall s", "sim s / wall s"
+    );
+    for case in CASES {
+        let mut p = prepare(case);
+        let states = p.model.dim();
+        let started = Instant::now();
+        let (stats, peak) = simulate(&mut p);
+        let wall = started.elapsed().as_secs_f64();
+        println!(
+            "{:<28} {:>7} {:>8} {:>9} {:>10.1} {:>10.3} {:>14.3}",
+            case,
+            states,
+            stats.accepted_steps,
+            stats.rhs_evals,
+            peak / 1e3,
+            wall,
+            SIMULATED_S / wall
+        );
+    }
+    // The whole library run, with history.csv (20 kHz) and summary.json.
+    let s = scenario("wheelset");
+    let dir = std::env::temp_dir().join(format!("railmodal-bench-simulate-{}", std::process::id()));
+    let started = Instant::now();
+    let r = run(
+        &s,
+        &RunOptions {
+            out: dir.clone(),
+            progress: false,
+        },
+    )
+    .expect("the benchmark run finishes");
+    let total = started.elapsed().as_secs_f64();
+    println!(
+        "{:<28} {:>7} {:>8} {:>9} {:>10.1} {:>10.3} {:>14.3}   (integration + CSV {:.3} s; \
+         model, modes, static solve {:.3} s)",
+        "wheelset, simulate::run",
+        r.summary.states,
+        r.summary.steps,
+        r.summary.rhs_evaluations,
+        r.summary.peak_contact_force_n[0] / 1e3,
+        total,
+        SIMULATED_S / total,
+        r.summary.wall_time_s,
+        total - r.summary.wall_time_s
+    );
+    std::fs::remove_dir_all(&dir).ok();
+    println!();
+}
+
+fn main() {
+    let mut c = Criterion::default()
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(1))
+        .measurement_time(Duration::from_secs(1))
+        .configure_from_args();
+    // The table unless criterion is only listing or filtering to a case.
+    if !std::env::args().any(|a| a == "--list") {
+        table();
+    }
+    let mut group = c.benchmark_group("simulate 1 s at 100 km/h");
+    group.sampling_mode(SamplingMode::Flat);
+    for case in CASES {
+        let mut p = prepare(case);
+        group.bench_function(case, |b| b.iter(|| simulate(&mut p)));
+    }
+    group.finish();
+    c.final_summary();
+}

@@ -1,0 +1,757 @@
+//! The assembled vehicle–track model and its right-hand side: eqs. (1), (2), (4), (6), (7).
+//!
+//! The state vector is, in this order,
+//!
+//! | block | size | what |
+//! | --- | --- | --- |
+//! | rail r = 0, 1 | 2 n_r each | q_rm then p_rm, eq. (6) |
+//! | sleeper s = 0 .. N_s − 1 | 2 n_s each | q_sn then p_sn, eq. (4) |
+//! | vehicle | 2 n_v | w then ẇ, eq. (7) |
+//!
+//! with the paper's first-order modal form q̇ = −2ζω q + p, ṗ = −ω² q + f (so q̇ = p − 2ζω q).
+//! Signs, z up: a railpad in compression pushes its rail up and its sleeper down; a contact
+//! force pushes its rail down and its wheel up. So the modal forces are
+//! f_rm = Σ_s F_p φ_m(b_s) − Σ_w F_c φ_m(x_c) for the rails (eq. (2) with z up) and
+//! f_sn = −Σ_r F_p ψ_n(±d_r) + (nonlinear ballast corrections) for the sleepers (eq. (1)).
+//!
+//! The compression of a wheel is δ = (v + r) − (w + η) ([`crate::irregularity::compression`]):
+//! v the rail displacement and r the rail irregularity at the contact point, w the wheel's
+//! vertical displacement and η its rigid drop (flat, out-of-roundness). With a contact table,
+//! η(α) and the pressure-centre offset e(α, F) come from the table and the contact point is
+//! x_c = x_wheel + e; e is evaluated with the force at x_wheel, then the force again at x_c.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::ballast::Ballast;
+use crate::contact::WheelRailContact;
+use crate::integrate::OdeSystem;
+use crate::irregularity::{compression, Irregularities};
+use crate::mode_table::ModeTable;
+use crate::rail_modes::{RailModes, DEFAULT_TABLE_SPACING_M};
+use crate::railpad::Railpad;
+use crate::scenario::Scenario;
+use crate::sleeper_modes::SleeperModes;
+use crate::vehicle::Vehicle;
+use crate::SimError;
+
+/// What the right-hand side computed at one state: the interaction forces.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Forces {
+    /// Contact force per wheel (N, >= 0).
+    pub contact_n: Vec<f64>,
+    /// Contact point x_c per wheel (m).
+    pub contact_x_m: Vec<f64>,
+    /// Rail displacement at each wheel's contact point (m, z up).
+    pub rail_z_m: Vec<f64>,
+    /// Wheel vertical displacement per wheel (m, z up).
+    pub wheel_z_m: Vec<f64>,
+    /// Compression per wheel (m).
+    pub compression_m: Vec<f64>,
+    /// Railpad force, `[r * N_s + s]` (N, compression > 0).
+    pub railpad_n: Vec<f64>,
+}
+
+/// The model, built once from a [`Scenario`].
+pub struct Model {
+    /// Modes per rail (2 rigid + elastic).
+    pub rail_mode_count: usize,
+    /// Modes per sleeper (2 rigid + elastic).
+    pub sleeper_mode_count: usize,
+    /// Number of sleepers.
+    pub sleeper_count: usize,
+    pub(crate) rail_length: f64,
+    pub(crate) rail_omega2: Vec<f64>,
+    pub(crate) rail_c: Vec<f64>,
+    pub(crate) sleeper_omega2: Vec<f64>,
+    pub(crate) sleeper_c: Vec<f64>,
+    /// φ_m(b_s), `[s * n_r + m]`.
+    pub(crate) seat_phi: Vec<f64>,
+    /// ψ_n(y_r) for r = 0, 1, `[r * n_s + n]`.
+    pub(crate) seat_psi: Vec<f64>,
+    /// ψ_n at the ballast quadrature points, point-major (only with nonlinear ballast).
+    pub(crate) ballast_psi: Vec<f64>,
+    pub(crate) rail_table: ModeTable,
+    pub(crate) pad: Railpad,
+    pub(crate) ballast: Ballast,
+    /// The vehicle.
+    pub vehicle: Vehicle,
+    /// The contact law.
+    pub contact: WheelRailContact,
+    /// Irregularities.
+    pub irregularities: Irregularities,
+    pub(crate) speed: f64,
+    /// x of each wheel at t = 0 (m).
+    pub(crate) wheel_x0: Vec<f64>,
+    /// Rail of each wheel.
+    pub(crate) wheel_rail: Vec<usize>,
+    scratch: Scratch,
+    /// The last computed forces (filled by every right-hand-side evaluation).
+    pub forces: Forces,
+    /// Branches the non-smooth laws took at the last right-hand side (see [`OdeSystem::regime`]).
+    regime: u64,
+}
+
+#[derive(Default)]
+struct Scratch {
+    qd: Vec<f64>,
+    phi: Vec<f64>,
+    seat_v: Vec<f64>,
+    seat_vd: Vec<f64>,
+    wheel_acc: Vec<f64>,
+    ballast_u: Vec<f64>,
+    ballast_ud: Vec<f64>,
+    ballast_f: Vec<f64>,
+}
+
+impl Model {
+    /// Build the model of `scenario` (validated first).
+    pub fn new(scenario: &Scenario) -> Result<Self, SimError> {
+        scenario.validate()?;
+        let t = &scenario.track;
+        let rail_length = t.rail_length_m();
+        let rail = RailModes::new(&t.rail, rail_length, t.rail_modes)?;
+        let rail_table = rail.table(DEFAULT_TABLE_SPACING_M)?;
+        let sleeper = SleeperModes::new(
+            &t.sleeper,
+            t.sleeper_length_m,
+            t.ballast.stiffness_n_per_m2,
+            t.ballast.damping_n_s_per_m2,
+            t.sleeper_modes,
+        )?;
+        let (nr, ns, n_s) = (rail.len(), sleeper.len(), t.sleepers);
+        let rail_omega2 = rail.angular_frequencies().iter().map(|w| w * w).collect();
+        let rail_c = rail.damping_coefficients(t.rail_damping_ratio);
+        let sleeper_omega2 = sleeper
+            .angular_frequencies()
+            .iter()
+            .map(|w| w * w)
+            .collect();
+        let sleeper_c = sleeper.damping_coefficients().to_vec();
+        let mut seat_phi = vec![0.0; n_s * nr];
+        for s in 0..n_s {
+            for m in 0..nr {
+                seat_phi[s * nr + m] = rail.displacement(m, t.sleeper_x_m(s));
+            }
+        }
+        let mut seat_psi = vec![0.0; 2 * ns];
+        for r in 0..2 {
+            for n in 0..ns {
+                seat_psi[r * ns + n] = sleeper.displacement(n, t.rail_y_m(r));
+            }
+        }
+        let ballast = Ballast::new(&t.ballast, n_s, t.sleeper_length_m)?;
+        let ballast_psi = ballast
+            .quadrature()
+            .points()
+            .iter()
+            .flat_map(|&y| (0..ns).map(move |n| (y, n)))
+            .map(|(y, n)| sleeper.displacement(n, y))
+            .collect();
+        let vehicle = Vehicle::new(&scenario.vehicle)?;
+        if (scenario.vehicle.wheel_lateral_half_spacing_m - t.rail_seat_m).abs() > 1e-9 {
+            return Err(SimError::invalid(
+                "vehicle.wheel_lateral_half_spacing_m",
+                format!(
+                    "{} m; the wheels run on the rails, so it must equal track.rail_seat_m = {} m",
+                    scenario.vehicle.wheel_lateral_half_spacing_m, t.rail_seat_m
+                ),
+            ));
+        }
+        let contact = WheelRailContact::new(&scenario.contact)?;
+        let irregularities = Irregularities::new(&scenario.irregularity, vehicle.wheel_count())?;
+        let start = start_position(scenario, &vehicle);
+        let wheel_x0: Vec<f64> = vehicle
+            .wheels()
+            .iter()
+            .map(|w| start + w.x_offset_m)
+            .collect();
+        let wheel_rail = vehicle.wheels().iter().map(|w| w.rail).collect();
+        let nw = vehicle.wheel_count();
+        let nq = ballast.quadrature().len();
+        let scratch = Scratch {
+            qd: vec![0.0; nr.max(ns)],
+            phi: vec![0.0; nr],
+            seat_v: vec![0.0; 2 * n_s],
+            seat_vd: vec![0.0; 2 * n_s],
+            wheel_acc: vec![0.0; vehicle.dof_count()],
+            ballast_u: vec![0.0; nq],
+            ballast_ud: vec![0.0; nq],
+            ballast_f: vec![0.0; ns],
+        };
+        let forces = Forces {
+            contact_n: vec![0.0; nw],
+            contact_x_m: vec![0.0; nw],
+            rail_z_m: vec![0.0; nw],
+            wheel_z_m: vec![0.0; nw],
+            compression_m: vec![0.0; nw],
+            railpad_n: vec![0.0; 2 * n_s],
+        };
+        let model = Model {
+            rail_mode_count: nr,
+            sleeper_mode_count: ns,
+            sleeper_count: n_s,
+            rail_length,
+            rail_omega2,
+            rail_c,
+            sleeper_omega2,
+            sleeper_c,
+            seat_phi,
+            seat_psi,
+            ballast_psi,
+            rail_table,
+            pad: Railpad::new(&t.railpad)?,
+            ballast,
+            vehicle,
+            contact,
+            irregularities,
+            speed: scenario.speed_m_s(),
+            wheel_x0,
+            wheel_rail,
+            scratch,
+            forces,
+            regime: 0,
+        };
+        model.check_wheels_on_the_track(0.0)?;
+        Ok(model)
+    }
+
+    /// Rail length (m).
+    pub fn rail_length_m(&self) -> f64 {
+        self.rail_length
+    }
+
+    /// Speed (m/s).
+    pub fn speed_m_s(&self) -> f64 {
+        self.speed
+    }
+
+    /// x of wheel `w` at time `t` (m).
+    pub fn wheel_x(&self, w: usize, t: f64) -> f64 {
+        self.wheel_x0[w] + self.speed * t
+    }
+
+    /// Number of wheels.
+    pub fn wheel_count(&self) -> usize {
+        self.wheel_x0.len()
+    }
+
+    /// Offset of rail r's block in the state.
+    pub(crate) fn rail_offset(&self, r: usize) -> usize {
+        2 * r * self.rail_mode_count
+    }
+
+    /// Offset of sleeper s's block in the state.
+    pub(crate) fn sleeper_offset(&self, s: usize) -> usize {
+        4 * self.rail_mode_count + 2 * s * self.sleeper_mode_count
+    }
+
+    /// Offset of the vehicle block (w, then ẇ).
+    pub fn vehicle_offset(&self) -> usize {
+        self.sleeper_offset(self.sleeper_count)
+    }
+
+    /// Every wheel must stay on the rail, with room for the contact patch.
+    pub fn check_wheels_on_the_track(&self, t: f64) -> Result<(), SimError> {
+        for w in 0..self.wheel_count() {
+            let x = self.wheel_x(w, t);
+            if !(x >= 0.0 && x <= self.rail_length) {
+                return Err(SimError::invalid(
+                    "run.start_m / run.to_m (--start-m, --to-m, --duration-s)",
+                    format!(
+                        "wheel {} is at x = {x:.3} m at t = {t:.4} s, off the {:.2} m rail; \
+                         start further in, stop earlier or lengthen the track",
+                        w + 1,
+                        self.rail_length
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Rail displacement (m) at `x` of rail `r` in state `y`, using `phi` as scratch.
+    fn rail_displacement(&self, y: &[f64], r: usize, x: f64, phi: &mut [f64]) -> f64 {
+        self.rail_table.eval_all(x, phi);
+        let q = &y[self.rail_offset(r)..self.rail_offset(r) + self.rail_mode_count];
+        dot(phi, q)
+    }
+
+    /// The static equilibrium at t = 0 (zero velocities), solved by Newton's method with the
+    /// contact iterated, from the vehicle's equilibrium on a rigid rail. Returns the state.
+    pub fn static_equilibrium(&mut self) -> Result<StaticSolution, SimError> {
+        let n = self.dim();
+        let mut y = vec![0.0; n];
+        let rigid = self
+            .vehicle
+            .static_on_rigid_rail(|d| {
+                let f = self.contact.force(ROUND_WHEEL_ANGLE, d);
+                (f.force_n, f.stiffness_n_per_m)
+            })
+            .map_err(|e| SimError::invalid("static equilibrium", e.to_string()))?;
+        let vo = self.vehicle_offset();
+        y[vo..vo + self.vehicle.dof_count()].copy_from_slice(&rigid.displacements);
+        let unknowns = self.static_unknowns();
+        let scale = self.vehicle.static_wheel_load_n() * self.wheel_count() as f64;
+        let mut g = self.static_residual(&y, &unknowns);
+        let mut norm = max_abs(&g);
+        for iteration in 0..40 {
+            if norm <= 1e-10 * scale {
+                self.rhs(0.0, &y.clone(), &mut vec![0.0; n]);
+                return Ok(StaticSolution {
+                    state: y,
+                    iterations: iteration,
+                    forces: self.forces.clone(),
+                });
+            }
+            let jac = self.static_jacobian(&y, &unknowns, &g);
+            let step = jac
+                .lu()
+                .solve(&DVector::from_column_slice(&g))
+                .ok_or_else(|| {
+                    SimError::invalid(
+                        "static equilibrium",
+                        "singular Jacobian: a body is not supported (is every wheel in contact?)",
+                    )
+                })?;
+            // Backtracking: halve the step until the residual falls.
+            let mut lambda = 1.0;
+            loop {
+                let mut trial = y.clone();
+                for (k, &i) in unknowns.iter().enumerate() {
+                    trial[i] -= lambda * step[k];
+                }
+                self.set_static_momenta(&mut trial);
+                let gt = self.static_residual(&trial, &unknowns);
+                let nt = max_abs(&gt);
+                if nt < norm || lambda < 1e-6 {
+                    (y, g, norm) = (trial, gt, nt);
+                    break;
+                }
+                lambda *= 0.5;
+            }
+        }
+        Err(SimError::invalid(
+            "static equilibrium",
+            format!(
+                "Newton's method did not converge in 40 iterations (residual {norm:.3e} N); \
+                 check the contact law and the track stiffness"
+            ),
+        ))
+    }
+
+    /// Indices of the static unknowns: every q and every w (not p, not ẇ).
+    fn static_unknowns(&self) -> Vec<usize> {
+        let mut u = Vec::new();
+        for r in 0..2 {
+            let o = self.rail_offset(r);
+            u.extend(o..o + self.rail_mode_count);
+        }
+        for s in 0..self.sleeper_count {
+            let o = self.sleeper_offset(s);
+            u.extend(o..o + self.sleeper_mode_count);
+        }
+        let vo = self.vehicle_offset();
+        u.extend(vo..vo + self.vehicle.dof_count());
+        u
+    }
+
+    /// p = 2ζω q, so that q̇ = 0 (ẇ stays 0).
+    fn set_static_momenta(&self, y: &mut [f64]) {
+        let nr = self.rail_mode_count;
+        for r in 0..2 {
+            let o = self.rail_offset(r);
+            for m in 0..nr {
+                y[o + nr + m] = self.rail_c[m] * y[o + m];
+            }
+        }
+        let ns = self.sleeper_mode_count;
+        for s in 0..self.sleeper_count {
+            let o = self.sleeper_offset(s);
+            for n in 0..ns {
+                y[o + ns + n] = self.sleeper_c[n] * y[o + n];
+            }
+        }
+    }
+
+    /// The static residual: the generalized accelerations ṗ (modal) and M ẅ (vehicle) at rest.
+    fn static_residual(&mut self, y: &[f64], unknowns: &[usize]) -> Vec<f64> {
+        let mut dy = vec![0.0; y.len()];
+        self.rhs(0.0, y, &mut dy);
+        let nr = self.rail_mode_count;
+        let ns = self.sleeper_mode_count;
+        let vo = self.vehicle_offset();
+        let nv = self.vehicle.dof_count();
+        let mass = self.vehicle.mass_matrix().diagonal();
+        unknowns
+            .iter()
+            .map(|&i| {
+                if i >= vo {
+                    // ẅ at index vo + nv + (i - vo); scaled by the mass: a force.
+                    dy[i + nv] * mass[i - vo]
+                } else if i < 4 * nr {
+                    dy[i + nr]
+                } else {
+                    dy[i + ns]
+                }
+            })
+            .collect()
+    }
+
+    /// Finite-difference Jacobian of the static residual.
+    fn static_jacobian(&mut self, y: &[f64], unknowns: &[usize], g: &[f64]) -> DMatrix<f64> {
+        let k = unknowns.len();
+        let mut jac = DMatrix::zeros(k, k);
+        let mut trial = y.to_vec();
+        for (col, &i) in unknowns.iter().enumerate() {
+            let h = 1e-7 * (1e-6 + y[i].abs());
+            trial[i] = y[i] + h;
+            self.set_static_momenta(&mut trial);
+            let gp = self.static_residual(&trial, unknowns);
+            for row in 0..k {
+                jac[(row, col)] = (gp[row] - g[row]) / h;
+            }
+            trial[i] = y[i];
+        }
+        self.set_static_momenta(&mut trial);
+        jac
+    }
+
+    /// The contact point, compression and force of wheel `w` at time `t` in state `y`.
+    fn wheel_contact(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        w: usize,
+        phi: &mut [f64],
+    ) -> (f64, f64, f64, f64) {
+        let x = self.wheel_x(w, t);
+        let r = self.wheel_rail[w];
+        let vo = self.vehicle_offset();
+        let wz = self
+            .vehicle
+            .wheel_displacement(w, &y[vo..vo + self.vehicle.dof_count()]);
+        let (alpha, eta) = match (&self.contact, self.irregularities.flat_angle(w, x)) {
+            (WheelRailContact::Table { .. }, Some(alpha)) => (
+                alpha,
+                self.contact.rigid_drop(alpha) + self.irregularities.out_of_round_drop(w, x),
+            ),
+            (WheelRailContact::Table { .. }, None) => (
+                ROUND_WHEEL_ANGLE,
+                self.irregularities.out_of_round_drop(w, x),
+            ),
+            (WheelRailContact::Hertz { .. }, _) => (0.0, self.irregularities.wheel_drop(w, x)),
+        };
+        let mut xc = x;
+        let mut v = self.rail_displacement(y, r, xc, phi);
+        let mut delta = compression(v, self.irregularities.rail(r, xc), wz, eta);
+        let mut f = self.contact.force(alpha, delta).force_n;
+        if self.contact.is_table() && alpha != ROUND_WHEEL_ANGLE && f > 0.0 {
+            xc = (x + self.contact.offset(alpha, f)).clamp(0.0, self.rail_length);
+            v = self.rail_displacement(y, r, xc, phi);
+            delta = compression(v, self.irregularities.rail(r, xc), wz, eta);
+            f = self.contact.force(alpha, delta).force_n;
+        }
+        self.forces.contact_x_m[w] = xc;
+        self.forces.rail_z_m[w] = v;
+        self.forces.wheel_z_m[w] = wz;
+        self.forces.compression_m[w] = delta;
+        (xc, v, delta, f)
+    }
+}
+
+impl Model {
+    /// Regime bits of wheel `w` with force `f`: bit 0 contact, bit 1 on the flat's zone
+    /// (a rounded flat's cosine, or within the fresh flat's or the table's angle range).
+    fn wheel_regime(&self, w: usize, t: f64, f: f64) -> u64 {
+        let x = self.wheel_x(w, t);
+        let on_flat = match self.irregularities.flat_angle(w, x) {
+            Some(alpha) => match &self.contact {
+                WheelRailContact::Table { law, .. } => {
+                    let (a0, a1) = law.angle_range();
+                    alpha >= a0 && alpha <= a1
+                }
+                WheelRailContact::Hertz { .. } => self.irregularities.flat_drop(w, x) > 0.0,
+            },
+            None => false,
+        };
+        u64::from(f > 0.0) | (u64::from(on_flat) << 1)
+    }
+}
+
+/// The static equilibrium.
+#[derive(Clone, Debug)]
+pub struct StaticSolution {
+    /// The state (velocities zero).
+    pub state: Vec<f64>,
+    /// Newton iterations.
+    pub iterations: usize,
+    /// The interaction forces in equilibrium.
+    pub forces: Forces,
+}
+
+/// Where the front wheelset starts: `run.start_m`, or the rearmost wheelset in the middle of
+/// the third sleeper bay.
+pub fn start_position(scenario: &Scenario, vehicle: &Vehicle) -> f64 {
+    if let Some(x) = scenario.run.start_m {
+        return x;
+    }
+    let t = &scenario.track;
+    let rearmost = vehicle
+        .wheels()
+        .iter()
+        .map(|w| w.x_offset_m)
+        .fold(0.0, f64::min);
+    t.sleeper_x_m(2) + 0.5 * t.sleeper_spacing_m - rearmost
+}
+
+/// Where the front wheelset stops by default: the middle of the third sleeper bay from the
+/// far end.
+pub fn default_stop_position(scenario: &Scenario) -> f64 {
+    let t = &scenario.track;
+    t.sleeper_x_m(t.sleepers - 3) - 0.5 * t.sleeper_spacing_m
+}
+
+/// The table angle queried for a wheel without a flat: half a revolution from any flat, so
+/// outside every table's angle range, where [`tables::ContactLaw`] gives the round-wheel law.
+const ROUND_WHEEL_ANGLE: f64 = std::f64::consts::PI;
+
+/// Frequency scale (rad/s) below which velocity states are weighted as if at this frequency.
+pub const VELOCITY_SCALE_RAD_S: f64 = 1000.0;
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// (a·b, a·c) in one pass, in four independent lanes so that the loop vectorises.
+fn dot2(a: &[f64], b: &[f64], c: &[f64]) -> (f64, f64) {
+    let (mut sb, mut sc) = ([0.0; 4], [0.0; 4]);
+    let n = a.len() / 4 * 4;
+    for i in (0..n).step_by(4) {
+        for k in 0..4 {
+            sb[k] += a[i + k] * b[i + k];
+            sc[k] += a[i + k] * c[i + k];
+        }
+    }
+    let (mut tb, mut tc) = (sb.iter().sum::<f64>(), sc.iter().sum::<f64>());
+    for i in n..a.len() {
+        tb += a[i] * b[i];
+        tc += a[i] * c[i];
+    }
+    (tb, tc)
+}
+
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+impl OdeSystem for Model {
+    fn dim(&self) -> usize {
+        self.vehicle_offset() + 2 * self.vehicle.dof_count()
+    }
+
+    /// atol is meant in metres of displacement. A modal coordinate q of a mass-normalised mode
+    /// of peak shape φ̂ moves the beam by about φ̂ q, so q gets the weight 1/φ̂; its partner p
+    /// (a velocity) gets ω/φ̂, since a velocity error e becomes a displacement error e/ω
+    /// (ω at least [`VELOCITY_SCALE_RAD_S`]). Vehicle velocities get that scale too.
+    fn atol_weights(&self, w: &mut [f64]) {
+        let (nr, ns) = (self.rail_mode_count, self.sleeper_mode_count);
+        let rail_phi = self.seat_phi.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let sleeper_phi = self.seat_psi.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for r in 0..2 {
+            let o = self.rail_offset(r);
+            for m in 0..nr {
+                w[o + m] = 1.0 / rail_phi;
+                w[o + nr + m] = self.rail_omega2[m].sqrt().max(VELOCITY_SCALE_RAD_S) / rail_phi;
+            }
+        }
+        for s in 0..self.sleeper_count {
+            let o = self.sleeper_offset(s);
+            for n in 0..ns {
+                w[o + n] = 1.0 / sleeper_phi;
+                w[o + ns + n] =
+                    self.sleeper_omega2[n].sqrt().max(VELOCITY_SCALE_RAD_S) / sleeper_phi;
+            }
+        }
+        let vo = self.vehicle_offset();
+        let nv = self.vehicle.dof_count();
+        w[vo..vo + nv].fill(1.0);
+        w[vo + nv..vo + 2 * nv].fill(VELOCITY_SCALE_RAD_S);
+    }
+
+    /// Two bits per wheel: in contact, and on its flat's zone (where η changes law).
+    fn regime(&self) -> u64 {
+        self.regime
+    }
+
+    fn state_name(&self, i: usize) -> String {
+        let (nr, ns) = (self.rail_mode_count, self.sleeper_mode_count);
+        let vo = self.vehicle_offset();
+        if i < 4 * nr {
+            let (r, k) = (i / (2 * nr), i % (2 * nr));
+            let what = if k < nr { "q" } else { "p" };
+            format!("rail {} mode {} {what}", r + 1, k % nr)
+        } else if i < vo {
+            let j = i - 4 * nr;
+            let (s, k) = (j / (2 * ns), j % (2 * ns));
+            let what = if k < ns { "q" } else { "p" };
+            format!("sleeper {} mode {} {what}", s + 1, k % ns)
+        } else {
+            let nv = self.vehicle.dof_count();
+            let k = i - vo;
+            let names = self.vehicle.dof_names();
+            if k < nv {
+                format!("vehicle {}", names[k])
+            } else {
+                format!("vehicle {} velocity", names[k - nv])
+            }
+        }
+    }
+
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+        let (nr, ns, n_s) = (
+            self.rail_mode_count,
+            self.sleeper_mode_count,
+            self.sleeper_count,
+        );
+        let mut sc = std::mem::take(&mut self.scratch);
+        // Rail displacements and velocities at the rail seats (eq. (2)).
+        for r in 0..2 {
+            let o = self.rail_offset(r);
+            let (q, p) = (&y[o..o + nr], &y[o + nr..o + 2 * nr]);
+            for m in 0..nr {
+                sc.qd[m] = p[m] - self.rail_c[m] * q[m];
+            }
+            let qd = &sc.qd[..nr];
+            for s in 0..n_s {
+                let phi = &self.seat_phi[s * nr..(s + 1) * nr];
+                let (v, vd) = dot2(phi, q, qd);
+                sc.seat_v[r * n_s + s] = v;
+                sc.seat_vd[r * n_s + s] = vd;
+            }
+        }
+        // Railpad forces (eq. (10)) and the sleeper equations (eqs. (1), (4)).
+        for s in 0..n_s {
+            let o = self.sleeper_offset(s);
+            let (q, p) = (&y[o..o + ns], &y[o + ns..o + 2 * ns]);
+            for n in 0..ns {
+                sc.qd[n] = p[n] - self.sleeper_c[n] * q[n];
+            }
+            let mut pad = [0.0; 2];
+            for (r, f) in pad.iter_mut().enumerate() {
+                let psi = &self.seat_psi[r * ns..(r + 1) * ns];
+                let chi = dot(psi, q) - sc.seat_v[r * n_s + s];
+                let chi_dot = dot(psi, &sc.qd[..ns]) - sc.seat_vd[r * n_s + s];
+                *f = self.pad.force(chi, chi_dot);
+                self.forces.railpad_n[r * n_s + s] = *f;
+            }
+            let nonlinear = !self.ballast.law(s).is_linear();
+            if nonlinear {
+                let nq = self.ballast.quadrature().len();
+                for j in 0..nq {
+                    let psi = &self.ballast_psi[j * ns..(j + 1) * ns];
+                    sc.ballast_u[j] = dot(psi, q);
+                    sc.ballast_ud[j] = dot(psi, &sc.qd[..ns]);
+                }
+                self.ballast.modal_correction(
+                    s,
+                    &sc.ballast_u,
+                    &sc.ballast_ud,
+                    &self.ballast_psi,
+                    &mut sc.ballast_f,
+                );
+            }
+            for n in 0..ns {
+                let mut f = -pad[0] * self.seat_psi[n] - pad[1] * self.seat_psi[ns + n];
+                if nonlinear {
+                    f += sc.ballast_f[n];
+                }
+                dy[o + n] = -self.sleeper_c[n] * q[n] + p[n];
+                dy[o + ns + n] = -self.sleeper_omega2[n] * q[n] + f;
+            }
+        }
+        // Rail equations (eq. (6)) with the pad forces, f_m = Σ_s F_s φ_m(b_s) accumulated
+        // sleeper by sleeper (contiguous rows); contact forces are added below.
+        for r in 0..2 {
+            let o = self.rail_offset(r);
+            let f = &mut sc.qd[..nr];
+            f.fill(0.0);
+            for s in 0..n_s {
+                let fs = self.forces.railpad_n[r * n_s + s];
+                let phi = &self.seat_phi[s * nr..(s + 1) * nr];
+                f.iter_mut().zip(phi).for_each(|(f, p)| *f += fs * p);
+            }
+            for m in 0..nr {
+                let (q, p) = (y[o + m], y[o + nr + m]);
+                dy[o + m] = -self.rail_c[m] * q + p;
+                dy[o + nr + m] = -self.rail_omega2[m] * q + f[m];
+            }
+        }
+        // Wheel–rail contact (section 2.4).
+        let mut phi = std::mem::take(&mut sc.phi);
+        let mut regime = 0u64;
+        for w in 0..self.wheel_count() {
+            let (_, _, _, f) = self.wheel_contact(t, y, w, &mut phi);
+            self.forces.contact_n[w] = f;
+            regime |= self.wheel_regime(w, t, f) << (2 * w.min(31));
+            if f != 0.0 {
+                // phi holds the shapes at the contact point.
+                let o = self.rail_offset(self.wheel_rail[w]) + nr;
+                for m in 0..nr {
+                    dy[o + m] -= f * phi[m];
+                }
+            }
+        }
+        sc.phi = phi;
+        self.regime = regime;
+        // The vehicle (eq. (7)).
+        let vo = self.vehicle_offset();
+        let nv = self.vehicle.dof_count();
+        let (wv, wd) = (&y[vo..vo + nv], &y[vo + nv..vo + 2 * nv]);
+        self.vehicle
+            .acceleration(wv, wd, &self.forces.contact_n, &mut sc.wheel_acc);
+        dy[vo..vo + nv].copy_from_slice(wd);
+        dy[vo + nv..vo + 2 * nv].copy_from_slice(&sc.wheel_acc);
+        self.scratch = sc;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn benchmark(kind: &str) -> Scenario {
+        let mut s = Scenario::benchmark();
+        s.vehicle.kind = match kind {
+            "bogie" => crate::vehicle::VehicleKind::Bogie,
+            "car" => crate::vehicle::VehicleKind::Car,
+            _ => crate::vehicle::VehicleKind::Wheelset,
+        };
+        if kind == "car" {
+            s.track.sleepers = 81;
+        }
+        s.irregularity.flat.kind = crate::irregularity::FlatKind::None;
+        s
+    }
+
+    #[test]
+    fn static_contact_forces_carry_the_vehicle_weight() {
+        for kind in ["wheelset", "bogie", "car"] {
+            let mut m = Model::new(&benchmark(kind)).unwrap();
+            let st = m.static_equilibrium().unwrap();
+            let p0 = m.vehicle.static_wheel_load_n();
+            let total: f64 = st.forces.contact_n.iter().sum();
+            println!(
+                "{kind}: {} Newton iterations, forces {:?} N, rail z {:?} m",
+                st.iterations, st.forces.contact_n, st.forces.rail_z_m
+            );
+            let weight = p0 * m.wheel_count() as f64;
+            assert!(
+                (total / weight - 1.0).abs() < 1e-8,
+                "{kind}: {total} vs {weight}"
+            );
+            for &f in &st.forces.contact_n {
+                assert!((f / p0 - 1.0).abs() < 2e-3, "{kind}: wheel force {f}");
+            }
+        }
+    }
+}

@@ -1,0 +1,205 @@
+//! The scenario: everything a simulation needs, read from a TOML file whose tables mirror the
+//! modules (`[track]`, `[vehicle]`, `[contact]`, `[irregularity]`, `[run]`, `[solver]`,
+//! `[output]`). Every key has a default; unknown keys are errors that name the key.
+//!
+//! The built-in benchmark ([`Scenario::benchmark`], printed by `railmodal scenario --default`)
+//! is the paper's: Table 1, 51 sleepers at 0.65 m, 32.5 m rails, 90 modes per rail, one loaded
+//! wheelset at 100 km/h with a 150 mm x 2.15 mm rounded flat and Hertz contact. It is the file
+//! `sim-core/scenarios/benchmark.toml`, compiled in.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::contact::ContactSettings;
+use crate::integrate::SolverSettings;
+use crate::irregularity::IrregularitySettings;
+use crate::track::TrackSettings;
+use crate::vehicle::VehicleSettings;
+use crate::SimError;
+
+/// The built-in benchmark scenario, as commented TOML.
+pub const BENCHMARK_TOML: &str = include_str!("../scenarios/benchmark.toml");
+
+/// A whole scenario.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scenario {
+    /// Rails, sleepers, railpads, ballast.
+    pub track: TrackSettings,
+    /// The vehicle.
+    pub vehicle: VehicleSettings,
+    /// The wheel–rail contact law.
+    pub contact: ContactSettings,
+    /// Wheel flats, out-of-roundness, corrugation, roughness.
+    pub irregularity: IrregularitySettings,
+    /// Speed, start, stop and output rate.
+    pub run: RunSettings,
+    /// The time integrator.
+    pub solver: SolverSettings,
+    /// What is written besides the contact forces.
+    pub output: OutputSettings,
+}
+
+/// The run (scenario table `[run]`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RunSettings {
+    /// Vehicle speed V (km/h) [default: 100] (`--speed-kmh`).
+    pub speed_kmh: f64,
+    /// Track x of the front wheelset at t = 0 (m) [default: the rearmost wheelset in the
+    /// middle of the third sleeper bay, where the paper starts] (`--start-m`).
+    pub start_m: Option<f64>,
+    /// Stop when the front wheelset reaches this x (m) [default: the middle of the third
+    /// sleeper bay from the far end] (`--to-m`). Exclusive with `duration_s`.
+    pub to_m: Option<f64>,
+    /// Or stop after this simulated time (s) (`--duration-s`).
+    pub duration_s: Option<f64>,
+    /// Output samples per second (Hz) [default: 20000] (`--output-rate-hz`).
+    pub output_rate_hz: f64,
+}
+
+impl Default for RunSettings {
+    fn default() -> Self {
+        RunSettings {
+            speed_kmh: 100.0,
+            start_m: None,
+            to_m: None,
+            duration_s: None,
+            output_rate_hz: 20_000.0,
+        }
+    }
+}
+
+/// Outputs (scenario table `[output]`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputSettings {
+    /// Sleepers (1-based) whose rail-seat (railpad) forces go into `history.csv`, both rails
+    /// [default: [26], the middle sleeper of the benchmark].
+    pub rail_seat_sleepers: Vec<usize>,
+    /// Write SVG and PNG plots [default: true].
+    pub plots: bool,
+}
+
+impl Default for OutputSettings {
+    fn default() -> Self {
+        OutputSettings {
+            rail_seat_sleepers: vec![26],
+            plots: true,
+        }
+    }
+}
+
+impl Scenario {
+    /// The built-in benchmark (see the module docs).
+    pub fn benchmark() -> Self {
+        Self::from_toml(BENCHMARK_TOML, Path::new("<built-in benchmark>"))
+            .expect("the built-in benchmark scenario parses")
+    }
+
+    /// Parse a scenario from TOML text; `source` names it in errors. Relative roughness CSV
+    /// paths are resolved against the folder of `source`.
+    pub fn from_toml(text: &str, source: &Path) -> Result<Self, SimError> {
+        let mut s: Scenario = toml::from_str(text).map_err(|e| SimError::Scenario {
+            path: source.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        let dir = source.parent().unwrap_or(Path::new("."));
+        for r in &mut s.irregularity.roughness {
+            if r.csv.is_relative() {
+                r.csv = dir.join(&r.csv);
+            }
+        }
+        Ok(s)
+    }
+
+    /// Read a scenario file.
+    pub fn from_file(path: &Path) -> Result<Self, SimError> {
+        let text = std::fs::read_to_string(path).map_err(|e| SimError::io("reading", path, e))?;
+        Self::from_toml(&text, path)
+    }
+
+    /// Speed (m/s).
+    pub fn speed_m_s(&self) -> f64 {
+        self.run.speed_kmh / 3.6
+    }
+
+    /// Check every value that can be checked without building the model.
+    pub fn validate(&self) -> Result<(), SimError> {
+        self.track.validate()?;
+        self.vehicle.validate()?;
+        self.contact.validate()?;
+        self.irregularity.validate()?;
+        self.solver.validate()?;
+        let r = &self.run;
+        if !(r.speed_kmh > 0.0 && r.speed_kmh <= 500.0) {
+            return Err(SimError::invalid(
+                "run.speed_kmh (--speed-kmh)",
+                format!("{}; allowed 0 < V <= 500 km/h", r.speed_kmh),
+            ));
+        }
+        if !(r.output_rate_hz >= 1.0 && r.output_rate_hz <= 1e7) {
+            return Err(SimError::invalid(
+                "run.output_rate_hz (--output-rate-hz)",
+                format!("{}; allowed 1 Hz to 10 MHz", r.output_rate_hz),
+            ));
+        }
+        if r.to_m.is_some() && r.duration_s.is_some() {
+            return Err(SimError::invalid(
+                "run.to_m / run.duration_s (--to-m / --duration-s)",
+                "both given; give one of them",
+            ));
+        }
+        if let Some(d) = r.duration_s {
+            if !(d > 0.0 && d.is_finite()) {
+                return Err(SimError::invalid(
+                    "run.duration_s (--duration-s)",
+                    format!("{d}; must be positive"),
+                ));
+            }
+        }
+        for &s in &self.output.rail_seat_sleepers {
+            if !(1..=self.track.sleepers).contains(&s) {
+                return Err(SimError::invalid(
+                    "output.rail_seat_sleepers",
+                    format!(
+                        "sleeper {s}; the track has sleepers 1 to {}",
+                        self.track.sleepers
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_built_in_benchmark_parses_and_is_valid() {
+        let s = Scenario::benchmark();
+        s.validate().unwrap();
+        assert_eq!(s.track, TrackSettings::default());
+        assert_eq!(s.vehicle, VehicleSettings::default());
+        assert_eq!(s.solver, SolverSettings::default());
+    }
+
+    #[test]
+    fn unknown_keys_are_errors_that_name_the_key() {
+        let e = Scenario::from_toml("[track]\nsleeperz = 3\n", Path::new("s.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("sleeperz") && e.contains("s.toml"), "{e}");
+    }
+
+    #[test]
+    fn non_physical_values_are_refused_with_the_range() {
+        let mut s = Scenario::benchmark();
+        s.run.speed_kmh = -5.0;
+        let e = s.validate().unwrap_err().to_string();
+        assert!(e.contains("--speed-kmh") && e.contains("500"), "{e}");
+    }
+}

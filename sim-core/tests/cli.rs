@@ -1,0 +1,112 @@
+//! The `railmodal` command line: the contract names, clear errors on bad input, exit status.
+
+use std::process::Command;
+
+fn railmodal(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_railmodal"))
+        .args(args)
+        .output()
+        .expect("the binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("railmodal-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn scenario_default_prints_the_benchmark_that_parses_back() {
+    let (code, stdout, _) = railmodal(&["scenario", "--default"]);
+    assert_eq!(code, 0);
+    let parsed =
+        sim_core::scenario::Scenario::from_toml(&stdout, std::path::Path::new("stdout")).unwrap();
+    assert_eq!(parsed, sim_core::scenario::Scenario::benchmark());
+    assert!(stdout.contains("sleepers = 51") && stdout.contains("rail_modes = 90"));
+}
+
+#[test]
+fn bad_values_and_unknown_keys_exit_1_naming_the_flag_or_key() {
+    let dir = scratch("bad");
+    let out = dir.join("o");
+    let out = out.to_str().unwrap();
+    let (code, _, err) = railmodal(&["simulate", "--out", out, "--speed-kmh", "-3"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("--speed-kmh") && err.contains("500"), "{err}");
+    let (code, _, err) = railmodal(&["simulate", "--out", out, "--vehicle", "tram"]);
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("--vehicle") && err.contains("wheelset"),
+        "{err}"
+    );
+    let (code, _, err) = railmodal(&["simulate", "--out", out, "--model", "fe"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("--model"), "{err}");
+    let file = dir.join("s.toml");
+    std::fs::write(&file, "[track]\nsleeper_count = 10\n").unwrap();
+    let (code, _, err) = railmodal(&["simulate", file.to_str().unwrap(), "--out", out]);
+    assert_eq!(code, 1);
+    assert!(err.contains("sleeper_count"), "{err}");
+    let (code, _, err) = railmodal(&["simulate", "--out", out, "--rail-modes", "500"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("--rail-modes"), "{err}");
+}
+
+#[test]
+fn a_short_run_writes_the_contract_columns_and_keys() {
+    let dir = scratch("run");
+    let out = dir.join("o");
+    let (code, stdout, err) = railmodal(&[
+        "simulate",
+        "--out",
+        out.to_str().unwrap(),
+        "--flat",
+        "none",
+        "--duration-s",
+        "0.01",
+        "--rail-modes",
+        "30",
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("finished"), "{stdout}");
+    let csv = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.starts_with(
+            "t_s,x_m_1,force_n_1,wheel_z_m_1,rail_z_m_1,x_m_2,force_n_2,wheel_z_m_2,rail_z_m_2"
+        ),
+        "{header}"
+    );
+    let rows = csv.lines().count() - 1;
+    assert_eq!(rows, 201, "0.01 s at 20 kHz is 201 samples");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "static_contact_force_n",
+        "static_rail_deflection_m",
+        "peak_contact_force_n",
+        "min_contact_force_n",
+        "loss_of_contact_s",
+        "steps",
+        "wall_time_s",
+    ] {
+        assert!(summary.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert_eq!(summary["peak_contact_force_n"].as_array().unwrap().len(), 2);
+    for stem in [
+        "contact_force_vs_x",
+        "contact_force_vs_t",
+        "rail_seat_forces",
+    ] {
+        assert!(
+            out.join(format!("{stem}.svg")).exists() && out.join(format!("{stem}.png")).exists()
+        );
+    }
+}
