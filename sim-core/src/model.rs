@@ -290,6 +290,21 @@ impl Model {
             .map_err(|e| SimError::invalid("static equilibrium", e.to_string()))?;
         let vo = self.vehicle_offset();
         y[vo..vo + self.vehicle.dof_count()].copy_from_slice(&rigid.displacements);
+        // A wheel that starts on its flat sits lower by its rigid drop: lower its wheelset by
+        // the larger drop of its two wheels, so that every wheel starts in contact.
+        let mut lowered: Vec<usize> = Vec::new();
+        for w in 0..self.wheel_count() {
+            let dof = self.vehicle.wheels()[w].bounce_dof;
+            if lowered.contains(&dof) {
+                continue;
+            }
+            lowered.push(dof);
+            let drop = (0..self.wheel_count())
+                .filter(|&v| self.vehicle.wheels()[v].bounce_dof == dof)
+                .map(|v| self.start_drop(v))
+                .fold(0.0, f64::max);
+            y[vo + dof] -= drop;
+        }
         let unknowns = self.static_unknowns();
         let scale = self.vehicle.static_wheel_load_n() * self.wheel_count() as f64;
         let mut g = self.static_residual(&y, &unknowns);
@@ -460,6 +475,16 @@ impl Model {
 }
 
 impl Model {
+    /// Rigid drop η of wheel `w` at t = 0 (m).
+    fn start_drop(&self, w: usize) -> f64 {
+        let x = self.wheel_x(w, 0.0);
+        match (&self.contact, self.irregularities.flat_angle(w, x)) {
+            (WheelRailContact::Table { .. }, Some(alpha)) => self.contact.rigid_drop(alpha),
+            (WheelRailContact::Table { .. }, None) => 0.0,
+            (WheelRailContact::Hertz { .. }, _) => self.irregularities.flat_drop(w, x),
+        }
+    }
+
     /// Regime bits of wheel `w` with force `f`: bit 0 contact, bit 1 on the flat's zone
     /// (a rounded flat's cosine, or within the fresh flat's or the table's angle range).
     fn wheel_regime(&self, w: usize, t: f64, f: f64) -> u64 {
@@ -753,5 +778,18 @@ mod tests {
                 assert!((f / p0 - 1.0).abs() < 2e-3, "{kind}: wheel force {f}");
             }
         }
+    }
+
+    #[test]
+    fn a_wheel_starting_on_its_flat_still_finds_the_static_equilibrium() {
+        let mut s = Scenario::benchmark();
+        s.run.start_m = Some(s.irregularity.flat.position_m);
+        let mut m = Model::new(&s).unwrap();
+        let st = m.static_equilibrium().unwrap();
+        let total: f64 = st.forces.contact_n.iter().sum();
+        let weight = 2.0 * m.vehicle.static_wheel_load_n();
+        assert!((total / weight - 1.0).abs() < 1e-8, "{total} vs {weight}");
+        // The flat's centre is under wheel 1: its wheel sits lower than wheel 2.
+        assert!(st.forces.wheel_z_m[0] < st.forces.wheel_z_m[1] - 1e-3);
     }
 }
