@@ -89,8 +89,9 @@ pub enum WheelRailContact {
 }
 
 impl WheelRailContact {
-    /// Build the law of `settings`, reading the table if one is named.
-    pub fn new(settings: &ContactSettings) -> Result<Self, SimError> {
+    /// Build the law of `settings`, reading the table if one is named. A table must be for
+    /// a wheel of radius `wheel_radius_m` (the scenario's `irregularity.wheel_radius_m`).
+    pub fn new(settings: &ContactSettings, wheel_radius_m: f64) -> Result<Self, SimError> {
         settings.validate()?;
         if settings.model == "hertz" {
             return Ok(WheelRailContact::Hertz {
@@ -107,6 +108,17 @@ impl WheelRailContact {
                 ),
             )
         })?;
+        let r = table.header.geometry.wheel_radius_m;
+        if (r - wheel_radius_m).abs() > 1e-9 * r {
+            return Err(SimError::invalid(
+                "contact.model (--contact)",
+                format!(
+                    "{} is for a wheel of radius {r} m but irregularity.wheel_radius_m is \
+                     {wheel_radius_m} m; use a table of this wheel or set the radius",
+                    path.display()
+                ),
+            ));
+        }
         let model = if settings.table_force == "raw" {
             ForceModel::Raw
         } else {
@@ -207,7 +219,7 @@ mod tests {
             model: "/nonexistent/t.rmct".into(),
             ..ContactSettings::default()
         };
-        let e = WheelRailContact::new(&s).unwrap_err().to_string();
+        let e = WheelRailContact::new(&s, 0.5).unwrap_err().to_string();
         assert!(
             e.contains("--contact") && e.contains("/nonexistent/t.rmct"),
             "{e}"

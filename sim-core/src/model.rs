@@ -157,7 +157,8 @@ impl Model {
                 ),
             ));
         }
-        let contact = WheelRailContact::new(&scenario.contact)?;
+        let contact =
+            WheelRailContact::new(&scenario.contact, scenario.irregularity.wheel_radius_m)?;
         let irregularities = Irregularities::new(&scenario.irregularity, vehicle.wheel_count())?;
         let start = start_position(scenario, &vehicle);
         let wheel_x0: Vec<f64> = vehicle
