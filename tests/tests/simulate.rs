@@ -684,3 +684,17 @@ fn summary_reports_a_plausible_static_rail_deflection() {
     assert!((z[0] - z[1]).abs() < 1e-9 * z[0].abs(), "both rails alike");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_table_for_another_wheel_radius_is_refused_naming_both_radii() {
+    let mut s = with_round_table(&corrugated(), 3.0);
+    s.irregularity.wheel_radius_m = 0.46;
+    let e = match Model::new(&s) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("a table of R = 0.5 m was accepted for a 0.46 m wheel"),
+    };
+    assert!(
+        e.contains("--contact") && e.contains("0.46") && e.contains("0.5"),
+        "{e}"
+    );
+}
