@@ -1,4 +1,5 @@
-//! Profiling aid: 20 CG solves of the 256 x 256 Hertz problem (run under `perf record`).
+//! Profiling aid: 20 CG solves of the 256 x 256 Hertz problem (run under `perf record`);
+//! with `CG_ITERS=1` set it also prints the iterations of each solve.
 use contact_precompute::case::ContactModel;
 use contact_precompute::mesh::{BoundingBox, Grid};
 use contact_precompute::problem::{ContactProblem, ContactSolver};

@@ -1,38 +1,11 @@
 //! End to end: geometry -> sweep -> table file -> fits, interpolation and exports, with the
 //! default solver (CG) and mesh rule.
 
-use contact_precompute::case::CaseSettings;
-use contact_precompute::config::{parse_angles_deg, GeometryInput};
-use contact_precompute::sweep::{run_sweep, SolverSpec, SweepOptions, SweepPlan};
+use contact_precompute::config::GeometryInput;
+use contact_precompute::sweep::run_sweep;
 use contact_precompute::ContactError;
-use railmodal_e2e::scratch_dir;
-use tables::{ContactLaw, ForceModel, Geometry, SolverKind, WheelSurface};
-
-fn plan(surface: WheelSurface, angles_deg: &str, loads_n: &[f64]) -> SweepPlan {
-    let mut geometry = Geometry::paper();
-    geometry.surface = surface;
-    SweepPlan {
-        geometry,
-        angles_rad: parse_angles_deg(angles_deg).unwrap(),
-        loads_n: loads_n.to_vec(),
-        case: CaseSettings::default(),
-        solver: SolverSpec {
-            kind: SolverKind::Cg,
-            qp: Default::default(),
-            cg: Default::default(),
-        },
-    }
-}
-
-fn options(out: std::path::PathBuf, threads: usize) -> SweepOptions {
-    SweepOptions {
-        out,
-        resume: false,
-        threads: Some(threads),
-        progress: false,
-        stop_after: None,
-    }
-}
+use railmodal_e2e::{options, plan, scratch_dir};
+use tables::{ContactLaw, ForceModel, WheelSurface};
 
 const LOADS: [f64; 5] = [10e3, 30e3, 75e3, 150e3, 250e3];
 

@@ -1,40 +1,12 @@
 //! End to end: a sweep split into shards (`sweep --shard I/N`) and merged gives the table of
 //! the unsharded sweep, byte for byte; `merge` refuses parts that do not form one sweep.
 
-use contact_precompute::case::CaseSettings;
-use contact_precompute::config::parse_angles_deg;
 use contact_precompute::shard::{merge_parts, run_shard_sweep, ShardSpec};
-use contact_precompute::sweep::{checkpoint_path, run_sweep, SolverSpec, SweepOptions, SweepPlan};
+use contact_precompute::sweep::{checkpoint_path, run_sweep, SweepPlan};
 use contact_precompute::ContactError;
-use railmodal_e2e::scratch_dir;
+use railmodal_e2e::{options, plan, scratch_dir};
 use std::path::{Path, PathBuf};
-use tables::{Geometry, SolverKind, WheelSurface};
-
-fn plan(surface: WheelSurface, angles_deg: &str, loads_n: &[f64]) -> SweepPlan {
-    let mut geometry = Geometry::paper();
-    geometry.surface = surface;
-    SweepPlan {
-        geometry,
-        angles_rad: parse_angles_deg(angles_deg).unwrap(),
-        loads_n: loads_n.to_vec(),
-        case: CaseSettings::default(),
-        solver: SolverSpec {
-            kind: SolverKind::Cg,
-            qp: Default::default(),
-            cg: Default::default(),
-        },
-    }
-}
-
-fn options(out: PathBuf, threads: usize) -> SweepOptions {
-    SweepOptions {
-        out,
-        resume: false,
-        threads: Some(threads),
-        progress: false,
-        stop_after: None,
-    }
-}
+use tables::WheelSurface;
 
 /// 5 angles x 2 loads of the paper's fresh flat: 10 cheap cases.
 fn small_plan() -> SweepPlan {
