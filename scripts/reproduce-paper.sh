@@ -41,11 +41,12 @@ done
 
 echo "== scenarios"
 # A track of N bays: N + 1 sleepers, rails from the first to the last sleeper.
-track() { # name bays damped
-    local name=$1 bays=$2 damped=$3
+track() { # name bays damped [correction]
+    local name=$1 bays=$2 damped=$3 correction=${4:-true}
     {
         echo "[track]"
         echo "sleepers = $((bays + 1))"
+        echo "rail_static_correction = $correction"
         if [ "$damped" = no ]; then
             echo "[track.railpad]"
             echo "damping_n_s_per_m = 0.0"
@@ -55,7 +56,10 @@ track() { # name bays damped
     } > "$OUT/scenarios/$name.toml"
 }
 track bays25 25 yes
+track bays25-plain 25 yes false
 track bays3-undamped 3 no
+# The paper's plain modal rail (no static correction) on the default track, for Fig. 12.
+track bays50-plain 50 yes false
 {
     echo "[track]"
     echo "sleepers = 26"
@@ -72,12 +76,30 @@ echo "== Fig. 10: receptance of the 25-bay track at its mid-section (x = 8.125 m
 X10=8.125
 $RM frf "$OUT/scenarios/bays25.toml" --x-m $X10 --method modal --out "$OUT/runs/fig10-modal"
 $RM frf "$OUT/scenarios/bays25-euler.toml" --x-m $X10 --method modal --out "$OUT/runs/fig10-euler"
-$RM frf "$OUT/scenarios/bays25.toml" --x-m $X10 --method fe --out "$OUT/runs/fig10-fe"
+$RM frf "$OUT/scenarios/bays25-plain.toml" --x-m $X10 --method modal --out "$OUT/runs/fig10-plain"
+# 64 elements per bay: the FE's anti-resonance near 2.4 kHz moves with the mesh (16 are
+# 8 % off it in criterion (18), see sim-core's receptance tests).
+$RM frf "$OUT/scenarios/bays25.toml" --x-m $X10 --method fe --elements-per-bay 64 --out "$OUT/runs/fig10-fe"
 $PLOT --x f_hz --y abs_m_per_n --log-y --title "Fig. 10: receptance, 25 bays, mid-section" \
     --x-label "f [Hz]" --y-label "|H| [m/N]" --out "$OUT/fig/fig10-receptance" \
-    "$OUT/runs/fig10-modal/frf.csv=modal, Timoshenko rail" \
+    "$OUT/runs/fig10-modal/frf.csv=modal, Timoshenko rail, static correction" \
+    "$OUT/runs/fig10-plain/frf.csv=modal, Timoshenko rail, plain (the paper's)" \
     "$OUT/runs/fig10-euler/frf.csv=modal, shear-stiff rail" \
-    "$OUT/runs/fig10-fe/frf.csv=FE, 16 elements per bay"
+    "$OUT/runs/fig10-fe/frf.csv=FE, 64 elements per bay"
+
+echo "== the default track (51 sleepers, 32.5 m), mid-bay in the middle: modal vs FE"
+X0=16.575
+for n in 90 240; do
+    $RM frf --x-m $X0 --rail-modes $n --method modal --out "$OUT/runs/frf-default-modal-$n" --quiet
+done
+$RM frf "$OUT/scenarios/bays50-plain.toml" --x-m $X0 --method modal --out "$OUT/runs/frf-default-plain-90" --quiet
+$RM frf --x-m $X0 --method fe --elements-per-bay 64 --out "$OUT/runs/frf-default-fe" --quiet
+$PLOT --x f_hz --y abs_m_per_n --log-y --title "receptance, default track, mid-bay" \
+    --x-label "f [Hz]" --y-label "|H| [m/N]" --out "$OUT/fig/receptance-default" \
+    "$OUT/runs/frf-default-modal-90/frf.csv=modal, 90 rail modes" \
+    "$OUT/runs/frf-default-modal-240/frf.csv=modal, 240 rail modes" \
+    "$OUT/runs/frf-default-plain-90/frf.csv=plain modal, 90 rail modes" \
+    "$OUT/runs/frf-default-fe/frf.csv=FE, 64 elements per bay"
 
 echo "== Fig. 11: undamped 3-bay track, 0.65/sqrt(2) m from the second sleeper"
 X11=$(python3 -c "print(0.65 + 0.65 / 2 ** 0.5)")
@@ -91,11 +113,16 @@ $PLOT --x f_hz --y abs_m_per_n --log-y --title "Fig. 11: undamped 3-bay track" \
     "$OUT/runs/fig11-modal-4/frf.csv=4 rail modes" "$OUT/runs/fig11-modal-10/frf.csv=10 rail modes" \
     "$OUT/runs/fig11-fe/frf.csv=FE"
 
-echo "== Fig. 12: rail modes needed"
-mkdir -p "$OUT/runs/fig12"
-$RM modes-needed --bays 3,5,10,15,20,25,30,40,50 --fmax-hz 1000,2000,3000,4000 \
-    --tolerance-pct 2 --out "$OUT/runs/fig12" | tee "$OUT/runs/fig12/table.txt"
-cp "$OUT/runs/fig12/"*.svg "$OUT/runs/fig12/"*.png "$OUT/fig/" 2>/dev/null || true
+echo "== Fig. 12: rail modes needed (the paper's plain modal rail, and with the static correction)"
+for v in plain corrected; do
+    mkdir -p "$OUT/runs/fig12-$v"
+    scenario=""; [ $v = plain ] && scenario="$OUT/scenarios/bays50-plain.toml"
+    $RM modes-needed $scenario --bays 3,5,10,15,20,25,30,40,50 --fmax-hz 1000,2000,3000,4000 \
+        --tolerance-pct 2 --out "$OUT/runs/fig12-$v" --quiet | tee "$OUT/runs/fig12-$v/table.txt"
+    for f in "$OUT/runs/fig12-$v/"*.svg "$OUT/runs/fig12-$v/"*.png; do
+        [ -f "$f" ] && cp "$f" "$OUT/fig/fig12-$v-$(basename "$f")"
+    done
+done
 
 echo "== Fig. 13: contact force, rounded flat and corrugation, several speeds"
 for v in 50 100; do

@@ -59,19 +59,36 @@ def main():
                     f"alpha = -10 deg: gamma {far[3]}, k/k_H {far[5]}; alpha = 0: gamma {mid[3]}",
                     "far: gamma 1.5 +- 0.01, k within 2 %")
 
-    fig10 = {k: runs / f"fig10-{k}" / "frf.csv" for k in ("modal", "euler", "fe")}
+    fig10 = {k: runs / f"fig10-{k}" / "frf.csv" for k in ("modal", "plain", "euler", "fe")}
     if all(p.exists() for p in fig10.values()):
         f, h_fe = read_frf(fig10["fe"])
         _, h_mod = read_frf(fig10["modal"])
+        _, h_pl = read_frf(fig10["plain"])
         _, h_eu = read_frf(fig10["euler"])
         for fmax in (1000.0, 2000.0, 3000.0):
-            add(f"receptance, 25 bays, modal (90 modes) vs FE, 0-{fmax:.0f} Hz", "FE, 16 Timoshenko elements per bay",
-                f"criterion (18) = {criterion_18(f, h_mod, h_fe, fmax):.2f} %", "< 2 %")
+            add(f"receptance, 25 bays, modal (90 modes, static correction) vs FE, 0-{fmax:.0f} Hz",
+                "FE, 64 Timoshenko elements per bay",
+                f"criterion (18) = {criterion_18(f, h_mod, h_fe, fmax):.2f} % "
+                f"(plain modal {criterion_18(f, h_pl, h_fe, fmax):.2f} %)", "< 2 %")
         add("receptance, 25 bays, shear-stiff (Euler-like) rail vs FE, 0-3 kHz", "FE (Timoshenko)",
             f"criterion (18) = {criterion_18(f, h_eu, h_fe, 3000.0):.1f} %", "larger: the paper's Fig. 10")
         for lo, hi, what in [(30, 300, "full track on ballast"), (300, 900, "rail on pads"), (900, 1300, "pinned-pinned")]:
             pm, pf = peaks(f, h_mod, lo, hi), peaks(f, h_fe, lo, hi)
             add(f"receptance peak, {what} ({lo}-{hi} Hz)", "FE", f"modal {pm:.0f} Hz, FE {pf:.0f} Hz", "same peak")
+
+    fe0 = runs / "frf-default-fe" / "frf.csv"
+    if fe0.exists():
+        f, h_fe = read_frf(fe0)
+        for label, d in [("90 modes, static correction", "frf-default-modal-90"),
+                         ("240 modes, static correction", "frf-default-modal-240"),
+                         ("90 modes, plain (the paper's)", "frf-default-plain-90")]:
+            p = runs / d / "frf.csv"
+            if p.exists():
+                _, h = read_frf(p)
+                c = ", ".join(f"0-{fm / 1000:.0f} kHz {criterion_18(f, h, h_fe, fm):.2f} %" for fm in (1000.0, 2000.0, 3000.0))
+                add(f"receptance, default track (50 bays), modal ({label}) vs FE", "FE, 64 elements per bay, 1 Hz",
+                    f"criterion (18): {c}; H(0) {100 * (h[0].real / h_fe[0].real - 1):+.2f} %",
+                    "< 2 % over 0-3 kHz with enough modes (SPEC 7)")
 
     fig11 = {n: runs / f"fig11-modal-{n}" / "frf.csv" for n in (4, 10)}
     fe11 = runs / "fig11-fe" / "frf.csv"
@@ -88,10 +105,11 @@ def main():
                 f"worst distance to the nearest modal peak {100 * worst:.1f} %",
                 "10 modes fit (< 1 %), 4 do not")
 
-    t12 = runs / "fig12" / "table.txt"
-    if t12.exists():
-        add("rail modes needed (Fig. 12)", "120-mode modal reference, criterion (18) < 2 %",
-            "<pre>" + t12.read_text().strip().replace("\n", "<br>") + "</pre>", "grows with bays and bandwidth")
+    for v, what in [("plain", "the paper's plain modal rail"), ("corrected", "with the static correction")]:
+        t12 = runs / f"fig12-{v}" / "table.txt"
+        if t12.exists():
+            add(f"rail modes needed (Fig. 12), {what}", "120-mode modal reference, criterion (18) < 2 %",
+                "<pre>" + t12.read_text().strip().replace("\n", "<br>") + "</pre>", "grows with bays and bandwidth")
 
     for v in (50, 100):
         s = runs / f"fig13-flat-{v}" / "summary.json"

@@ -26,13 +26,20 @@
 //! pair is added; the test `bisection_finds_the_least_count_of_a_full_scan` checks it against
 //! a full scan.
 //!
+//! # The static correction
+//! The receptances are the scenario's modal ones ([`crate::receptance`]), so with
+//! `track.rail_static_correction` (the default) both the estimate and the reference include
+//! the truncated modes' static flexibility, and far fewer modes are needed than in the
+//! paper's plain modal study (`rail_static_correction = false`, the paper's Fig. 12;
+//! `scripts/reproduce-paper.sh` runs both). The study compares a modal receptance with a
+//! modal reference: it says when more modes stop mattering, not how close either is to the
+//! beam (for that, the receptance tests against the FE reference).
+//!
 //! # Availability
-//! [`RailModes::new`](crate::rail_modes::RailModes::new) provides the rail modes below the
-//! Timoshenko critical frequency only (about 4.63 kHz for the paper's rail): a rail of N bays
-//! has about 3.5 N of them (87 for 25 bays, 121 for 35), so the 120-mode reference needs at
-//! least 35 bays (22.75 m) until the second spectrum is added; a shorter track gets an error
-//! that names the limit. The code asks [`RailModes::new`](crate::rail_modes::RailModes::new)
-//! for the modes and works with whatever it provides.
+//! [`RailModes::new`](crate::rail_modes::RailModes::new) provides the modes below and above
+//! the Timoshenko critical frequency (the second spectrum), up to
+//! [`MAX_ELASTIC_MODES`](crate::rail_modes::MAX_ELASTIC_MODES), so a short track's 120-mode
+//! reference exists; the reference is limited to 400 modes (`--reference-modes`).
 
 use faer::c64;
 
