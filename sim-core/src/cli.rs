@@ -261,7 +261,15 @@ fn frf(a: &FrfArgs, out: &mut dyn Write) -> Result<(), SimError> {
     let (frf, what) = match a.method.as_str() {
         "modal" => (
             modal_receptance(track, &settings)?,
-            format!("modal, {} rail modes", track.rail_modes),
+            format!(
+                "modal, {} rail modes, {}",
+                track.rail_modes,
+                if track.rail_static_correction {
+                    "static correction"
+                } else {
+                    "plain (track.rail_static_correction = false)"
+                }
+            ),
         ),
         "fe" => {
             let bar = progress_bar(!a.quiet, settings.grid.len(), "frequencies");
