@@ -94,9 +94,8 @@ fn simulate(p: &mut Prepared) -> (Stats, f64) {
     let span = TimeSpan::new(0.0, SIMULATED_S, dt);
     let nw = p.model.wheel_count();
     let mut forces = Vec::with_capacity(nw * (span.sample_count() as usize + 1));
-    let mut scratch = vec![0.0; p.model.dim()];
     let mut observer = |m: &mut Model, t: f64, y: &[f64]| {
-        m.rhs(t, y, &mut scratch);
+        m.evaluate_forces(t, y);
         forces.extend_from_slice(&m.forces.contact_n);
         ControlFlow::Continue(())
     };

@@ -22,6 +22,7 @@
 //! | time integration: adaptive Runge–Kutta and fixed-step RK4 | [`integrate`] |
 //! | the scenario file (TOML) and the built-in benchmark | [`scenario`] |
 //! | the assembled model and its right-hand side, eqs. (1)–(7) | [`model`] |
+//! | its dense inner loops, with AVX2 + FMA versions chosen at run time | [`kernels`] |
 //! | a run: static equilibrium, integration, history.csv, summary.json | [`simulate`] |
 //! | plots of a run | [`plots`] |
 //! | the energy balance of a run (a test invariant) | [`energy`] |
@@ -45,6 +46,7 @@ pub mod error;
 pub mod fe;
 pub mod integrate;
 pub mod irregularity;
+pub mod kernels;
 pub mod mode_table;
 pub mod model;
 pub mod plots;

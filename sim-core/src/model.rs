@@ -26,6 +26,7 @@ use crate::ballast::Ballast;
 use crate::contact::{flat_drop, wheel_angle_and_drop, WheelRailContact, ROUND_WHEEL_ANGLE};
 use crate::integrate::OdeSystem;
 use crate::irregularity::{compression, Irregularities};
+use crate::kernels;
 use crate::mode_table::ModeTable;
 use crate::rail_modes::{RailModes, DEFAULT_TABLE_SPACING_M};
 use crate::railpad::Railpad;
@@ -69,6 +70,10 @@ pub struct Model {
     pub(crate) seat_phi: Vec<f64>,
     /// ψ_n(y_r) for r = 0, 1, `[r * n_s + n]`.
     pub(crate) seat_psi: Vec<f64>,
+    /// The sleeper motion at the rail seats as weights on a sleeper's state block (q, p):
+    /// (ψ(y₀), 0) for the displacement at rail 0, (−2ζω ψ(y₀), ψ(y₀)) for its rate (since
+    /// q̇ = p − 2ζω q), then the same for rail 1; 4 rows of 2 n_s.
+    pub(crate) seat_psi_weights: Vec<f64>,
     /// ψ_n at the ballast quadrature points, point-major (only with nonlinear ballast).
     pub(crate) ballast_psi: Vec<f64>,
     pub(crate) rail_table: ModeTable,
@@ -103,8 +108,12 @@ struct Scratch {
     /// q̇ of both rails' modes, `[r * n_r + m]`.
     rail_qd: Vec<f64>,
     phi: Vec<f64>,
-    seat_v: Vec<f64>,
-    seat_vd: Vec<f64>,
+    /// Rail motion at each seat s: (v, v̇) of rail 0, then of rail 1 (modal, eq. (2)).
+    seat_motion: Vec<[f64; 4]>,
+    /// Sleeper s's motion under the rails: (u, u̇) at rail 0, then at rail 1.
+    sleeper_motion: Vec<[f64; 4]>,
+    /// Scratch of the A⁻¹ products of both rails' pad forces, one pair per seat.
+    seat_pairs: Vec<[f64; 2]>,
     wheel_acc: Vec<f64>,
     ballast_u: Vec<f64>,
     ballast_ud: Vec<f64>,
@@ -204,8 +213,9 @@ impl Model {
             qd: vec![0.0; nr.max(ns)],
             rail_qd: vec![0.0; 2 * nr],
             phi: vec![0.0; nr],
-            seat_v: vec![0.0; 2 * n_s],
-            seat_vd: vec![0.0; 2 * n_s],
+            seat_motion: vec![[0.0; 4]; n_s],
+            sleeper_motion: vec![[0.0; 4]; n_s],
+            seat_pairs: vec![[0.0; 2]; n_s],
             wheel_acc: vec![0.0; vehicle.dof_count()],
             ballast_u: vec![0.0; nq],
             ballast_ud: vec![0.0; nq],
@@ -223,6 +233,7 @@ impl Model {
             compression_m: vec![0.0; nw],
             railpad_n: vec![0.0; 2 * n_s],
         };
+        let seat_psi_weights = seat_psi_weights(&seat_psi, &sleeper_c);
         let model = Model {
             rail_mode_count: nr,
             sleeper_mode_count: ns,
@@ -233,6 +244,7 @@ impl Model {
             sleeper_omega2,
             sleeper_c,
             seat_phi,
+            seat_psi_weights,
             seat_psi,
             ballast_psi,
             rail_table,
@@ -595,49 +607,25 @@ pub fn default_stop_position(scenario: &Scenario) -> f64 {
     t.sleeper_x_m(t.sleepers - 3) - 0.5 * t.sleeper_spacing_m
 }
 
+/// The rows of [`Model::seat_psi_weights`] from ψ at the two rail seats (`[r * n_s + n]`) and
+/// the sleepers' 2ζω.
+fn seat_psi_weights(seat_psi: &[f64], sleeper_c: &[f64]) -> Vec<f64> {
+    let ns = sleeper_c.len();
+    let mut w = Vec::with_capacity(8 * ns);
+    for psi in seat_psi.chunks_exact(ns) {
+        w.extend_from_slice(psi);
+        w.extend(std::iter::repeat_n(0.0, ns));
+        w.extend(psi.iter().zip(sleeper_c).map(|(p, c)| -c * p));
+        w.extend_from_slice(psi);
+    }
+    w
+}
+
 /// Frequency scale (rad/s) below which velocity states are weighted as if at this frequency.
 pub const VELOCITY_SCALE_RAD_S: f64 = 1000.0;
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// (a·v₀, a·v₁, a·v₂, a·v₃) in one pass over `a` (each in four independent lanes, so that
-/// the loop vectorises; exact chunks, so no bounds checks inside). All slices have a's length.
-fn dot4(a: &[f64], v: [&[f64]; 4]) -> [f64; 4] {
-    let n = a.len();
-    assert!(v.iter().all(|x| x.len() == n));
-    let mut acc = [[0.0f64; 4]; 4];
-    let chunks = a.chunks_exact(4);
-    let tail = chunks.remainder();
-    let lanes = chunks
-        .zip(v[0].chunks_exact(4))
-        .zip(v[1].chunks_exact(4))
-        .zip(v[2].chunks_exact(4).zip(v[3].chunks_exact(4)));
-    for (((ca, c0), c1), (c2, c3)) in lanes {
-        for k in 0..4 {
-            acc[0][k] += ca[k] * c0[k];
-            acc[1][k] += ca[k] * c1[k];
-            acc[2][k] += ca[k] * c2[k];
-            acc[3][k] += ca[k] * c3[k];
-        }
-    }
-    let mut out = acc.map(|l| l.iter().sum::<f64>());
-    let start = n - tail.len();
-    for (i, &x) in tail.iter().enumerate() {
-        for (o, vj) in out.iter_mut().zip(&v) {
-            *o += x * vj[start + i];
-        }
-    }
-    out
-}
-
-/// f₀ += a₀ φ and f₁ += a₁ φ in one pass over φ.
-fn axpy2(phi: &[f64], a: [f64; 2], f0: &mut [f64], f1: &mut [f64]) {
-    for ((p, x), y) in phi.iter().zip(f0.iter_mut()).zip(f1.iter_mut()) {
-        *x += a[0] * p;
-        *y += a[1] * p;
-    }
 }
 
 fn max_abs(v: &[f64]) -> f64 {
@@ -709,9 +697,7 @@ impl OdeSystem for Model {
 
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         let mut sc = std::mem::take(&mut self.scratch);
-        self.seat_motion(y, &mut sc);
-        self.railpad_forces(y, &mut sc);
-        self.contact_forces(t, y, &mut sc);
+        self.interaction_forces(t, y, &mut sc);
         self.sleeper_equations(y, dy, &mut sc);
         self.rail_equations(y, dy, &mut sc);
         // The vehicle (eq. (7)).
@@ -727,6 +713,28 @@ impl OdeSystem for Model {
 }
 
 impl Model {
+    /// The interaction forces at state `y` and time `t` into [`Model::forces`], exactly as
+    /// [`OdeSystem::rhs`] computes them, but without the derivatives (the sleeper, rail and
+    /// vehicle equations: about a third of a right-hand side). For output samples, which need
+    /// the forces only.
+    ///
+    /// # Panics
+    /// If `y` is not [`OdeSystem::dim`] long.
+    pub fn evaluate_forces(&mut self, t: f64, y: &[f64]) {
+        assert_eq!(y.len(), self.dim(), "state length");
+        let mut sc = std::mem::take(&mut self.scratch);
+        self.interaction_forces(t, y, &mut sc);
+        self.scratch = sc;
+    }
+
+    /// The pad and contact forces (and the regime) at (t, y): the part of the right-hand side
+    /// before the equations of motion.
+    fn interaction_forces(&mut self, t: f64, y: &[f64], sc: &mut Scratch) {
+        self.seat_motion(y, sc);
+        self.railpad_forces(y, sc);
+        self.contact_forces(t, y, sc);
+    }
+
     /// Rail displacements and velocities at the rail seats (eq. (2)), both rails in one pass
     /// over the seat shapes.
     fn seat_motion(&self, y: &[f64], sc: &mut Scratch) {
@@ -741,14 +749,8 @@ impl Model {
         let (o0, o1) = (self.rail_offset(0), self.rail_offset(1));
         let (q0, q1) = (&y[o0..o0 + nr], &y[o1..o1 + nr]);
         let (qd0, qd1) = sc.rail_qd.split_at(nr);
-        for s in 0..n_s {
-            let phi = &self.seat_phi[s * nr..(s + 1) * nr];
-            let [v0, vd0, v1, vd1] = dot4(phi, [q0, qd0, q1, qd1]);
-            sc.seat_v[s] = v0;
-            sc.seat_vd[s] = vd0;
-            sc.seat_v[n_s + s] = v1;
-            sc.seat_vd[n_s + s] = vd1;
-        }
+        debug_assert_eq!(sc.seat_motion.len(), n_s);
+        kernels::row_dots(&self.seat_phi, nr, [q0, qd0, q1, qd1], &mut sc.seat_motion);
     }
 
     /// Railpad forces (eq. (10)) from the modal compressions. With the static correction the
@@ -757,17 +759,17 @@ impl Model {
     /// the modal compression rate, wait in `sc.pad_damping` until then.
     fn railpad_forces(&mut self, y: &[f64], sc: &mut Scratch) {
         let (ns, n_s) = (self.sleeper_mode_count, self.sleeper_count);
+        let so = self.sleeper_offset(0);
+        let w = &self.seat_psi_weights;
+        let rows = [0, 1, 2, 3].map(|k| &w[2 * ns * k..2 * ns * (k + 1)]);
+        let blocks = &y[so..so + 2 * ns * n_s];
+        kernels::row_dots(blocks, 2 * ns, rows, &mut sc.sleeper_motion);
         let corrected = self.rail_residual.is_some();
-        for s in 0..n_s {
-            let o = self.sleeper_offset(s);
-            let (q, p) = (&y[o..o + ns], &y[o + ns..o + 2 * ns]);
-            for n in 0..ns {
-                sc.qd[n] = p[n] - self.sleeper_c[n] * q[n];
-            }
+        let motion = sc.sleeper_motion.iter().zip(&sc.seat_motion).enumerate();
+        for (s, (sleeper, rail)) in motion {
             for r in 0..2 {
-                let psi = &self.seat_psi[r * ns..(r + 1) * ns];
-                let chi = dot(psi, q) - sc.seat_v[r * n_s + s];
-                let chi_dot = dot(psi, &sc.qd[..ns]) - sc.seat_vd[r * n_s + s];
+                let chi = sleeper[2 * r] - rail[2 * r];
+                let chi_dot = sleeper[2 * r + 1] - rail[2 * r + 1];
                 let i = r * n_s + s;
                 if corrected {
                     let spring = self.pad.force(chi, 0.0);
@@ -779,10 +781,7 @@ impl Model {
             }
         }
         if let Some(res) = &self.rail_residual {
-            for r in 0..2 {
-                let pads = &mut self.forces.railpad_n[r * n_s..(r + 1) * n_s];
-                res.relieve_pads(pads, &mut sc.seat_g);
-            }
+            res.relieve_pads(&mut self.forces.railpad_n, &mut sc.seat_pairs);
         }
     }
 
@@ -822,38 +821,46 @@ impl Model {
     /// The sleeper equations (eqs. (1), (4)) with the pad forces and the ballast corrections.
     fn sleeper_equations(&mut self, y: &[f64], dy: &mut [f64], sc: &mut Scratch) {
         let (ns, n_s) = (self.sleeper_mode_count, self.sleeper_count);
-        for s in 0..n_s {
-            let o = self.sleeper_offset(s);
-            let (q, p) = (&y[o..o + ns], &y[o + ns..o + 2 * ns]);
+        let (so, len) = (self.sleeper_offset(0), 2 * ns * n_s);
+        let (psi0, psi1) = self.seat_psi.split_at(ns);
+        let (c, w2) = (&self.sleeper_c[..ns], &self.sleeper_omega2[..ns]);
+        let blocks = y[so..so + len].chunks_exact(2 * ns);
+        let out = dy[so..so + len].chunks_exact_mut(2 * ns);
+        for (s, (block, d)) in blocks.zip(out).enumerate() {
             let pad = [self.forces.railpad_n[s], self.forces.railpad_n[n_s + s]];
-            let nonlinear = !self.ballast.law(s).is_linear();
-            if nonlinear {
-                for n in 0..ns {
-                    sc.qd[n] = p[n] - self.sleeper_c[n] * q[n];
-                }
-                let nq = self.ballast.quadrature().len();
-                for j in 0..nq {
-                    let psi = &self.ballast_psi[j * ns..(j + 1) * ns];
-                    sc.ballast_u[j] = dot(psi, q);
-                    sc.ballast_ud[j] = dot(psi, &sc.qd[..ns]);
-                }
-                self.ballast.modal_correction(
-                    s,
-                    &sc.ballast_u,
-                    &sc.ballast_ud,
-                    &self.ballast_psi,
-                    &mut sc.ballast_f,
-                );
-            }
+            let (q, p) = block.split_at(ns);
+            let (dq, dp) = d.split_at_mut(ns);
             for n in 0..ns {
-                let mut f = -pad[0] * self.seat_psi[n] - pad[1] * self.seat_psi[ns + n];
-                if nonlinear {
-                    f += sc.ballast_f[n];
-                }
-                dy[o + n] = -self.sleeper_c[n] * q[n] + p[n];
-                dy[o + ns + n] = -self.sleeper_omega2[n] * q[n] + f;
+                dq[n] = -c[n] * q[n] + p[n];
+                dp[n] = -w2[n] * q[n] + (-pad[0] * psi0[n] - pad[1] * psi1[n]);
+            }
+            if !self.ballast.law(s).is_linear() {
+                self.ballast_correction(s, q, p, sc);
+                dp.iter_mut().zip(&sc.ballast_f).for_each(|(f, b)| *f += b);
             }
         }
+    }
+
+    /// The nonlinear ballast's modal correction forces of sleeper `s` (state `q`, `p`) into
+    /// `sc.ballast_f`.
+    fn ballast_correction(&self, s: usize, q: &[f64], p: &[f64], sc: &mut Scratch) {
+        let ns = self.sleeper_mode_count;
+        for n in 0..ns {
+            sc.qd[n] = p[n] - self.sleeper_c[n] * q[n];
+        }
+        let nq = self.ballast.quadrature().len();
+        for j in 0..nq {
+            let psi = &self.ballast_psi[j * ns..(j + 1) * ns];
+            sc.ballast_u[j] = dot(psi, q);
+            sc.ballast_ud[j] = dot(psi, &sc.qd[..ns]);
+        }
+        self.ballast.modal_correction(
+            s,
+            &sc.ballast_u,
+            &sc.ballast_ud,
+            &self.ballast_psi,
+            &mut sc.ballast_f,
+        );
     }
 
     /// Rail equations (eq. (6)): f_m = Σ_s F_s φ_m(b_s) accumulated sleeper by sleeper
@@ -861,10 +868,8 @@ impl Model {
     fn rail_equations(&self, y: &[f64], dy: &mut [f64], sc: &mut Scratch) {
         let (nr, n_s) = (self.rail_mode_count, self.sleeper_count);
         let (f0, f1) = sc.contact_modal.split_at_mut(nr);
-        for s in 0..n_s {
-            let pads = [self.forces.railpad_n[s], self.forces.railpad_n[n_s + s]];
-            axpy2(&self.seat_phi[s * nr..(s + 1) * nr], pads, f0, f1);
-        }
+        let (pads0, pads1) = self.forces.railpad_n.split_at(n_s);
+        kernels::accumulate_rows(&self.seat_phi, [pads0, pads1], [f0, f1]);
         for r in 0..2 {
             let o = self.rail_offset(r);
             let f = &sc.contact_modal[r * nr..(r + 1) * nr];
@@ -908,6 +913,40 @@ mod tests {
         );
         s.track.rail_static_correction = false;
         assert!(Model::new(&s).is_ok());
+    }
+
+    /// The output-sample path gives the right-hand side's forces and regime bit for bit, on
+    /// a moving state with the flat (so the contact table and the static correction run).
+    #[test]
+    fn evaluate_forces_matches_the_right_hand_side() {
+        for correction in [true, false] {
+            let mut s = Scenario::benchmark();
+            s.track.rail_static_correction = correction;
+            let mut m = Model::new(&s).unwrap();
+            let mut y = m.static_equilibrium().unwrap().state;
+            for (i, v) in y.iter_mut().enumerate() {
+                *v *= 1.0 + 1e-3 * ((i * 7919) % 13) as f64;
+            }
+            let t = 0.0123;
+            let mut dy = vec![0.0; m.dim()];
+            m.rhs(t, &y, &mut dy);
+            let (forces, regime) = (m.forces.clone(), m.regime());
+            let f = &mut m.forces;
+            for v in [
+                &mut f.contact_n,
+                &mut f.contact_x_m,
+                &mut f.rail_z_m,
+                &mut f.wheel_z_m,
+                &mut f.compression_m,
+                &mut f.railpad_n,
+            ] {
+                v.fill(f64::NAN);
+            }
+            m.evaluate_forces(0.5 * t, &y);
+            m.evaluate_forces(t, &y);
+            assert_eq!(m.forces, forces);
+            assert_eq!(m.regime(), regime);
+        }
     }
 
     #[test]

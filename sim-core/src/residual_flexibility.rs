@@ -342,11 +342,21 @@ impl ResidualFlexibility {
         }
     }
 
-    /// p ← A⁻¹ p: the modal pad spring forces of one rail to the corrected R⁰ (`tmp`:
-    /// scratch of the same length).
-    pub fn relieve_pads(&self, pad_forces: &mut [f64], tmp: &mut [f64]) {
-        self.relieve(pad_forces, tmp);
-        pad_forces.copy_from_slice(tmp);
+    /// p ← A⁻¹ p for both rails at once: the modal pad spring forces `[r * n_seats + s]` to
+    /// the corrected R⁰ (one pass over A⁻¹ for the two rails; `tmp`: n_seats pairs of
+    /// scratch).
+    ///
+    /// # Panics
+    /// If `pad_forces` is not 2 n_seats long or `tmp` not n_seats.
+    pub fn relieve_pads(&self, pad_forces: &mut [f64], tmp: &mut [[f64; 2]]) {
+        let ns = self.n_seats;
+        assert_eq!(pad_forces.len(), 2 * ns, "pad forces of both rails");
+        let (p0, p1) = pad_forces.split_at(ns);
+        crate::kernels::row_dots(&self.a_inverse, ns, [p0, p1], tmp);
+        let (p0, p1) = pad_forces.split_at_mut(ns);
+        for ((a, b), t) in p0.iter_mut().zip(p1.iter_mut()).zip(tmp.iter()) {
+            (*a, *b) = (t[0], t[1]);
+        }
     }
 
     /// For a contact at x and the corrected pad forces `r0` of its rail: the tabulated g(x)
@@ -356,19 +366,11 @@ impl ResidualFlexibility {
     pub fn contact_terms(&self, x: f64, r0: &[f64], g: &mut [f64], r1: &mut [f64]) -> (f64, f64) {
         let (rows, w) = self.weights(x);
         let (ns, st) = (self.n_seats, self.stride());
-        g.fill(0.0);
-        r1.fill(0.0);
-        let mut c_eff = 0.0;
-        for (&i, &wi) in rows.iter().zip(&w) {
-            let row = &self.rows[i * st..(i + 1) * st];
-            c_eff += wi * row[1];
-            g.iter_mut()
-                .zip(&row[2..2 + ns])
-                .for_each(|(o, v)| *o += wi * v);
-            r1.iter_mut()
-                .zip(&row[2 + ns..])
-                .for_each(|(o, v)| *o += wi * v);
-        }
+        let row = |k: usize| &self.rows[rows[k] * st..(rows[k] + 1) * st];
+        let rows = [row(0), row(1), row(2), row(3)];
+        let c_eff: f64 = rows.iter().zip(&w).map(|(r, wi)| wi * r[1]).sum();
+        crate::kernels::lincomb(g, None, 1.0, w, rows.map(|r| &r[2..2 + ns]));
+        crate::kernels::lincomb(r1, None, 1.0, w, rows.map(|r| &r[2 + ns..]));
         let explicit: f64 = g.iter().zip(r0).map(|(a, b)| a * b).sum();
         (explicit, c_eff.max(0.0))
     }

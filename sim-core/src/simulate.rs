@@ -126,10 +126,9 @@ fn run_modal(scenario: &Scenario, options: &RunOptions) -> Result<RunResult, Sim
         t1,
         dt,
     )?;
-    let mut scratch = vec![0.0; model.dim()];
     let mut observer = |m: &mut Model, t: f64, y: &[f64]| {
         // Evaluate the forces at exactly this state.
-        m.rhs(t, y, &mut scratch);
+        m.evaluate_forces(t, y);
         let x: Vec<f64> = (0..m.wheel_count()).map(|w| m.wheel_x(w, t)).collect();
         rec.sample(t, &x, &m.forces)
     };

@@ -106,19 +106,11 @@ const FAC_MAX: f64 = 10.0;
 /// Shrink factor after a non-finite error estimate.
 const FAC_NON_FINITE: f64 = 0.25;
 
-/// `out = y + h Σ a_m k_m` over the given stages.
+/// `out = y + h Σ a_m k_m` over the given stages ([`crate::kernels::lincomb`]: AVX2 + FMA
+/// where the CPU has them).
 #[inline(always)]
 fn combine<const S: usize>(out: &mut [f64], y: &[f64], h: f64, a: [f64; S], k: [&[f64]; S]) {
-    let n = out.len();
-    let y = &y[..n];
-    let k = k.map(|km| &km[..n]);
-    for j in 0..n {
-        let mut s = 0.0;
-        for m in 0..S {
-            s += a[m] * k[m][j];
-        }
-        out[j] = y[j] + h * s;
-    }
+    crate::kernels::lincomb(out, Some(y), h, a, k);
 }
 
 /// Workspace of one Tsit5 integration: the state, the stages and the scratch vectors.
