@@ -33,6 +33,7 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, SamplingMode};
 use sim_core::integrate::{integrate, OdeSystem, Stats, TimeSpan};
+use sim_core::kernels;
 use sim_core::model::Model;
 use sim_core::scenario::Scenario;
 use sim_core::simulate::{run, RunOptions};
@@ -113,27 +114,46 @@ fn simulate(p: &mut Prepared) -> (Stats, f64) {
 
 const CASES: [&str; 4] = ["wheelset", "wheelset-plain", "car", "car-180"];
 
+/// One timed run of `case`, printed as a table row labelled `label`.
+fn table_row(case: &str, label: &str) {
+    let mut p = prepare(case);
+    let states = p.model.dim();
+    let started = Instant::now();
+    let (stats, peak) = simulate(&mut p);
+    let wall = started.elapsed().as_secs_f64();
+    println!(
+        "{:<28} {:>7} {:>8} {:>9} {:>10.1} {:>10.3} {:>14.3}",
+        label,
+        states,
+        stats.accepted_steps,
+        stats.rhs_evals,
+        peak / 1e3,
+        wall,
+        SIMULATED_S / wall
+    );
+}
+
 fn table() {
     println!(
-        "\n{:<28} {:>7} {:>8} {:>9} {:>10} {:>10} {:>14}",
+        "\nkernels: {}",
+        if kernels::simd_enabled() {
+            "AVX2 + FMA"
+        } else {
+            "portable (no AVX2 + FMA on this CPU)"
+        }
+    );
+    println!(
+        "{:<28} {:>7} {:>8} {:>9} {:>10} {:>10} {:>14}",
         "case (1 s at 100 km/h)", "states", "steps", "rhs", "peak kN", "wall s", "sim s / wall s"
     );
     for case in CASES {
-        let mut p = prepare(case);
-        let states = p.model.dim();
-        let started = Instant::now();
-        let (stats, peak) = simulate(&mut p);
-        let wall = started.elapsed().as_secs_f64();
-        println!(
-            "{:<28} {:>7} {:>8} {:>9} {:>10.1} {:>10.3} {:>14.3}",
-            case,
-            states,
-            stats.accepted_steps,
-            stats.rhs_evals,
-            peak / 1e3,
-            wall,
-            SIMULATED_S / wall
-        );
+        table_row(case, case);
+    }
+    // The same-run baseline of the kernels: the wheelset with the portable (SSE2) ones.
+    if kernels::simd_enabled() {
+        kernels::force_portable(true);
+        table_row("wheelset", "wheelset, portable kernels");
+        kernels::force_portable(false);
     }
     // The whole library run, with history.csv (20 kHz) and summary.json.
     let s = scenario("wheelset");

@@ -13,9 +13,9 @@
 //!
 //! # Same sums, to rounding
 //! Both versions add the same products in the same order, with the same 4-lane split of a
-//! dot product (element m in lane m mod 4, the lanes then summed as (l₀ + l₁) + (l₂ + l₃), the
-//! last `len mod 4` elements added one by one); the AVX2 version fuses each multiply–add (FMA),
-//! so the two agree to a rounding per term, not bit for bit (the tests check that).
+//! dot product (element m in lane m mod 4, as if zero-padded to a multiple of 4, the lanes then
+//! summed as (l₀ + l₁) + (l₂ + l₃)); the AVX2 version fuses each multiply–add (FMA), so the two
+//! agree to a rounding per term, not bit for bit (the tests check that).
 
 use std::sync::atomic::{AtomicU8, Ordering};
 
@@ -153,6 +153,45 @@ fn lincomb_with<const S: usize>(
     portable::lincomb(out, base, h, &a, &v);
 }
 
+/// The error sum of an embedded Runge–Kutta step: Σ_i (e_i / s_i)² with the error estimate
+/// e_i = h Σ_m w[m] k[m][i] and the scale s_i = atol_i + rtol · max(|y_i|, |y_new_i|), summed
+/// in four lanes (as [`row_dots`]). NaN in a k or in y_new gives NaN (or a finite sum with
+/// the NaN's term left out of the scale, as `f64::max` does; the caller checks y_new).
+///
+/// # Panics
+/// If a slice is not `y.len()` long.
+pub fn error_sum<const S: usize>(
+    h: f64,
+    w: [f64; S],
+    k: [&[f64]; S],
+    y: &[f64],
+    y_new: &[f64],
+    atol: &[f64],
+    rtol: f64,
+) -> f64 {
+    error_sum_with(simd_enabled(), h, w, k, [y, y_new, atol], rtol)
+}
+
+/// [`error_sum`] with the AVX2 version (`simd`, if the CPU has it) or the portable one;
+/// `yya` = (y, y_new, atol).
+fn error_sum_with<const S: usize>(
+    simd: bool,
+    h: f64,
+    w: [f64; S],
+    k: [&[f64]; S],
+    yya: [&[f64]; 3],
+    rtol: f64,
+) -> f64 {
+    let n = yya[0].len();
+    assert!(k.iter().chain(&yya).all(|x| x.len() == n), "lengths");
+    #[cfg(target_arch = "x86_64")]
+    if simd && cpu_has_avx2_fma() && S > 0 {
+        // SAFETY: the CPU has AVX2 and FMA (checked above); the lengths are checked above.
+        return unsafe { avx::error_sum(h, &w, &k, &yya, rtol) };
+    }
+    portable::error_sum(h, &w, &k, &yya, rtol)
+}
+
 /// The portable kernels (vectorised by the compiler for the baseline target).
 mod portable {
     /// See [`super::row_dots`] (lengths checked by the caller).
@@ -184,14 +223,12 @@ mod portable {
                 }
             }
         }
-        let mut out = [0.0; K];
-        for ((o, l), vj) in out.iter_mut().zip(&acc).zip(v) {
-            *o = (l[0] + l[1]) + (l[2] + l[3]);
+        for (acc_j, vj) in acc.iter_mut().zip(v) {
             for m in full..n {
-                *o += a[m] * vj[m];
+                acc_j[m - full] += a[m] * vj[m];
             }
         }
-        out
+        acc.map(|l| (l[0] + l[1]) + (l[2] + l[3]))
     }
 
     /// See [`super::lincomb`] (lengths checked by the caller).
@@ -214,6 +251,29 @@ mod portable {
                 None => h * s,
             };
         }
+    }
+
+    /// See [`super::error_sum`] (lengths checked by the caller).
+    pub fn error_sum<const S: usize>(
+        h: f64,
+        w: &[f64; S],
+        k: &[&[f64]; S],
+        yya: &[&[f64]; 3],
+        rtol: f64,
+    ) -> f64 {
+        let [y, y_new, atol] = *yya;
+        let n = y.len();
+        let mut lanes = [0.0f64; 4];
+        for i in 0..n {
+            let mut s = 0.0;
+            for m in 0..S {
+                s += w[m] * k[m][i];
+            }
+            let scale = atol[i] + rtol * y[i].abs().max(y_new[i].abs());
+            let r = h * s / scale;
+            lanes[i % 4] += r * r;
+        }
+        (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
     }
 
     /// See [`super::accumulate_rows`] (lengths checked by the caller).
@@ -304,16 +364,31 @@ mod avx {
             }
             m += 4;
         }
-        for r in 0..R {
-            let o = &mut out[first + r];
-            lane_sums(&acc[r], o);
-            let row = std::slice::from_raw_parts(base.add(r * cols), cols);
+        if full < cols {
+            // The last 1–3 columns, the lanes past the end masked to zero.
+            let mask = tail_mask(cols - full);
+            let mut vv = [_mm256_setzero_pd(); K];
             for j in 0..K {
-                for m in full..cols {
-                    o[j] += row[m] * v[j][m];
+                vv[j] = _mm256_maskload_pd(v[j].as_ptr().add(full), mask);
+            }
+            for r in 0..R {
+                let a = _mm256_maskload_pd(base.add(r * cols + full), mask);
+                for j in 0..K {
+                    acc[r][j] = _mm256_fmadd_pd(a, vv[j], acc[r][j]);
                 }
             }
         }
+        for r in 0..R {
+            lane_sums(&acc[r], &mut out[first + r]);
+        }
+    }
+
+    /// The mask of the first `n` (1–3) of 4 lanes.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    unsafe fn tail_mask(n: usize) -> __m256i {
+        let on = |k: usize| if k < n { -1 } else { 0 };
+        _mm256_set_epi64x(on(3), on(2), on(1), on(0))
     }
 
     /// `out[j] = (l₀ + l₁) + (l₂ + l₃)` of the lanes l of `acc[j]`, two accumulators at a time
@@ -376,6 +451,54 @@ mod avx {
                 None => h * s,
             };
         }
+    }
+
+    /// See [`super::error_sum`] (S ≥ 1). The last `n mod 4` elements go to lanes 0, 1, 2.
+    #[target_feature(enable = "avx2,fma")]
+    pub unsafe fn error_sum<const S: usize>(
+        h: f64,
+        w: &[f64; S],
+        k: &[&[f64]; S],
+        yya: &[&[f64]; 3],
+        rtol: f64,
+    ) -> f64 {
+        let [y, y_new, atol] = *yya;
+        let n = y.len();
+        let full = n - n % 4;
+        let mut ww = [_mm256_setzero_pd(); S];
+        for m in 0..S {
+            ww[m] = _mm256_set1_pd(w[m]);
+        }
+        let (hh, rr) = (_mm256_set1_pd(h), _mm256_set1_pd(rtol));
+        let sign = _mm256_set1_pd(-0.0);
+        let mut acc = _mm256_setzero_pd();
+        let mut i = 0;
+        while i < full {
+            let mut s = _mm256_mul_pd(ww[0], _mm256_loadu_pd(k[0].as_ptr().add(i)));
+            for m in 1..S {
+                s = _mm256_fmadd_pd(ww[m], _mm256_loadu_pd(k[m].as_ptr().add(i)), s);
+            }
+            let a = _mm256_andnot_pd(sign, _mm256_loadu_pd(y.as_ptr().add(i)));
+            let b = _mm256_andnot_pd(sign, _mm256_loadu_pd(y_new.as_ptr().add(i)));
+            // max(b, a): a where b is NaN, as f64::max.
+            let big = _mm256_max_pd(b, a);
+            let scale = _mm256_fmadd_pd(rr, big, _mm256_loadu_pd(atol.as_ptr().add(i)));
+            let r = _mm256_div_pd(_mm256_mul_pd(hh, s), scale);
+            acc = _mm256_fmadd_pd(r, r, acc);
+            i += 4;
+        }
+        let mut lanes = [0.0f64; 4];
+        _mm256_storeu_pd(lanes.as_mut_ptr(), acc);
+        for i in full..n {
+            let mut s = w[0] * k[0][i];
+            for m in 1..S {
+                s = w[m].mul_add(k[m][i], s);
+            }
+            let scale = rtol.mul_add(y[i].abs().max(y_new[i].abs()), atol[i]);
+            let r = h * s / scale;
+            lanes[i - full] = r.mul_add(r, lanes[i - full]);
+        }
+        (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
     }
 
     /// Columns taken together by [`accumulate_rows`], in 4-wide registers: W·K accumulators.
@@ -587,6 +710,30 @@ mod tests {
         }
     }
 
+    /// error_sum against the plain loop, both versions, every tail length.
+    #[test]
+    fn error_sum_matches_the_plain_sum_to_rounding() {
+        for simd in [true, false] {
+            for n in [1, 3, 4, 7, 1086] {
+                let k: Vec<Vec<f64>> = (0..7).map(|m| values(70 + m, n)).collect();
+                let ks: [&[f64]; 7] = std::array::from_fn(|m| k[m].as_slice());
+                let (y, y_new) = (values(80, n), values(81, n));
+                let atol: Vec<f64> = values(82, n).iter().map(|a| 1e-3 * (1.5 + a)).collect();
+                let w = [0.3, -1.7, 2.5, 0.01, -0.6, 1.1, 0.9];
+                let (h, rtol) = (1e-4, 1e-2);
+                let got = error_sum_with(simd, h, w, ks, [&y, &y_new, &atol], rtol);
+                let exact: f64 = (0..n)
+                    .map(|i| {
+                        let e: f64 = (0..7).map(|m| w[m] * k[m][i]).sum::<f64>() * h;
+                        let sc = atol[i] + rtol * y[i].abs().max(y_new[i].abs());
+                        (e / sc).powi(2)
+                    })
+                    .sum();
+                assert!((got / exact - 1.0).abs() < 1e-12, "n {n}: {got} vs {exact}");
+            }
+        }
+    }
+
     /// The AVX2 + FMA and the portable kernels agree to rounding on the model's shapes (the
     /// differences are the FMA's single roundings).
     #[test]
@@ -595,23 +742,36 @@ mod tests {
             eprintln!("no AVX2 + FMA on this CPU: only the portable kernels run");
             return;
         }
-        let (rows, cols) = (51, 92);
+        for (rows, cols) in [(51, 92), (51, 51), (51, 14)] {
+            let worst = kernel_difference(rows, cols);
+            println!("{rows} x {cols}: largest difference {worst:.2e} (of the sums of |terms|)");
+            assert!(worst < 8.0 * f64::EPSILON, "{worst:e}");
+        }
+    }
+
+    /// The largest difference between the AVX2 and the portable row_dots and accumulate_rows
+    /// on a `rows` x `cols` matrix, relative to the sums of |terms|; asserts that they differ
+    /// somewhere (so that the AVX2 version did run).
+    fn kernel_difference(rows: usize, cols: usize) -> f64 {
         let mat = values(3, rows * cols);
-        let v: Vec<Vec<f64>> = (0..4).map(|j| values(40 + j, cols)).collect();
+        let n = rows.max(cols);
+        let v: Vec<Vec<f64>> = (0..4).map(|j| values(40 + j, n)).collect();
+        let vc: [&[f64]; 4] = std::array::from_fn(|j| &v[j][..cols]);
         let run = |simd: bool| {
             let mut out = vec![[0.0; 4]; rows];
-            row_dots_with(simd, &mat, cols, [&v[0], &v[1], &v[2], &v[3]], &mut out);
+            row_dots_with(simd, &mat, cols, vc, &mut out);
             let a = [&v[0][..rows], &v[3][..rows]];
-            let (mut f, mut g) = (v[1].clone(), v[2].clone());
+            let (mut f, mut g) = (vc[1].to_vec(), vc[2].to_vec());
             accumulate_rows_with(simd, &mat, a, [&mut f, &mut g]);
             (out, f, g)
         };
         let (fast, slow) = (run(true), run(false));
+        assert!(fast.0 != slow.0, "FMA rounds differently somewhere");
         let mut worst = 0.0f64;
         for i in 0..rows {
             let row = &mat[i * cols..(i + 1) * cols];
             for j in 0..4 {
-                let d = (fast.0[i][j] - slow.0[i][j]).abs() / abs_dot(row, &v[j]);
+                let d = (fast.0[i][j] - slow.0[i][j]).abs() / abs_dot(row, vc[j]);
                 worst = worst.max(d);
             }
         }
@@ -623,11 +783,6 @@ mod tests {
                 worst = worst.max((x - y).abs() / scale);
             }
         }
-        println!("largest difference {worst:.2e} (relative to the sums of |terms|)");
-        assert!(worst < 8.0 * f64::EPSILON, "{worst:e}");
-        assert!(
-            fast.0 != slow.0,
-            "the AVX2 version ran (FMA rounds differently somewhere)"
-        );
+        worst
     }
 }

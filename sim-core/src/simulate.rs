@@ -435,10 +435,19 @@ impl CsvStream {
         Ok(s)
     }
 
+    /// One row, the values in `{:e}` comma-separated, formatted straight into the buffer
+    /// (no string per value or per line: 20 000 rows per simulated second).
     fn write(&mut self, row: &[f64]) -> Result<(), SimError> {
-        let line: Vec<String> = row.iter().map(|v| format!("{v:e}")).collect();
-        writeln!(self.file, "{}", line.join(","))
-            .map_err(|e| SimError::io("writing", &self.path, e))
+        let mut line = || -> std::io::Result<()> {
+            for (i, v) in row.iter().enumerate() {
+                if i > 0 {
+                    self.file.write_all(b",")?;
+                }
+                write!(self.file, "{v:e}")?;
+            }
+            self.file.write_all(b"\n")
+        };
+        line().map_err(|e| SimError::io("writing", &self.path, e))
     }
 
     fn flush(&mut self) -> Result<(), SimError> {

@@ -213,30 +213,17 @@ impl Tsit5Work {
 
         // Weighted RMS norm of e = h Σ E_i k_i.
         let n = y.len();
-        let (y_new, atol) = (&y_new[..n], &atol[..n]);
-        let (k1, k2, k3, k4, k5, k6, k7) = (
-            &k1[..n],
-            &k2[..n],
-            &k3[..n],
-            &k4[..n],
-            &k5[..n],
-            &k6[..n],
-            &k7[..n],
-        );
-        let mut sum = 0.0;
-        for j in 0..n {
-            let e = h
-                * (E1 * k1[j]
-                    + E2 * k2[j]
-                    + E3 * k3[j]
-                    + E4 * k4[j]
-                    + E5 * k5[j]
-                    + E6 * k6[j]
-                    + E7 * k7[j]);
-            let sc = atol[j] + rtol * y[j].abs().max(y_new[j].abs());
-            let r = e / sc;
-            sum += r * r;
-        }
+        let ks = [
+            &k1[..],
+            &k2[..],
+            &k3[..],
+            &k4[..],
+            &k5[..],
+            &k6[..],
+            &k7[..],
+        ];
+        let weights = [E1, E2, E3, E4, E5, E6, E7];
+        let sum = crate::kernels::error_sum(h, weights, ks, y, y_new, atol, rtol);
         Attempt {
             err: (sum / n.max(1) as f64).sqrt(),
             switched,
