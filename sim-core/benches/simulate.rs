@@ -6,10 +6,10 @@
 //!
 //! | case | track | rail modes | states |
 //! | --- | --- | --- | --- |
-//! | `wheelset` | the benchmark: 51 sleepers, 32.5 m | 90 | 1290 |
-//! | `wheelset-plain` | the same without the static correction (the paper's plain modal rail) | 90 | 1290 |
-//! | `car` | 101 sleepers, 65 m (*) | 90 | 2214 |
-//! | `car-180` | 101 sleepers, 65 m (*) | 180 (the benchmark's modes per metre) | 2574 |
+//! | `wheelset` | the benchmark: 51 sleepers, 32.5 m | 90 | 1086 |
+//! | `wheelset-plain` | the same without the static correction (the paper's plain modal rail) | 90 | 1086 |
+//! | `car` | 101 sleepers, 65 m (*) | 90 | 1810 |
+//! | `car-180` | 101 sleepers, 65 m (*) | 180 (the benchmark's modes per metre) | 2170 |
 //!
 //! (*) The car's wheelsets span 20.5 m: with the rear wheelset starting mid third bay, 1 s at
 //! 100 km/h needs 1.6 + 20.5 + 27.8 m of rail, more than the benchmark's 32.5 m; 101 sleepers
@@ -17,11 +17,15 @@
 //! frequency range of the benchmark); `car-180` keeps the benchmark's modal density.
 //!
 //! What is timed: the time integration from the static equilibrium (built and solved before
-//! the clock starts), with an observer that evaluates the forces at every output sample and
-//! stores the contact forces in memory, as `simulate::run` does, but writes no `history.csv`
+//! the clock starts), with an observer that evaluates the forces at every output sample
+//! (`Model::evaluate_forces`) and stores the contact forces in memory, as `simulate::run`
+//! does, but writes no `history.csv`
 //! (the row formatting and writing cost is measured separately, once, in the table:
 //! the `simulate::run` row, which writes history.csv and summary.json to a temporary folder).
-//! The integration is single-threaded.
+//! The integration is single-threaded. The dense loops use AVX2 + FMA where the CPU has them
+//! (`sim_core::kernels`, chosen at run time; the table's first line says which); the table's
+//! `wheelset, portable kernels` row runs the wheelset again with the portable (SSE2) kernels,
+//! a baseline measured in the same process.
 //!
 //! Run: `cargo bench -p sim-core --bench simulate`. A table (one run per case) is printed
 //! first; then criterion measures each case with 10 samples of one run each

@@ -297,7 +297,10 @@ mod portable {
 
 /// The AVX2 + FMA kernels. Every function needs a CPU with both; the callers check the
 /// lengths, so the loops index by raw pointers within them.
+// The register blocks are indexed together (acc[r][j] with row r and vector j), which reads
+// better than zipped iterators here.
 #[cfg(target_arch = "x86_64")]
+#[allow(clippy::needless_range_loop)]
 mod avx {
     use std::arch::x86_64::*;
 
@@ -770,8 +773,8 @@ mod tests {
         let mut worst = 0.0f64;
         for i in 0..rows {
             let row = &mat[i * cols..(i + 1) * cols];
-            for j in 0..4 {
-                let d = (fast.0[i][j] - slow.0[i][j]).abs() / abs_dot(row, vc[j]);
+            for (j, vj) in vc.iter().enumerate() {
+                let d = (fast.0[i][j] - slow.0[i][j]).abs() / abs_dot(row, vj);
                 worst = worst.max(d);
             }
         }
