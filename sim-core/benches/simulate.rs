@@ -6,10 +6,10 @@
 //!
 //! | case | track | rail modes | states |
 //! | --- | --- | --- | --- |
-//! | `wheelset` | the benchmark: 51 sleepers, 32.5 m | 90 | 1290 |
-//! | `wheelset-plain` | the same without the static correction (the paper's plain modal rail) | 90 | 1290 |
-//! | `car` | 101 sleepers, 65 m (*) | 90 | 2214 |
-//! | `car-180` | 101 sleepers, 65 m (*) | 180 (the benchmark's modes per metre) | 2574 |
+//! | `wheelset` | the benchmark: 51 sleepers, 32.5 m | 90 | 1086 |
+//! | `wheelset-plain` | the same without the static correction (the paper's plain modal rail) | 90 | 1086 |
+//! | `car` | 101 sleepers, 65 m (*) | 90 | 1810 |
+//! | `car-180` | 101 sleepers, 65 m (*) | 180 (the benchmark's modes per metre) | 2170 |
 //!
 //! (*) The car's wheelsets span 20.5 m: with the rear wheelset starting mid third bay, 1 s at
 //! 100 km/h needs 1.6 + 20.5 + 27.8 m of rail, more than the benchmark's 32.5 m; 101 sleepers
@@ -17,11 +17,15 @@
 //! frequency range of the benchmark); `car-180` keeps the benchmark's modal density.
 //!
 //! What is timed: the time integration from the static equilibrium (built and solved before
-//! the clock starts), with an observer that evaluates the forces at every output sample and
-//! stores the contact forces in memory, as `simulate::run` does, but writes no `history.csv`
+//! the clock starts), with an observer that evaluates the forces at every output sample
+//! (`Model::evaluate_forces`) and stores the contact forces in memory, as `simulate::run`
+//! does, but writes no `history.csv`
 //! (the row formatting and writing cost is measured separately, once, in the table:
 //! the `simulate::run` row, which writes history.csv and summary.json to a temporary folder).
-//! The integration is single-threaded.
+//! The integration is single-threaded. The dense loops use AVX2 + FMA where the CPU has them
+//! (`sim_core::kernels`, chosen at run time; the table's first line says which); the table's
+//! `wheelset, portable kernels` row runs the wheelset again with the portable (SSE2) kernels,
+//! a baseline measured in the same process.
 //!
 //! Run: `cargo bench -p sim-core --bench simulate`. A table (one run per case) is printed
 //! first; then criterion measures each case with 10 samples of one run each
@@ -33,6 +37,7 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, SamplingMode};
 use sim_core::integrate::{integrate, OdeSystem, Stats, TimeSpan};
+use sim_core::kernels;
 use sim_core::model::Model;
 use sim_core::scenario::Scenario;
 use sim_core::simulate::{run, RunOptions};
@@ -94,9 +99,8 @@ fn simulate(p: &mut Prepared) -> (Stats, f64) {
     let span = TimeSpan::new(0.0, SIMULATED_S, dt);
     let nw = p.model.wheel_count();
     let mut forces = Vec::with_capacity(nw * (span.sample_count() as usize + 1));
-    let mut scratch = vec![0.0; p.model.dim()];
     let mut observer = |m: &mut Model, t: f64, y: &[f64]| {
-        m.rhs(t, y, &mut scratch);
+        m.evaluate_forces(t, y);
         forces.extend_from_slice(&m.forces.contact_n);
         ControlFlow::Continue(())
     };
@@ -114,27 +118,46 @@ fn simulate(p: &mut Prepared) -> (Stats, f64) {
 
 const CASES: [&str; 4] = ["wheelset", "wheelset-plain", "car", "car-180"];
 
+/// One timed run of `case`, printed as a table row labelled `label`.
+fn table_row(case: &str, label: &str) {
+    let mut p = prepare(case);
+    let states = p.model.dim();
+    let started = Instant::now();
+    let (stats, peak) = simulate(&mut p);
+    let wall = started.elapsed().as_secs_f64();
+    println!(
+        "{:<28} {:>7} {:>8} {:>9} {:>10.1} {:>10.3} {:>14.3}",
+        label,
+        states,
+        stats.accepted_steps,
+        stats.rhs_evals,
+        peak / 1e3,
+        wall,
+        SIMULATED_S / wall
+    );
+}
+
 fn table() {
     println!(
-        "\n{:<28} {:>7} {:>8} {:>9} {:>10} {:>10} {:>14}",
+        "\nkernels: {}",
+        if kernels::simd_enabled() {
+            "AVX2 + FMA"
+        } else {
+            "portable (no AVX2 + FMA on this CPU)"
+        }
+    );
+    println!(
+        "{:<28} {:>7} {:>8} {:>9} {:>10} {:>10} {:>14}",
         "case (1 s at 100 km/h)", "states", "steps", "rhs", "peak kN", "wall s", "sim s / wall s"
     );
     for case in CASES {
-        let mut p = prepare(case);
-        let states = p.model.dim();
-        let started = Instant::now();
-        let (stats, peak) = simulate(&mut p);
-        let wall = started.elapsed().as_secs_f64();
-        println!(
-            "{:<28} {:>7} {:>8} {:>9} {:>10.1} {:>10.3} {:>14.3}",
-            case,
-            states,
-            stats.accepted_steps,
-            stats.rhs_evals,
-            peak / 1e3,
-            wall,
-            SIMULATED_S / wall
-        );
+        table_row(case, case);
+    }
+    // The same-run baseline of the kernels: the wheelset with the portable (SSE2) ones.
+    if kernels::simd_enabled() {
+        kernels::force_portable(true);
+        table_row("wheelset", "wheelset, portable kernels");
+        kernels::force_portable(false);
     }
     // The whole library run, with history.csv (20 kHz) and summary.json.
     let s = scenario("wheelset");
