@@ -25,27 +25,29 @@
 //!
 //! Run: `cargo bench -p sim-core --bench fe_vs_modal` (about a minute).
 //!
-//! # Measured (release build, 2 shared cores under a load average of about 6: wall times are
-//! # inflated about 1.5 to 3 times and noisy; the ratios are what to read)
+//! # Measured (release build, 2 shared cores, AVX2 + FMA kernels; wall times are noisy, the
+//! # ratios are what to read)
 //!
-//! | case | modal (90 modes, rtol 1e-6) | FE converged to 1 % | FE / modal |
+//! | case | modal (90 modes, static correction, rtol 1e-6) | FE converged to 1 % | FE / modal, integration (total) |
 //! | --- | --- | --- | --- |
-//! | flat, 100 km/h, 0.7 m | 370.13 kN; 367 steps; 0.089 s (total 0.275 s) | h 50 µs, 8/bay: 341.45 kN; 504 steps; 0.100 s (0.107 s) | 1.1 (0.4) |
-//! | flat, 50 km/h, 0.7 m | 228.64 kN; 772 steps; 0.145 s (0.276 s) | h 50 µs, 8/bay: 222.60 kN; 1008 steps; 0.136 s (0.142 s) | 0.9 (0.5) |
-//! | benchmark, 1 s at 100 km/h | 366.39 kN; 15 977 steps; 2.29 s (2.42 s) | h 50 µs, 8/bay: 339.61 kN; 20 000 steps; 2.76 s (2.76 s) | 1.2 (1.1) |
+//! | flat, 100 km/h, 0.7 m | 336.62 kN; 202 steps; 0.018 s (total 0.268 s) | h 50 µs, 8/bay: 341.45 kN; 504 steps; 0.097 s (0.103 s) | 5.5 (0.4) |
+//! | flat, 50 km/h, 0.7 m | 221.95 kN; 388 steps; 0.034 s (0.273 s) | h 50 µs, 8/bay: 222.60 kN; 1008 steps; 0.194 s (0.199 s) | 5.7 (0.7) |
+//! | benchmark, 1 s at 100 km/h | 333.27 kN; 7 649 steps; 0.662 s (0.904 s) | h 50 µs, 8/bay: 339.61 kN; 20 000 steps; 4.03 s (4.03 s) | 6.1 (4.5) |
 //!
 //! The FE ladder at 100 km/h: 8/bay, h = 50 µs → 25 µs: −0.25 %; → 16/bay: −0.43 % (50 km/h:
-//! +0.13 %, −0.08 %): converged at the first rung. CPU time (`perf stat`, same machine) of the
-//! 1 s benchmark run: modal 2.13 s, FE at 50 µs and 8/bay 2.47 s (×1.16), FE at its defaults
-//! (16.7 µs, 16/bay, 60 000 steps, within 0.04 % of 5 µs) 12.2 s (×5.7).
+//! +0.13 %, −0.08 %): converged at the first rung. The modal peak (rtol 1e-6 → 1e-8: 0.00 %)
+//! is 1.4 % (100 km/h) and 0.3 % (50 km/h) below that FE one, 1.9 % on the whole run: matched
+//! accuracy within the 2 % of SPEC §7.
 //!
-//! **At matched self-convergence the FE baseline is about as fast as the modal model**, not
-//! "far" slower (SPEC §8): the track is one-dimensional, so its effective matrix keeps a
-//! half-bandwidth of 19 whatever the mesh and one back-substitution costs about as much as
-//! one modal right-hand side; the implicit rule takes 50 µs steps where the explicit Tsit5
-//! averages 63 µs with seven right-hand sides each. And the modal peak with 90 rail modes is
-//! 8.4 % (100 km/h) and 2.7 % (50 km/h) above the converged FE one, which is not matched
-//! accuracy against the reference: see [`sim_core::fe::dynamic`].
+//! **FE / modal at matched accuracy is about 6 (integration), short of the 20x target**, and
+//! not for want of a fair baseline: the track is one-dimensional, so the FE's effective matrix
+//! keeps a half-bandwidth of 19 whatever the mesh, factored once, and one step (a banded
+//! back-substitution plus the contact iteration on ~4 500 DOFs) costs about 200 µs, while the
+//! implicit rule takes the 50 µs steps the impact needs. The modal model takes 131 µs steps on
+//! average (set by the explicit method's stability on the 2.1–2.3 kHz top modes), each seven
+//! right-hand sides of ~36 k multiply–adds (~12 µs each with AVX2 + FMA). Building the modal
+//! model (modes, tables, the static correction) and its static solve take 0.24 s, more than a
+//! short impact run's integration: on the 0.7 m cases the FE is the faster in total.
 
 use std::time::Instant;
 
