@@ -1479,9 +1479,9 @@ mod tests {
 
     /// The study behind [`spec_modal_vs_fe_below_2_pct_over_3_khz`] on the SPEC's 1 Hz grid:
     /// the FE mesh convergence (16, 32, 64 against 128 elements per bay) and the criterion
-    /// against the 128-element FE for 90 to 240 rail modes. About 4 minutes.
+    /// against the 128-element FE for 90 to 240 rail modes. About 10 minutes.
     #[test]
-    #[ignore = "study (about 4 min): cargo test --release -p sim-core --lib receptance -- --ignored --nocapture"]
+    #[ignore = "study (about 10 min): cargo test --release -p sim-core --lib receptance -- --ignored --nocapture"]
     fn receptance_convergence_study_on_the_1_hz_grid() {
         let t = benchmark();
         let g = FrequencyGrid::default();
