@@ -77,10 +77,10 @@
 //! - The pole–residue form against the direct solve of (16) on the whole (not split) system
 //!   (with the static correction: the frequency-domain elimination of the pad states):
 //!   1e-8 relative asserted, 1e-9 measured ([`ModalTrack::direct_receptance`]).
-//! - Speed (`cargo bench -p sim-core --bench frf`, one core, machine loaded about 2×): the
-//!   benchmark track's blocks; eigen-decompositions 0.42 s, residues 3 ms, 3 001 frequencies
-//!   24 ms: the 0–3 kHz sweep at 1 Hz in 0.45 s, 43 times faster than the FE reference's
-//!   direct solves (16 elements per bay, 6.5 ms per frequency, 19 s).
+//! - Speed (`cargo bench -p sim-core --bench frf`, one core): the benchmark track's blocks
+//!   with the pad states; eigen-decompositions 0.24 s, residues 3 ms, 3 001 frequencies
+//!   12 ms: the 0–3 kHz sweep at 1 Hz in 0.26 s (criterion median 0.22 s), 46 times faster
+//!   than the FE reference's direct solves (16 elements per bay, 3.9 ms per frequency, 12 s).
 //! - The resonances of the benchmark track (mid-bay, middle of the track), modal and FE:
 //!   91 Hz (the track on the ballast), 195 Hz (the sleeper's first bending mode), 328 Hz
 //!   (the rail on the pads; plain modal 334 Hz) and 909 / 910 Hz (pinned–pinned), each within 10 % (1 % for
