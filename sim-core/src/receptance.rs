@@ -397,8 +397,9 @@ impl SeatResidual {
             SimError::invalid(
                 "track.rail_static_correction",
                 format!(
-                    "the residual flexibility of the {} rail modes left out is singular at the \
-                     rail seats; use more rail modes or set track.rail_static_correction = false",
+                    "the residual flexibility of the rail modes left out beyond the {} kept is \
+                     singular at the rail seats (below rounding); use fewer rail modes or set \
+                     track.rail_static_correction = false",
                     rail.len()
                 ),
             )
