@@ -154,7 +154,7 @@ fn lincomb_with<const S: usize>(
 }
 
 /// The error sum of an embedded Runge–Kutta step: Σ_i (e_i / s_i)² with the error estimate
-/// e_i = h Σ_m w[m] k[m][i] and the scale s_i = atol_i + rtol · max(|y_i|, |y_new_i|), summed
+/// e_i = h Σ_m w_m k_{m,i} and the scale s_i = atol_i + rtol · max(|y_i|, |y_new_i|), summed
 /// in four lanes (as [`row_dots`]). NaN in a k or in y_new gives NaN (or a finite sum with
 /// the NaN's term left out of the scale, as `f64::max` does; the caller checks y_new).
 ///
@@ -304,9 +304,10 @@ mod portable {
 mod avx {
     use std::arch::x86_64::*;
 
-    /// Rows taken together by [`row_dots`]: enough independent accumulators (R·K) to hide the
-    /// FMA latency, few enough to stay in the 16 registers.
-    const fn row_block(k: usize) -> usize {
+    /// Rows taken together by [`row_dots`] (columns by [`accumulate_rows`]) for K vectors:
+    /// enough independent 4-wide accumulators (block·K) to hide the FMA latency, few enough to
+    /// stay in the 16 registers.
+    const fn register_block(k: usize) -> usize {
         if k >= 3 {
             2
         } else {
@@ -324,7 +325,7 @@ mod avx {
     ) {
         let rows = out.len();
         let mut i = 0;
-        if row_block(K) == 4 {
+        if register_block(K) == 4 {
             while i + 4 <= rows {
                 dots_block::<K, 4>(mat, cols, i, v, out);
                 i += 4;
@@ -504,15 +505,6 @@ mod avx {
         (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
     }
 
-    /// Columns taken together by [`accumulate_rows`], in 4-wide registers: W·K accumulators.
-    const fn column_block(k: usize) -> usize {
-        if k >= 3 {
-            2
-        } else {
-            4
-        }
-    }
-
     /// See [`super::accumulate_rows`]: column blocks outside, rows inside, so that the
     /// partial sums stay in registers through all the rows.
     #[target_feature(enable = "avx2,fma")]
@@ -524,7 +516,7 @@ mod avx {
         mut f: [&mut [f64]; K],
     ) {
         let mut m = 0;
-        if column_block(K) == 4 {
+        if register_block(K) == 4 {
             while m + 16 <= cols {
                 columns_block::<K, 4>(mat, rows, cols, m, a, &mut f);
                 m += 16;

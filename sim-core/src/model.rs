@@ -32,7 +32,6 @@ use crate::rail_modes::{RailModes, DEFAULT_TABLE_SPACING_M};
 use crate::railpad::Railpad;
 use crate::residual_flexibility::ResidualFlexibility;
 use crate::scenario::Scenario;
-use crate::sleeper_modes::SleeperModes;
 use crate::vehicle::Vehicle;
 use crate::SimError;
 
@@ -146,18 +145,12 @@ impl Model {
                          set track.rail_static_correction = false to use a nonlinear pad law",
                     ));
                 }
-                let seats: Vec<f64> = (0..t.sleepers).map(|s| t.sleeper_x_m(s)).collect();
+                let seats = t.sleeper_positions_m();
                 let (k_p, _) = Railpad::new(&t.railpad)?.linear_coefficients();
                 Ok::<_, SimError>(ResidualFlexibility::new(&rail, &rail_table, &seats, k_p))
             })
             .transpose()?;
-        let sleeper = SleeperModes::new(
-            &t.sleeper,
-            t.sleeper_length_m,
-            t.ballast.stiffness_n_per_m2,
-            t.ballast.damping_n_s_per_m2,
-            t.sleeper_modes,
-        )?;
+        let sleeper = t.sleeper_mode_set()?;
         let (nr, ns, n_s) = (rail.len(), sleeper.len(), t.sleepers);
         let rail_omega2 = rail.angular_frequencies().iter().map(|w| w * w).collect();
         let rail_c = rail.damping_coefficients(t.rail_damping_ratio);
@@ -200,12 +193,7 @@ impl Model {
         let contact =
             WheelRailContact::new(&scenario.contact, scenario.irregularity.wheel_radius_m)?;
         let irregularities = Irregularities::new(&scenario.irregularity, vehicle.wheel_count())?;
-        let start = start_position(scenario, &vehicle);
-        let wheel_x0: Vec<f64> = vehicle
-            .wheels()
-            .iter()
-            .map(|w| start + w.x_offset_m)
-            .collect();
+        let wheel_x0 = start_wheel_positions(scenario, &vehicle);
         let wheel_rail = vehicle.wheels().iter().map(|w| w.rail).collect();
         let nw = vehicle.wheel_count();
         let nq = ballast.quadrature().len();
@@ -583,6 +571,16 @@ pub fn check_wheels_on_rail(xs: &[f64], t: f64, rail_length: f64) -> Result<(), 
         }
     }
     Ok(())
+}
+
+/// Every wheel's position at the start (m): [`start_position`] plus its offset.
+pub fn start_wheel_positions(scenario: &Scenario, vehicle: &Vehicle) -> Vec<f64> {
+    let start = start_position(scenario, vehicle);
+    vehicle
+        .wheels()
+        .iter()
+        .map(|w| start + w.x_offset_m)
+        .collect()
 }
 
 /// Where the front wheelset starts: `run.start_m`, or the rearmost wheelset in the middle of

@@ -88,7 +88,7 @@
 //! - Against the FE receptance ([`crate::fe::harmonic`]), criterion (18), benchmark track
 //!   mid-bay in the middle. Plain modal (`rail_static_correction = false`, the paper's): 66 %
 //!   over 0–3 kHz with the benchmark's 90 rail modes, H(0) 3.9 % stiff. With the static
-//!   correction (the default, [`SeatResidual`] below): H(0) within 0.04 % of the FE's, 90
+//!   correction (the default, the section below): H(0) within 0.04 % of the FE's, 90
 //!   modes 0.94 % over 0–2 kHz (their top mode is 2.13 kHz, so 38 % over 0–3 kHz), and 240
 //!   modes **1.12 % over 0–3 kHz** (1 Hz grid, FE with 128 elements per bay; 200 modes 2.11 %).
 //!
@@ -113,6 +113,7 @@ use faer::{c64, Mat};
 use crate::rail_modes::RailModes;
 use crate::railpad::Railpad;
 use crate::residual_flexibility::free_free_flexibility;
+#[cfg(doc)]
 use crate::sleeper_modes::SleeperModes;
 use crate::track::TrackSettings;
 use crate::SimError;
@@ -356,8 +357,9 @@ struct SeatResidual {
     seats_x: Vec<f64>,
     /// C_ss (m/N), N_s × N_s, symmetric positive definite.
     c: Mat<f64>,
-    /// C_ss⁻¹ (N/m).
-    c_inv: Mat<f64>,
+    /// How the pads meet C_ss (N/m): the relieved springs K̃ = (C_ss + I/k_p)⁻¹ for undamped
+    /// pads, C_ss⁻¹ (the pad states' coupling) for damped ones.
+    coupling: Mat<f64>,
     /// The linear pad (k_p, c_p).
     pad: (f64, f64),
 }
@@ -393,7 +395,9 @@ impl SeatResidual {
                 c[(j, i)] = c[(i, j)];
             }
         }
-        let c_inv = spd_inverse(&c, 0.0).ok_or_else(|| {
+        // Undamped pads: K̃, positive definite since C_ss is semi-definite.
+        let shift = if pad.1 == 0.0 { 1.0 / pad.0 } else { 0.0 };
+        let coupling = spd_inverse(&c, shift).ok_or_else(|| {
             SimError::invalid(
                 "track.rail_static_correction",
                 format!(
@@ -407,41 +411,35 @@ impl SeatResidual {
         Ok(SeatResidual {
             seats_x,
             c,
-            c_inv,
+            coupling,
             pad,
         })
     }
 
-    /// Undamped pads: the relieved pad stiffness K̃ = (C_ss + I/k_p)⁻¹ (N/m).
-    fn static_pads(&self) -> Option<Mat<f64>> {
-        (self.pad.1 == 0.0)
-            .then(|| spd_inverse(&self.c, 1.0 / self.pad.0).expect("C + I/k_p is SPD"))
-    }
-
-    /// c_res(x, ξ) = G(x, ξ) − Σ_kept φ_m(x) φ_m(ξ)/λ_m² (m/N).
-    fn residual(rail: &RailModes, x: f64, xi: f64) -> f64 {
+    /// c_res(x, ξ) = G(x, ξ) − Σ_kept φ_m(x) φ_m(ξ)/λ_m² (m/N) for every ξ of `xis`.
+    fn residuals(rail: &RailModes, x: f64, xis: &[f64]) -> Vec<f64> {
         let inv_w2 = inverse_squares(rail.angular_frequencies());
-        let kept: f64 = (0..rail.len())
-            .map(|m| rail.displacement(m, x) * rail.displacement(m, xi) * inv_w2[m])
-            .sum();
-        free_free_flexibility(rail, x, xi) - kept
+        let phi_x: Vec<f64> = (0..rail.len()).map(|m| rail.displacement(m, x)).collect();
+        xis.iter()
+            .map(|&xi| {
+                let kept: f64 = (0..rail.len())
+                    .map(|m| phi_x[m] * rail.displacement(m, xi) * inv_w2[m])
+                    .sum();
+                free_free_flexibility(rail, x, xi) - kept
+            })
+            .collect()
     }
 
     /// c_res(x, x) (m/N).
     fn flexibility_at(&self, rail: &RailModes, x: f64) -> f64 {
-        Self::residual(rail, x, x)
+        Self::residuals(rail, x, &[x])[0]
     }
 
     /// g (g_j = c_res(b_j, x)) and the direct compliance (m/N) at x: c_res(x, x) − gᵀ K g
-    /// with K = K̃ (undamped pads) or C_ss⁻¹.
+    /// with K the pads' [`SeatResidual::coupling`] (K̃ or C_ss⁻¹).
     fn point(&self, rail: &RailModes, x: f64) -> (Vec<f64>, f64) {
-        let g: Vec<f64> = self
-            .seats_x
-            .iter()
-            .map(|&b| Self::residual(rail, b, x))
-            .collect();
-        let k = self.static_pads().unwrap_or_else(|| self.c_inv.clone());
-        let kg = &k * faer::col::ColRef::from_slice(&g);
+        let g = Self::residuals(rail, x, &self.seats_x);
+        let kg = &self.coupling * faer::col::ColRef::from_slice(&g);
         let stiffening: f64 = g.iter().zip(kg.iter()).map(|(a, b)| a * b).sum();
         (g, (self.flexibility_at(rail, x) - stiffening).max(0.0))
     }
@@ -664,13 +662,7 @@ impl ModalTrack {
         t.rail_modes = rail_modes;
         t.validate()?;
         let rail = RailModes::new(&t.rail, t.rail_length_m(), rail_modes)?;
-        let sleeper = SleeperModes::new(
-            &t.sleeper,
-            t.sleeper_length_m,
-            t.ballast.stiffness_n_per_m2,
-            t.ballast.damping_n_s_per_m2,
-            t.sleeper_modes,
-        )?;
+        let sleeper = t.sleeper_mode_set()?;
         let nr = rail.len();
         let seat_phi: Vec<f64> = (0..t.sleepers)
             .flat_map(|s| (0..nr).map(move |m| (s, m)))
@@ -683,8 +675,12 @@ impl ModalTrack {
         });
         let pad = Railpad::new(&t.railpad)?.linear_coefficients();
         let residual = if t.rail_static_correction {
-            let seats_x = (0..t.sleepers).map(|s| t.sleeper_x_m(s)).collect();
-            Some(SeatResidual::new(&rail, seats_x, &seat_phi, pad)?)
+            Some(SeatResidual::new(
+                &rail,
+                t.sleeper_positions_m(),
+                &seat_phi,
+                pad,
+            )?)
         } else {
             None
         };
@@ -868,8 +864,7 @@ impl ModalTrack {
         let residual = self.residual.as_ref().map(|res| {
             let combos: Vec<&[(usize, f64)]> =
                 layout.units.iter().map(|u| u.combo.as_slice()).collect();
-            let full = res.static_pads().unwrap_or_else(|| res.c_inv.clone());
-            let coupling_pt = unit_coupling(&full, &combos);
+            let coupling_pt = unit_coupling(&res.coupling, &combos);
             let coupling = Mat::<f64>::from_fn(combos.len(), combos.len(), |u, v| {
                 combos[v]
                     .iter()
@@ -914,7 +909,7 @@ impl ModalTrack {
     /// The receptance at rail `rail`, point `x` (m) and angular frequency `omega` (rad/s) by the
     /// direct solve of eq. (16) on the whole system (a dense complex LU: for checks). With the
     /// static correction the pads enter as the impedance z_p = k_p + iωc_p in series with the
-    /// residual flexibility, Z̃ = (C_ss + I/z_p)⁻¹ on each rail's seats ([`SeatResidual`]):
+    /// residual flexibility, Z̃ = (C_ss + I/z_p)⁻¹ on each rail's seats (module docs, the static correction):
     /// K(ω) += Bᵀ Z̃ B, the input and output t + BᵀZ̃g, and c_res(x, x) − gᵀZ̃g.
     pub fn direct_receptance(&self, rail: usize, x: f64, omega: f64) -> Result<c64, SimError> {
         self.check_point(rail, x)?;
@@ -1615,7 +1610,7 @@ mod tests {
         let (a, b, c) = (mr * ms, mr * (kp + kb) + ms * kp, kp * kb);
         let disc = (b * b - 4.0 * a * c).sqrt();
         let hz = |w2: f64| w2.sqrt() / (2.0 * PI);
-        let sleeper = SleeperModes::new(
+        let sleeper = crate::sleeper_modes::SleeperModes::new(
             &t.sleeper,
             t.sleeper_length_m,
             t.ballast.stiffness_n_per_m2,

@@ -93,7 +93,7 @@ impl Default for RunSettings {
 #[serde(deny_unknown_fields, default)]
 pub struct OutputSettings {
     /// Sleepers (1-based) whose rail-seat (railpad) forces go into `history.csv`, both rails
-    /// [default: [26], the middle sleeper of the benchmark].
+    /// [default: `[26]`, the middle sleeper of the benchmark].
     pub rail_seat_sleepers: Vec<usize>,
     /// Write SVG and PNG plots [default: true].
     pub plots: bool,

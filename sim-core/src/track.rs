@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 use crate::ballast::BallastSettings;
 use crate::beam::BeamSection;
 use crate::railpad::RailpadSettings;
+use crate::sleeper_modes::SleeperModes;
 use crate::SimError;
 
 /// Track settings (scenario table `[track]`, with `[track.rail]`, `[track.sleeper]`,
@@ -81,6 +82,23 @@ impl TrackSettings {
     /// Position b_s of sleeper `s` (0-based) along the rail (m).
     pub fn sleeper_x_m(&self, s: usize) -> f64 {
         self.overhang_m + s as f64 * self.sleeper_spacing_m
+    }
+
+    /// Positions b_s of every sleeper (the rail seats' x) (m).
+    pub fn sleeper_positions_m(&self) -> Vec<f64> {
+        (0..self.sleepers).map(|s| self.sleeper_x_m(s)).collect()
+    }
+
+    /// The sleeper modes of these settings: free-free Euler beams on the ballast's Winkler
+    /// foundation with `sleeper_modes` elastic modes ([`SleeperModes::new`]).
+    pub fn sleeper_mode_set(&self) -> Result<SleeperModes, SimError> {
+        SleeperModes::new(
+            &self.sleeper,
+            self.sleeper_length_m,
+            self.ballast.stiffness_n_per_m2,
+            self.ballast.damping_n_s_per_m2,
+            self.sleeper_modes,
+        )
     }
 
     /// Lateral position y of rail `r` (0 = right, 1 = left) (m).

@@ -128,7 +128,7 @@ use crate::fe::band::SymBandMatrix;
 use crate::fe::track::DEFAULT_SLEEPER_ELEMENTS;
 use crate::fe::track::{RailLoad, RailPoint, TrackFe, DEFAULT_ELEMENTS_PER_BAY};
 use crate::irregularity::{compression, Irregularities};
-use crate::model::{check_wheels_on_rail, start_position, Forces};
+use crate::model::{check_wheels_on_rail, start_wheel_positions, Forces};
 use crate::railpad::{pad_compression, RailpadLaw};
 use crate::scenario::Scenario;
 use crate::vehicle::Vehicle;
@@ -811,12 +811,7 @@ impl FeSimulation {
         let vehicle_influence = vehicle_stepper.operators().inverse() * wheel_map.transpose();
         let vehicle_flexibility =
             &wheel_map * &vehicle_influence * ((1.0 + hht.alpha) * hht.beta_h2());
-        let start = start_position(scenario, &vehicle);
-        let wheel_x0: Vec<f64> = vehicle
-            .wheels()
-            .iter()
-            .map(|w| start + w.x_offset_m)
-            .collect();
+        let wheel_x0 = start_wheel_positions(scenario, &vehicle);
         let wheel_rail = vehicle.wheels().iter().map(|w| w.rail).collect();
         let nw = vehicle.wheel_count();
         let force_scale = vehicle.static_wheel_load_n();
