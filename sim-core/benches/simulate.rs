@@ -36,34 +36,48 @@ use std::ops::ControlFlow;
 use std::time::{Duration, Instant};
 
 use criterion::{Criterion, SamplingMode};
-use sim_core::integrate::{integrate, OdeSystem, Stats, TimeSpan};
+use sim_core::exponential;
+use sim_core::integrate::{integrate, Method, OdeSystem, Stats, TimeSpan};
 use sim_core::kernels;
-use sim_core::model::Model;
+use sim_core::model::{Forces, Model};
 use sim_core::scenario::Scenario;
-use sim_core::simulate::{run, RunOptions};
+use sim_core::simulate::{resolved_method, run, RunOptions};
 use sim_core::vehicle::VehicleKind;
 
 /// Simulated time of every case (s).
 const SIMULATED_S: f64 = 1.0;
 
-/// The scenario of a case.
+/// The scenario of a case `track/method`: track `wheelset`, `wheelset-plain`, `wheelset-240`,
+/// `car`, `car-180`; method `tsit5` (the explicit Runge–Kutta) or `exponential`.
 fn scenario(case: &str) -> Scenario {
+    let (track, method) = case.split_once('/').expect("track/method");
     let mut s = Scenario::benchmark();
     s.output.plots = false;
     s.run.speed_kmh = 100.0;
     s.run.duration_s = Some(SIMULATED_S);
-    match case {
+    match track {
         "wheelset" => {}
         "wheelset-plain" => s.track.rail_static_correction = false,
+        "wheelset-240" => s.track.rail_modes = 240,
         "car" | "car-180" => {
             s.vehicle.kind = VehicleKind::Car;
             s.track.sleepers = 101;
             s.output.rail_seat_sleepers = vec![51];
-            if case == "car-180" {
+            if track == "car-180" {
                 s.track.rail_modes = 180;
             }
         }
         _ => unreachable!("unknown case {case}"),
+    }
+    match method {
+        "tsit5" => {
+            s.solver.method = Method::Tsit5;
+            s.solver.rtol = 1e-6;
+            s.solver.atol = 1e-9;
+            s.solver.max_step_s = 2e-4;
+        }
+        "exponential" => s.solver.method = Method::Exponential,
+        _ => unreachable!("unknown method {case}"),
     }
     s
 }
@@ -99,24 +113,46 @@ fn simulate(p: &mut Prepared) -> (Stats, f64) {
     let span = TimeSpan::new(0.0, SIMULATED_S, dt);
     let nw = p.model.wheel_count();
     let mut forces = Vec::with_capacity(nw * (span.sample_count() as usize + 1));
-    let mut observer = |m: &mut Model, t: f64, y: &[f64]| {
-        m.evaluate_forces(t, y);
-        forces.extend_from_slice(&m.forces.contact_n);
-        ControlFlow::Continue(())
-    };
-    let out = integrate(
-        &mut p.model,
-        &p.scenario.solver,
-        &span,
-        &p.y0,
-        &mut observer,
-    )
+    let method = resolved_method(&p.model, p.scenario.solver.method);
+    let out = if method == Method::Exponential {
+        let mut observer = |_: &Model, _t: f64, f: &Forces| {
+            forces.extend_from_slice(&f.contact_n);
+            ControlFlow::Continue(())
+        };
+        exponential::integrate(
+            &mut p.model,
+            &p.scenario.solver,
+            &span,
+            &p.y0,
+            &mut observer,
+        )
+    } else {
+        let mut observer = |m: &mut Model, t: f64, y: &[f64]| {
+            m.evaluate_forces(t, y);
+            forces.extend_from_slice(&m.forces.contact_n);
+            ControlFlow::Continue(())
+        };
+        let mut settings = p.scenario.solver.clone();
+        settings.method = method;
+        integrate(&mut p.model, &settings, &span, &p.y0, &mut observer)
+    }
     .expect("the benchmark run finishes");
     let peak = forces.iter().fold(0.0f64, |m, &f| m.max(f));
     (out.stats, black_box(peak))
 }
 
-const CASES: [&str; 4] = ["wheelset", "wheelset-plain", "car", "car-180"];
+const CASES: [&str; 10] = [
+    "wheelset/tsit5",
+    "wheelset/exponential",
+    "wheelset-plain/tsit5",
+    "wheelset-plain/exponential",
+    "wheelset-240/tsit5",
+    "wheelset-240/exponential",
+    "car/tsit5",
+    "car/exponential",
+    "car-180/tsit5",
+    "car-180/exponential",
+];
 
 /// One timed run of `case`, printed as a table row labelled `label`.
 fn table_row(case: &str, label: &str) {
@@ -126,7 +162,7 @@ fn table_row(case: &str, label: &str) {
     let (stats, peak) = simulate(&mut p);
     let wall = started.elapsed().as_secs_f64();
     println!(
-        "{:<28} {:>7} {:>8} {:>9} {:>10.1} {:>10.3} {:>14.3}",
+        "{:<28} {:>7} {:>8} {:>9} {:>10.3} {:>10.3} {:>14.3}",
         label,
         states,
         stats.accepted_steps,
@@ -150,17 +186,19 @@ fn table() {
         "{:<28} {:>7} {:>8} {:>9} {:>10} {:>10} {:>14}",
         "case (1 s at 100 km/h)", "states", "steps", "rhs", "peak kN", "wall s", "sim s / wall s"
     );
-    for case in CASES {
+    // RAILMODAL_BENCH_FILTER=wheelset/ runs the table's rows with that substring only.
+    let filter = std::env::var("RAILMODAL_BENCH_FILTER").unwrap_or_default();
+    for case in CASES.iter().filter(|c| c.contains(filter.as_str())) {
         table_row(case, case);
     }
     // The same-run baseline of the kernels: the wheelset with the portable (SSE2) ones.
-    if kernels::simd_enabled() {
+    if kernels::simd_enabled() && "wheelset/tsit5, portable".contains(filter.as_str()) {
         kernels::force_portable(true);
-        table_row("wheelset", "wheelset, portable kernels");
+        table_row("wheelset/tsit5", "wheelset/tsit5, portable");
         kernels::force_portable(false);
     }
     // The whole library run, with history.csv (20 kHz) and summary.json.
-    let s = scenario("wheelset");
+    let s = scenario("wheelset/exponential");
     let dir = std::env::temp_dir().join(format!("railmodal-bench-simulate-{}", std::process::id()));
     let started = Instant::now();
     let r = run(
@@ -198,6 +236,10 @@ fn main() {
     // The table unless criterion is only listing or filtering to a case.
     if !std::env::args().any(|a| a == "--list") {
         table();
+    }
+    // RAILMODAL_BENCH_TABLE_ONLY=1: the table only, no criterion runs.
+    if std::env::var_os("RAILMODAL_BENCH_TABLE_ONLY").is_some() {
+        return;
     }
     let mut group = c.benchmark_group("simulate 1 s at 100 km/h");
     group.sampling_mode(SamplingMode::Flat);

@@ -113,8 +113,10 @@ struct SimulateArgs {
     /// Output samples per second (Hz)
     #[arg(long)]
     output_rate_hz: Option<f64>,
-    /// Integrator: tsit5 (adaptive) or rk4 (fixed step, --step-s)
-    #[arg(long, value_name = "tsit5|rk4")]
+    /// Integrator: auto (exponential with linear pads and ballast, else tsit5), exponential
+    /// (the linear track exact, the interaction forces collocated), tsit5 (adaptive
+    /// Runge–Kutta) or rk4 (fixed step, --step-s)
+    #[arg(long, value_name = "auto|exponential|tsit5|rk4")]
     integrator: Option<String>,
     /// Fixed step of rk4 (s)
     #[arg(long)]
@@ -561,12 +563,14 @@ fn scenario_with_flags(a: &SimulateArgs) -> Result<Scenario, SimError> {
     }
     if let Some(m) = &a.integrator {
         s.solver.method = match m.as_str() {
+            "auto" => crate::integrate::Method::Auto,
+            "exponential" => crate::integrate::Method::Exponential,
             "tsit5" => crate::integrate::Method::Tsit5,
             "rk4" => crate::integrate::Method::Rk4,
             _ => {
                 return Err(SimError::invalid(
                     "--integrator",
-                    format!("{m:?}; allowed tsit5 or rk4"),
+                    format!("{m:?}; allowed auto, exponential, tsit5 or rk4"),
                 ))
             }
         };

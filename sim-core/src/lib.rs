@@ -20,6 +20,7 @@
 //! | wheel–rail contact: Hertz, eq. (8), or a table, eq. (9) | [`contact`] |
 //! | wheel flats, out-of-roundness, corrugation, roughness | [`irregularity`] |
 //! | time integration: adaptive Runge–Kutta and fixed-step RK4 | [`integrate`] |
+//! | time integration of the modal model: exact linear track, collocated interaction forces | [`exponential`] |
 //! | the scenario file (TOML) and the built-in benchmark | [`scenario`] |
 //! | the assembled model and its right-hand side, eqs. (1)–(7) | [`model`] |
 //! | its dense inner loops, with AVX2 + FMA versions chosen at run time | [`kernels`] |
@@ -43,6 +44,7 @@ pub mod cli;
 pub mod contact;
 pub mod energy;
 pub mod error;
+pub mod exponential;
 pub mod fe;
 pub mod integrate;
 pub mod irregularity;

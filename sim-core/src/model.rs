@@ -67,6 +67,8 @@ pub struct Model {
     pub(crate) sleeper_c: Vec<f64>,
     /// φ_m(b_s), `[s * n_r + m]`.
     pub(crate) seat_phi: Vec<f64>,
+    /// The rail seats b_s (m).
+    pub(crate) seat_x: Vec<f64>,
     /// ψ_n(y_r) for r = 0, 1, `[r * n_s + n]`.
     pub(crate) seat_psi: Vec<f64>,
     /// The sleeper motion at the rail seats as weights on a sleeper's state block (q, p):
@@ -79,6 +81,8 @@ pub struct Model {
     /// The rail modes' residual flexibility at the contact point (`track.rail_static_correction`).
     pub(crate) rail_residual: Option<ResidualFlexibility>,
     pub(crate) pad: Railpad,
+    /// The pad law (the exponential integrator needs a linear one).
+    pub(crate) pad_law: crate::railpad::RailpadLaw,
     pub(crate) ballast: Ballast,
     /// The vehicle.
     pub vehicle: Vehicle,
@@ -232,12 +236,14 @@ impl Model {
             sleeper_omega2,
             sleeper_c,
             seat_phi,
+            seat_x: t.sleeper_positions_m(),
             seat_psi_weights,
             seat_psi,
             ballast_psi,
             rail_table,
             rail_residual,
             pad: Railpad::new(&t.railpad)?,
+            pad_law: t.railpad.law.clone(),
             ballast,
             vehicle,
             contact,
@@ -528,7 +534,7 @@ impl Model {
 
     /// Regime bits of wheel `w` with force `f`: bit 0 contact, bit 1 on the flat's zone
     /// (a rounded flat's cosine, or within the fresh flat's or the table's angle range).
-    fn wheel_regime(&self, w: usize, t: f64, f: f64) -> u64 {
+    pub(crate) fn wheel_regime_bits(&self, w: usize, t: f64, f: f64) -> u64 {
         let x = self.wheel_x(w, t);
         let on_flat = match self.irregularities.flat_angle(w, x) {
             Some(alpha) => match &self.contact {
@@ -793,7 +799,7 @@ impl Model {
         for w in 0..self.wheel_count() {
             let (_, _, _, f) = self.wheel_contact(t, y, w, &mut phi, sc);
             self.forces.contact_n[w] = f;
-            regime |= self.wheel_regime(w, t, f) << (2 * w.min(31));
+            regime |= self.wheel_regime_bits(w, t, f) << (2 * w.min(31));
             if f != 0.0 {
                 // phi holds the shapes at the contact point, sc.seat_r1 its r₁.
                 let r = self.wheel_rail[w];

@@ -375,6 +375,17 @@ impl ResidualFlexibility {
         (explicit, c_eff.max(0.0))
     }
 
+    /// The relieved pad stiffness K_s = k_p A⁻¹ (n_seats × n_seats, row-major, symmetric): the
+    /// corrected spring forces of one rail are R⁰ = K_s χ_m.
+    pub fn relieved_stiffness(&self) -> Vec<f64> {
+        self.a_inverse.iter().map(|a| a * self.pad_stiffness).collect()
+    }
+
+    /// Number of rail seats.
+    pub fn seat_count(&self) -> usize {
+        self.n_seats
+    }
+
     /// ½ Rᵀ C_ss R (J): the energy the pad forces `r` of one rail store in its residual
     /// flexibility.
     pub fn seat_energy(&self, r: &[f64]) -> f64 {

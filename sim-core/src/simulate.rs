@@ -15,7 +15,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::fe::dynamic::FeSimulation;
-use crate::integrate::{integrate, OdeSystem, TimeSpan};
+use crate::integrate::{integrate, Method, OdeSystem, TimeSpan};
 use crate::model::{default_stop_position, Forces, Model};
 use crate::scenario::{Scenario, TrackModel};
 use crate::SimError;
@@ -126,21 +126,25 @@ fn run_modal(scenario: &Scenario, options: &RunOptions) -> Result<RunResult, Sim
         t1,
         dt,
     )?;
-    let mut observer = |m: &mut Model, t: f64, y: &[f64]| {
-        // Evaluate the forces at exactly this state.
-        m.evaluate_forces(t, y);
-        let x: Vec<f64> = (0..m.wheel_count()).map(|w| m.wheel_x(w, t)).collect();
-        rec.sample(t, &x, &m.forces)
-    };
     let span = TimeSpan::new(0.0, t1, dt);
+    let mut solver = scenario.solver.clone();
+    solver.method = resolved_method(&model, solver.method);
     let started = Instant::now();
-    let outcome = integrate(
-        &mut model,
-        &scenario.solver,
-        &span,
-        &st.state,
-        &mut observer,
-    );
+    let outcome = if solver.method == Method::Exponential {
+        let mut observer = |m: &Model, t: f64, forces: &Forces| {
+            let x: Vec<f64> = (0..m.wheel_count()).map(|w| m.wheel_x(w, t)).collect();
+            rec.sample(t, &x, forces)
+        };
+        crate::exponential::integrate(&mut model, &solver, &span, &st.state, &mut observer)
+    } else {
+        let mut observer = |m: &mut Model, t: f64, y: &[f64]| {
+            // Evaluate the forces at exactly this state.
+            m.evaluate_forces(t, y);
+            let x: Vec<f64> = (0..m.wheel_count()).map(|w| m.wheel_x(w, t)).collect();
+            rec.sample(t, &x, &m.forces)
+        };
+        integrate(&mut model, &solver, &span, &st.state, &mut observer)
+    };
     let wall = started.elapsed().as_secs_f64();
     let (stats, failure) = match &outcome {
         Ok(o) => (o.stats, None),
@@ -153,6 +157,18 @@ fn run_modal(scenario: &Scenario, options: &RunOptions) -> Result<RunResult, Sim
         wall_time_s: wall,
     };
     rec.finish(scenario, options, work, failure)
+}
+
+/// The method `method` resolves to for `model`: `auto` is `exponential` when the model's
+/// couplings are linear ([`crate::exponential::unsupported_reason`]), else `tsit5`.
+pub fn resolved_method(model: &Model, method: Method) -> Method {
+    match method {
+        Method::Auto if crate::exponential::unsupported_reason(model).is_none() => {
+            Method::Exponential
+        }
+        Method::Auto => Method::Tsit5,
+        m => m,
+    }
 }
 
 /// The FE run: [`FeSimulation`] stepped at its fixed step, sampled every output interval.

@@ -87,6 +87,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::SimError;
 
+pub mod collocation;
 mod rk4;
 mod tsit5;
 
@@ -333,8 +334,14 @@ impl TimeSpan {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
-    /// Adaptive Tsitouras 5(4) with error control and dense output (the default).
+    /// `exponential` for the modal model with linear railpads and ballast, `tsit5` otherwise
+    /// (and for any other system) (the default).
     #[default]
+    Auto,
+    /// The exponential collocation method of [`crate::exponential`]: the linear track and
+    /// vehicle exact, the interaction forces solved at Lobatto nodes (modal model only).
+    Exponential,
+    /// Adaptive Tsitouras 5(4) with error control and dense output.
     Tsit5,
     /// Classical fixed-step 4th-order Runge–Kutta.
     Rk4,
@@ -343,6 +350,8 @@ pub enum Method {
 impl fmt::Display for Method {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
+            Method::Auto => "auto",
+            Method::Exponential => "exponential",
             Method::Tsit5 => "tsit5",
             Method::Rk4 => "rk4",
         })
@@ -353,14 +362,26 @@ impl fmt::Display for Method {
 ///
 /// ```toml
 /// [solver]
-/// method = "tsit5"     # or "rk4"
+/// method = "auto"      # "exponential" (linear pads and ballast), else "tsit5"; or "rk4"
 /// rtol = 1e-6
 /// atol = 1e-9
 /// max_step_s = 2e-4
 /// min_step_s = 1e-12
 /// switch_step_s = 1e-6 # 0: no shortened steps at contact changes
 /// step_s = 5e-6        # rk4 only
+///
+/// [solver.exponential]  # the exponential method's own tolerances
+/// rtol = 1e-5
+/// atol = 1e-8
+/// force_rtol = 1e-3
+/// max_step_s = 4e-3
+/// collocation_nodes = 3
 /// ```
+///
+/// `rtol`, `atol` and `max_step_s` of `[solver]` are Tsit5's; the
+/// exponential method has its own in `[solver.exponential]` (its error estimate measures
+/// another quantity, see [`ExponentialSettings`]); `initial_step_s`, `min_step_s`,
+/// `switch_step_s` and `max_steps` apply to both.
 ///
 /// Every field has a default; unknown keys are an error.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -397,6 +418,77 @@ pub struct SolverSettings {
     /// Maximum number of steps (accepted and rejected), a guard against a run that crawls.
     /// Default 20 000 000.
     pub max_steps: u64,
+    /// The `exponential` method's settings (`[solver.exponential]`).
+    pub exponential: ExponentialSettings,
+}
+
+/// The `exponential` method's settings, the `[solver.exponential]` table
+/// ([`crate::exponential`]). Every field has a default; unknown keys are an error.
+///
+/// The defaults were chosen by measurement against Tsit5 at rtol 1e-9 on the same modal model
+/// (benchmark wheelset, 1 s at 100 km/h, nine impacts with loss of contact; 90 and 240 rail
+/// modes): peak contact force within 0.04 %, every output sample within ±0.1 kN.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ExponentialSettings {
+    /// Relative tolerance of the local error of the states. Default 1e-5.
+    pub rtol: f64,
+    /// Absolute tolerance, in metres of displacement, weighted per state as for Tsit5
+    /// ([`OdeSystem::atol_weights`]). Default 1e-8.
+    pub atol: f64,
+    /// Tolerance on the contact forces' own interpolation error between the collocation
+    /// nodes, relative to max(F, P0): it keeps the force polynomials that drive the rails
+    /// close to the contact law between the nodes. Default 1e-3.
+    pub force_rtol: f64,
+    /// Largest step (s). Default 4e-3 (the linear track is exact at any step; the step is set
+    /// by the contact forces and the moving load).
+    pub max_step_s: f64,
+    /// Lobatto nodes per step: 3 (0, ½, 1: the interaction forces quadratic over a step) or
+    /// 4 (cubic). Default 3 (measured cheaper for the same accuracy).
+    pub collocation_nodes: usize,
+}
+
+impl Default for ExponentialSettings {
+    fn default() -> Self {
+        ExponentialSettings {
+            rtol: 1e-5,
+            atol: 1e-8,
+            force_rtol: 1e-3,
+            max_step_s: 4e-3,
+            collocation_nodes: 3,
+        }
+    }
+}
+
+impl ExponentialSettings {
+    /// Checks every field; the message names the scenario key at fault.
+    pub fn validate(&self) -> Result<(), SimError> {
+        fn bad(key: &str, value: f64, allowed: &str) -> SimError {
+            SimError::invalid(
+                format!("solver.exponential.{key}"),
+                format!("{value}: {allowed}"),
+            )
+        }
+        if !(self.rtol >= 1e-13 && self.rtol <= 0.1) {
+            return Err(bad("rtol", self.rtol, "must be between 1e-13 and 0.1"));
+        }
+        if !(self.atol > 0.0) || !self.atol.is_finite() {
+            return Err(bad("atol", self.atol, "must be positive and finite"));
+        }
+        if !(self.force_rtol > 0.0 && self.force_rtol <= 0.1) {
+            return Err(bad("force_rtol", self.force_rtol, "must be > 0 and ≤ 0.1"));
+        }
+        if !(self.max_step_s > 0.0) {
+            return Err(bad("max_step_s", self.max_step_s, "must be positive (it may be inf)"));
+        }
+        if !(3..=4).contains(&self.collocation_nodes) {
+            return Err(SimError::invalid(
+                "solver.exponential.collocation_nodes",
+                format!("{}: must be 3 or 4", self.collocation_nodes),
+            ));
+        }
+        Ok(())
+    }
 }
 
 impl Default for SolverSettings {
@@ -411,6 +503,7 @@ impl Default for SolverSettings {
             switch_step_s: 1e-6,
             step_s: 5e-6,
             max_steps: 20_000_000,
+            exponential: ExponentialSettings::default(),
         }
     }
 }
@@ -489,6 +582,7 @@ impl SolverSettings {
                 "must be a positive, finite number of seconds",
             ));
         }
+        self.exponential.validate()?;
         if self.max_steps == 0 {
             return Err(SimError::invalid(
                 "solver.max_steps",
@@ -538,7 +632,7 @@ impl Default for Stats {
 }
 
 impl Stats {
-    fn accept(&mut self, h: f64) {
+    pub(crate) fn accept(&mut self, h: f64) {
         self.accepted_steps += 1;
         self.min_step_s = self.min_step_s.min(h);
         self.max_step_s = self.max_step_s.max(h);
@@ -777,7 +871,15 @@ where
         }));
     }
     match method {
-        Method::Tsit5 => tsit5::run(system, settings, span, y0, observer),
+        Method::Tsit5 | Method::Auto => tsit5::run(system, settings, span, y0, observer),
+        Method::Exponential => Err(Box::new(IntegrationError::invalid(
+            SimError::invalid(
+                "solver.method",
+                "\"exponential\" integrates the modal model only (sim_core::exponential); use \
+                 \"tsit5\" or \"rk4\" for other systems",
+            ),
+            method,
+        ))),
         Method::Rk4 => rk4::run(system, settings, span, y0, observer),
     }
 }

@@ -1,0 +1,2057 @@
+//! The exponential collocation integrator of the modal model: the linear track and vehicle
+//! propagated exactly, the interaction forces (railpads, wheel–rail contacts) solved at the
+//! collocation nodes of each step.
+//!
+//! # Why
+//! An explicit Runge–Kutta method on the model of [`crate::model`] takes steps set by the
+//! stability of its highest modes (7 600 steps per simulated second with 90 rail modes,
+//! three times that with 240), not by what the contact force does. But every rail and sleeper
+//! mode on its own is a linear oscillator, eqs. (4), (6), and the vehicle, eq. (7), is linear
+//! too: only the interaction forces couple them, and only the contact is nonlinear.
+//!
+//! # The method
+//! Over a step [t, t + h] every interaction force — each railpad force R (eq. (10), linear) and
+//! each contact force F (eq. (8) or (9)) — is represented by its interpolation polynomial
+//! through its values at the Lobatto nodes t + c_i h (c_0 = 0 < c_1 < … < c_s = 1; default
+//! 0, ½, 1). Each mode is then propagated *exactly* under that polynomial modal force
+//! ([`crate::integrate::collocation`]): its state at node j is
+//!
+//! ```text
+//! (q, p)(t + c_j h) = e^{A_m c_j h} (q, p)(t) + Σ_i W_{m,ji} f_{m,i},
+//! ```
+//!
+//! f_{m,i} the modal force at node i (eq. (2) for the rails, eq. (1) for the sleepers), and
+//! the vehicle likewise with its 2n_v × 2n_v matrix. The forces at the nodes j = 1..s are the
+//! unknowns; collocation asks that each satisfies its law at its node's state:
+//!
+//! * **Railpads** (linear, so this is a linear system): R_j = K_s χ_j + c_p χ̇_j, where the
+//!   compressions χ_j depend linearly on all the R_i and F_i through the propagation. The
+//!   matrix of that system depends on h only; it is assembled and LU-factored once per step
+//!   size (step sizes come from a ladder 2^(k/4) s, so a run uses a few dozen), split in the
+//!   track's lateral symmetric and antisymmetric parts (the two rails are identical and every
+//!   sleeper mode is even or odd). K_s = k_p (I + k_p C_ss)⁻¹ with the static correction
+//!   ([`crate::residual_flexibility`]), k_p I without.
+//! * **Contacts**: F_j = F(α_j, δ_j) with δ_j the compression at node j, solved by Newton's
+//!   method on all wheels' node forces at once (they are coupled through the rail within the
+//!   step and through the vehicle), with the rail's residual compliance in series and, with a
+//!   table, the pressure-centre offset e(α, F) moving the contact point.
+//! * The two are coupled (a contact force moves the nearby rail seats within the step): block
+//!   Gauss–Seidel, pads for the current contact forces, then contacts for those pads, until
+//!   the contact forces change by less than `rtol`/10 of P0. The first guess of the contact
+//!   forces is the previous step's polynomial, extrapolated.
+//!
+//! With c_s = 1 the forces at a step's last node are those of the next step's first: one
+//! evaluation of the couplings (rail-seat products Φq and ΦᵀR) per inner node and pass.
+//!
+//! # Accuracy and step control
+//! The linear track is exact for any step, so the step is set by how well polynomials of
+//! degree s follow the interaction forces. The local error is estimated by the difference
+//! between the end state with the degree-s force polynomials and with the linear ones through
+//! the step's end forces (the trapezoidal rule of the forces), measured in the same weighted
+//! norm as Tsit5 (`rtol`, `atol` and [`crate::integrate::OdeSystem::atol_weights`]); the next
+//! step is h · 0.9 ‖e‖^(−1/3), rounded down to the ladder. A step across which a wheel makes or
+//! loses contact, or enters or leaves its flat's zone, is rejected and retried up to the
+//! change (located on the node polynomials), until it is crossed by a step of at most
+//! `switch_step_s`.
+//!
+//! Output samples between the nodes are the node values' interpolation polynomials: forces,
+//! displacements under the wheels, railpad forces (no extra evaluation).
+//!
+//! # Limits
+//! Linear railpads and linear ballast only (the pad system is linear): a nonlinear pad law,
+//! tension-less ballast or voided sleepers need `tsit5` (`method = "auto"` chooses it).
+
+use std::collections::HashMap;
+use std::ops::ControlFlow;
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::contact::{wheel_angle_and_drop, WheelRailContact, ROUND_WHEEL_ANGLE};
+use crate::integrate::collocation::{
+    polynomial_input_response, DenseModal, ModalPropagator, Nodes, PolynomialResponse,
+};
+use crate::integrate::{
+    Failure, IntegrationError, Method, OdeSystem, Outcome, SolverSettings, Stats, TimeSpan,
+};
+use crate::irregularity::compression;
+use crate::kernels;
+use crate::model::{Forces, Model};
+use crate::railpad::RailpadLaw;
+use crate::SimError;
+
+/// Step sizes per octave on the ladder h = 2^(k/4) s.
+const LADDER_PER_OCTAVE: f64 = 4.0;
+
+/// The ladder index of the largest ladder step ≤ h.
+fn ladder_index(h: f64) -> i32 {
+    (h.log2() * LADDER_PER_OCTAVE + 1e-9).floor() as i32
+}
+
+/// The ladder step of index k (s).
+fn ladder_step(k: i32) -> f64 {
+    2f64.powf(k as f64 / LADDER_PER_OCTAVE)
+}
+
+/// Rail seats each side of a wheel in the contacts' model of the pads
+/// ([`Exponential::pad_model`]).
+const LOCAL_SEATS: usize = 4;
+
+/// Sub-intervals of a step for the dense output under the wheels.
+const DENSE_SUB_STEPS: usize = 8;
+
+/// Most Gauss–Seidel passes (pads, then contacts) in one step; a step that needs more is
+/// retried shorter.
+const MAX_PASSES: usize = 12;
+
+/// Why the model cannot be integrated by this method (linear couplings only), or `None`.
+pub fn unsupported_reason(model: &Model) -> Option<String> {
+    if model.pad_law != RailpadLaw::Linear {
+        return Some(
+            "track.railpad.law is not \"linear\": the exponential integrator solves the railpads \
+             as a linear system"
+                .into(),
+        );
+    }
+    if !model.ballast.nonlinear_sleepers().is_empty() {
+        return Some(
+            "the ballast is tension-less or has voided sleepers: the exponential integrator \
+             needs linear ballast"
+                .into(),
+        );
+    }
+    None
+}
+
+/// Everything of one step size: the exact propagation weights of every mode and of the
+/// vehicle, the railpad system factored, and the error-estimate weights.
+struct StepTables {
+    rail: ModalPropagator,
+    sleeper: ModalPropagator,
+    /// The vehicle's response; inputs: the wheels' contact forces, then the constant loads.
+    vehicle: PolynomialResponse,
+    /// Rail-seat influence of the pad forces, per node pair (j, i ≥ 1), index
+    /// (j − 1) s + (i − 1): displacement and velocity (row-major n_s × n_s, seat of the
+    /// response × seat of the force).
+    g_q: Vec<Vec<f64>>,
+    /// The inverses of the pad systems of the symmetric (+) and antisymmetric (−) parts
+    /// (row-major, s n_s square; the systems are I plus a small coupling, well conditioned).
+    pad_inverse: [Vec<f64>; 2],
+    /// The same, column-major (contiguous columns for the contacts' pad model).
+    pad_inverse_columns: [Vec<f64>; 2],
+    /// The rails' velocity weights W^p − c W^q per node pair `[j − 1][i]`.
+    rail_wqd: Vec<Vec<Vec<f64>>>,
+    /// Sleeper-seat influence per node pair (same rail, other rail): displacement, velocity.
+    sl_q: Vec<[f64; 2]>,
+    /// Error weights W_si − W̃_si of the rails and sleepers (on q, on p) per input node i,
+    /// and of the vehicle.
+    err_rail: Vec<[Vec<f64>; 2]>,
+    err_sleeper: Vec<[Vec<f64>; 2]>,
+    err_vehicle: Vec<DMatrix<f64>>,
+    /// The vehicle's end-of-step response to the node polynomial (2 n_v × inputs).
+    vehicle_node_polynomial: DMatrix<f64>,
+    /// The rails' and the vehicle's propagation to the dense-output sub-points.
+    dense_rail: DenseModal,
+    dense_vehicle: PolynomialResponse,
+}
+
+/// The contact of one wheel at one node.
+#[derive(Clone, Debug, Default)]
+struct ContactNode {
+    /// Wheel centre x (m).
+    x: f64,
+    /// Contact point x_c (m).
+    xc: f64,
+    alpha: f64,
+    eta: f64,
+    /// Rail irregularity at x_c (m).
+    rail_irregularity: f64,
+    /// φ(x_c), every rail mode.
+    phi: Vec<f64>,
+    /// r₁(x_c) = K_s g(x_c) (static correction only).
+    r1: Vec<f64>,
+    /// g(x_c) (static correction only).
+    g: Vec<f64>,
+    /// The rail's residual compliance in series, c_eff (m/N).
+    c_eff: f64,
+    force: f64,
+    /// The contact's own compression δ_c (m).
+    compression: f64,
+    /// The total compression (m), for locating contact changes.
+    total: f64,
+    rail_z: f64,
+    wheel_z: f64,
+    stiffness: f64,
+    /// The static correction's gᵀR⁰ = r₁ᵀχ at the contact (m).
+    explicit: f64,
+}
+
+/// Per-node values of the last accepted step, for output samples and the predictor.
+#[derive(Clone, Debug, Default)]
+struct NodeHistory {
+    t0: f64,
+    h: f64,
+    /// Per wheel, per node: force, rail z, wheel z, compression, x_c.
+    wheel: Vec<Vec<[f64; 5]>>,
+    /// The same at the dense-output sub-points θ = k/K, k = 0..=K (empty: not computed).
+    sub: Vec<Vec<[f64; 5]>>,
+    /// Pad forces per node, `[r * n_s + s]`.
+    pads: Vec<Vec<f64>>,
+    /// The modal forces at the last inner node c_{s−1} (rails `[r * nr + m]`, sleepers
+    /// `[sleeper * ns + n]`, the wheels' contact forces), for the error estimate.
+    rail_force: Vec<f64>,
+    sleeper_force: Vec<f64>,
+    wheel_force: Vec<f64>,
+}
+
+/// The integrator's state and scratch (allocated once).
+pub struct Exponential {
+    nodes: Nodes,
+    trapezoid: Nodes,
+    s: usize,
+    nr: usize,
+    ns: usize,
+    n_s: usize,
+    nw: usize,
+    nv: usize,
+    kp: f64,
+    cp: f64,
+    /// K_s = k_p A⁻¹ (row-major), with the static correction.
+    ks: Option<Vec<f64>>,
+    /// ψ_n(y_r) `[r * ns + n]`.
+    psi: Vec<f64>,
+    /// Vehicle first-order matrices.
+    veh_a: DMatrix<f64>,
+    veh_b: DMatrix<f64>,
+    wheel_map: DMatrix<f64>,
+    cache: HashMap<i32, StepTables>,
+    weights: Vec<f64>,
+    rtol: f64,
+    atol: f64,
+    gs_tol: f64,
+    /// Time and state at the start of the next step.
+    t: f64,
+    y: Vec<f64>,
+    y_new: Vec<f64>,
+    err: Vec<f64>,
+    /// Pad forces per node i = 0..=s, `[i][r * n_s + s]`.
+    pads: Vec<Vec<f64>>,
+    /// ΦᵀR per node and rail `[i][r * nr + m]`.
+    tr: Vec<Vec<f64>>,
+    /// Σ φ(x_c) F of the contacts per node and rail as used in the bases, `[i][r * nr + m]`.
+    cuse: Vec<Vec<f64>>,
+    /// Rail bases per inner node j: q̂, p̂, q̂̇, `[j − 1][r * nr + m]`.
+    qb: Vec<Vec<f64>>,
+    pb: Vec<Vec<f64>>,
+    qdb: Vec<Vec<f64>>,
+    /// Rail-seat motion per inner node: `[j − 1][s] = (v₀, v̇₀, v₁, v̇₁)`.
+    seat: Vec<Vec<[f64; 4]>>,
+    /// Sleeper-seat motion per inner node (u₀, u̇₀, u₁, u̇₁).
+    sleeper_seat: Vec<Vec<[f64; 4]>>,
+    /// Sleeper bases per inner node: `[j − 1][sleeper * 2 ns + (q | p)]`.
+    sb: Vec<Vec<f64>>,
+    /// Vehicle bases per inner node (2 n_v).
+    vb: Vec<DVector<f64>>,
+    /// Pad compressions after the solve per inner node `[j − 1][r * n_s + s]`.
+    chi: Vec<Vec<f64>>,
+    /// Contacts `[w][i]`, i = 0..=s.
+    contact: Vec<Vec<ContactNode>>,
+    /// The last accepted step's node values.
+    last: NodeHistory,
+    /// Whether the last accepted step is a good predictor (no regime change in it).
+    predict: bool,
+    /// Gauss–Seidel passes of the last attempt.
+    passes: usize,
+    stats: Stats,
+    /// The contacts' model of the pads ([`Exponential::pad_model`]) with the ladder index and
+    /// the first wheel's x it was built for.
+    pad_model: Option<PadModel>,
+    /// The mean sleeper spacing (m).
+    seat_spacing: f64,
+    pad_scratch: PadScratch,
+    pair_scratch: Vec<[f64; 2]>,
+    /// The Gauss–Seidel contraction seen (the contacts' model error per pass).
+    contraction: f64,
+    /// The output interval (s): steps shorter than 1.5 of it need no dense output.
+    pub output_interval: f64,
+    /// The contact forces the last pad solve was made for, per (wheel, inner node).
+    used_force: Vec<f64>,
+    /// max |Π_i(θ − c_i)| over θ ∈ [0, 1].
+    node_polynomial_max: f64,
+    /// The contact forces' tolerance between the nodes, relative to max(F, P0).
+    force_rtol: f64,
+    /// P0 (N).
+    p0: f64,
+}
+
+/// The contacts' linearised model of the pads ([`Exponential::pad_model`]).
+struct PadModel {
+    /// E = C X (n_w s × n_w s).
+    e: DMatrix<f64>,
+    /// X: the pads' response to a unit contact force per (wheel, inner node), laid out
+    /// `[(j − 1) * 2 + r) * n_s + seat]`.
+    x: Vec<Vec<f64>>,
+}
+
+/// Scratch of the pad solves.
+#[derive(Default)]
+struct PadScratch {
+    b: Vec<f64>,
+    chi: Vec<f64>,
+    tmp: Vec<f64>,
+    sym: [Vec<f64>; 2],
+    solved: [Vec<f64>; 2],
+    rows: Vec<[f64; 1]>,
+}
+
+impl PadScratch {
+    /// Sized for pad systems of `size` unknowns per class.
+    fn resize(&mut self, size: usize) {
+        let n_s = self.b.len() / 2;
+        if self.sym[0].len() == size && n_s > 0 {
+            return;
+        }
+        self.b.resize(2 * n_s, 0.0);
+        self.chi.resize(n_s, 0.0);
+        self.tmp.resize(n_s, 0.0);
+        for v in self.sym.iter_mut().chain(self.solved.iter_mut()) {
+            v.resize(size, 0.0);
+        }
+        self.rows.resize(size.max(n_s), [0.0]);
+    }
+}
+
+/// The outcome of one step attempt.
+enum Attempt {
+    /// The error norm (≤ 1: acceptable).
+    Done { error: f64 },
+    /// A regime change inside the step at fraction θ of it.
+    Event { theta: f64 },
+    /// Newton or Gauss–Seidel did not converge: retry shorter.
+    Failed,
+}
+
+impl Exponential {
+    /// The integrator for `model` from the state `y0` at `t0`, with the tolerances of
+    /// `settings`.
+    pub fn new(
+        model: &mut Model,
+        settings: &SolverSettings,
+        t0: f64,
+        y0: &[f64],
+    ) -> Result<Self, SimError> {
+        if let Some(why) = unsupported_reason(model) {
+            return Err(SimError::invalid(
+                "solver.method",
+                format!("\"exponential\": {why}; use solver.method = \"auto\" or \"tsit5\""),
+            ));
+        }
+        let ex = &settings.exponential;
+        let nodes = Nodes::lobatto(ex.collocation_nodes);
+        let s = nodes.degree();
+        let (nr, ns, n_s) = (
+            model.rail_mode_count,
+            model.sleeper_mode_count,
+            model.sleeper_count,
+        );
+        let nw = model.wheel_count();
+        let nv = model.vehicle.dof_count();
+        let (kp, cp) = model.pad.linear_coefficients();
+        let ks = model.rail_residual.as_ref().map(|r| r.relieved_stiffness());
+        let (veh_a, veh_b) = vehicle_first_order(model);
+        let mut weights = vec![0.0; model.dim()];
+        model.atol_weights(&mut weights);
+        let mut me = Exponential {
+            trapezoid: Nodes::lobatto(2),
+            s,
+            nr,
+            ns,
+            n_s,
+            nw,
+            nv,
+            kp,
+            cp,
+            ks,
+            psi: model.seat_psi.clone(),
+            veh_a,
+            veh_b,
+            wheel_map: model.vehicle.wheel_map(),
+            cache: HashMap::new(),
+            weights,
+            rtol: ex.rtol,
+            atol: ex.atol,
+            gs_tol: settings.exponential.rtol,
+            t: t0,
+            y: y0.to_vec(),
+            y_new: vec![0.0; y0.len()],
+            err: vec![0.0; y0.len()],
+            pads: vec![vec![0.0; 2 * n_s]; s + 1],
+            tr: vec![vec![0.0; 2 * nr]; s + 1],
+            cuse: vec![vec![0.0; 2 * nr]; s + 1],
+            qb: vec![vec![0.0; 2 * nr]; s],
+            pb: vec![vec![0.0; 2 * nr]; s],
+            qdb: vec![vec![0.0; 2 * nr]; s],
+            seat: vec![vec![[0.0; 4]; n_s]; s],
+            sleeper_seat: vec![vec![[0.0; 4]; n_s]; s],
+            sb: vec![vec![0.0; 2 * ns * n_s]; s],
+            vb: vec![DVector::zeros(2 * nv); s],
+            chi: vec![vec![0.0; 2 * n_s]; s],
+            contact: vec![vec![ContactNode::default(); s + 1]; nw],
+            last: NodeHistory::default(),
+            predict: false,
+            passes: 0,
+            stats: Stats::default(),
+            pad_model: None,
+            pad_scratch: PadScratch {
+                b: vec![0.0; 2 * n_s],
+                ..Default::default()
+            },
+            pair_scratch: Vec::new(),
+            used_force: Vec::new(),
+            output_interval: 0.0,
+            contraction: 1.0,
+            seat_spacing: if n_s > 1 {
+                (model.seat_x[n_s - 1] - model.seat_x[0]) / (n_s - 1) as f64
+            } else {
+                1.0
+            },
+            node_polynomial_max: 0.0,
+            force_rtol: ex.force_rtol,
+            p0: model.vehicle.static_wheel_load_n(),
+            nodes,
+        };
+        let np = me.nodes.node_polynomial();
+        me.node_polynomial_max = (0..=1000)
+            .map(|k| {
+                let th = k as f64 / 1000.0;
+                np.iter().rev().fold(0.0, |acc, &a| acc * th + a).abs()
+            })
+            .fold(0.0, f64::max);
+        me.start_node(model)?;
+        Ok(me)
+    }
+
+    /// The time of the state.
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// The state at [`Exponential::time`].
+    pub fn state(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// Work counters so far.
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+
+    /// The forces at the current state (node 0 of the next step) from the model's own
+    /// right-hand side: the first node's pad forces, contact forces and points.
+    fn start_node(&mut self, model: &mut Model) -> Result<(), SimError> {
+        let (t, y) = (self.t, self.y.clone());
+        model.evaluate_forces(t, &y);
+        let f = model.forces.clone();
+        if let Some(i) = y
+            .iter()
+            .chain(&f.railpad_n)
+            .chain(&f.contact_n)
+            .position(|v| !v.is_finite())
+        {
+            return Err(SimError::invalid(
+                "initial state",
+                format!("value {i} of the state or its forces is NaN or infinite"),
+            ));
+        }
+        self.pads[0].copy_from_slice(&f.railpad_n);
+        for w in 0..self.nw {
+            let x = model.wheel_x(w, t);
+            let mut c = self.contact_at(model, w, x, f.contact_x_m[w]);
+            c.force = f.contact_n[w];
+            c.compression = f.compression_m[w];
+            c.rail_z = f.rail_z_m[w];
+            c.wheel_z = f.wheel_z_m[w];
+            c.total = f.compression_m[w] + c.c_eff * c.force;
+            let r = model.wheel_rail[w];
+            let o = model.rail_offset(r);
+            let vm: f64 = c.phi.iter().zip(&y[o..o + self.nr]).map(|(p, q)| p * q).sum();
+            c.explicit = c.rail_z + c.c_eff * c.force - vm;
+            self.contact[w][0] = c;
+        }
+        self.node_zero_loads(model);
+        self.last = NodeHistory::default();
+        self.predict = false;
+        Ok(())
+    }
+
+    /// ΦᵀR₀ and the contacts' modal loads at node 0.
+    fn node_zero_loads(&mut self, model: &Model) {
+        let (nr, n_s) = (self.nr, self.n_s);
+        let tr = &mut self.tr[0];
+        tr.fill(0.0);
+        let (p0, p1) = self.pads[0].split_at(n_s);
+        let (f0, f1) = tr.split_at_mut(nr);
+        kernels::accumulate_rows(&model.seat_phi, [p0, p1], [f0, f1]);
+        let cu = &mut self.cuse[0];
+        cu.fill(0.0);
+        for w in 0..self.nw {
+            let r = model.wheel_rail[w];
+            let c = &self.contact[w][0];
+            for m in 0..nr {
+                cu[r * nr + m] += c.phi[m] * c.force;
+            }
+        }
+    }
+
+    /// The geometry of wheel `w` centred at `x` with its contact at `xc`: α, η, the rail
+    /// irregularity, φ(x_c) and the residual terms.
+    fn contact_at(&self, model: &Model, w: usize, x: f64, xc: f64) -> ContactNode {
+        let (alpha, eta) = wheel_angle_and_drop(&model.contact, &model.irregularities, w, x);
+        let mut c = ContactNode {
+            x,
+            alpha,
+            eta,
+            phi: vec![0.0; self.nr],
+            ..Default::default()
+        };
+        self.set_contact_point(model, w, xc, &mut c);
+        c
+    }
+
+    /// Move `c`'s contact point to `xc` (clamped to the rail).
+    fn set_contact_point(&self, model: &Model, w: usize, xc: f64, c: &mut ContactNode) {
+        let xc = xc.clamp(0.0, model.rail_length);
+        c.xc = xc;
+        let r = model.wheel_rail[w];
+        c.rail_irregularity = model.irregularities.rail(r, xc);
+        model.rail_table.eval_all(xc, &mut c.phi);
+        if let Some(res) = &model.rail_residual {
+            c.g.resize(self.n_s, 0.0);
+            c.r1.resize(self.n_s, 0.0);
+            let zeros = vec![0.0; self.n_s];
+            let (_, c_eff) = res.contact_terms(xc, &zeros, &mut c.g, &mut c.r1);
+            c.c_eff = c_eff;
+        }
+    }
+
+    /// The tables of ladder step `k`, built on first use.
+    fn tables(&mut self, model: &Model, k: i32) -> Result<&StepTables, SimError> {
+        if !self.cache.contains_key(&k) {
+            let t = self.build_tables(model, ladder_step(k))?;
+            self.cache.insert(k, t);
+        }
+        Ok(&self.cache[&k])
+    }
+
+    fn build_tables(&self, model: &Model, h: f64) -> Result<StepTables, SimError> {
+        let (s, nr, ns, n_s) = (self.s, self.nr, self.ns, self.n_s);
+        let rail = ModalPropagator::new(&model.rail_c, &model.rail_omega2, &self.nodes, h);
+        let sleeper =
+            ModalPropagator::new(&model.sleeper_c, &model.sleeper_omega2, &self.nodes, h);
+        let vehicle = PolynomialResponse::new(&self.veh_a, &self.veh_b, &self.nodes, h);
+        // Pad influences: G^q_ji = T diag(W^q) Tᵀ, G^q̇_ji = T diag(W^p − c W^q) Tᵀ.
+        let t_mat = DMatrix::from_row_slice(n_s, nr, &model.seat_phi);
+        let (mut g_q, mut g_qd, mut sl_q, mut sl_qd) = (vec![], vec![], vec![], vec![]);
+        for j in 0..s {
+            for i in 1..=s {
+                let [wq, wp] = &rail.weights[j][i];
+                let wqd: Vec<f64> = (0..nr).map(|m| wp[m] - model.rail_c[m] * wq[m]).collect();
+                for (w, out) in [(wq.as_slice(), &mut g_q), (wqd.as_slice(), &mut g_qd)] {
+                    let mut scaled = t_mat.clone();
+                    for m in 0..nr {
+                        scaled.column_mut(m).scale_mut(w[m]);
+                    }
+                    let g = &scaled * t_mat.transpose();
+                    out.push(g.transpose().as_slice().to_vec());
+                }
+                let [sq, sp] = &sleeper.weights[j][i];
+                let sqd: Vec<f64> = (0..ns).map(|n| sp[n] - model.sleeper_c[n] * sq[n]).collect();
+                let pair = |w: &[f64]| -> Result<[f64; 2], SimError> {
+                    let (p0, p1) = self.psi.split_at(ns);
+                    let same: f64 = (0..ns).map(|n| p0[n] * p0[n] * w[n]).sum();
+                    let same1: f64 = (0..ns).map(|n| p1[n] * p1[n] * w[n]).sum();
+                    let other: f64 = (0..ns).map(|n| p0[n] * p1[n] * w[n]).sum();
+                    if (same - same1).abs() > 1e-9 * same.abs().max(1e-300) {
+                        return Err(SimError::invalid(
+                            "track",
+                            "the sleepers are not symmetric about the track centre line; the \
+                             exponential integrator needs it (use solver.method = \"tsit5\")",
+                        ));
+                    }
+                    Ok([same, other])
+                };
+                sl_q.push(pair(sq)?);
+                sl_qd.push(pair(&sqd)?);
+            }
+        }
+        let ks = match &self.ks {
+            Some(k) => DMatrix::from_row_slice(n_s, n_s, k),
+            None => DMatrix::identity(n_s, n_s) * self.kp,
+        };
+        let pad_inverse = [1.0, -1.0].map(|sign| {
+            let mut p = DMatrix::identity(s * n_s, s * n_s);
+            for j in 0..s {
+                for i in 0..s {
+                    let idx = j * s + i;
+                    let gq = DMatrix::from_row_slice(n_s, n_s, &g_q[idx])
+                        + DMatrix::identity(n_s, n_s) * (sl_q[idx][0] + sign * sl_q[idx][1]);
+                    let gqd = DMatrix::from_row_slice(n_s, n_s, &g_qd[idx])
+                        + DMatrix::identity(n_s, n_s) * (sl_qd[idx][0] + sign * sl_qd[idx][1]);
+                    let block = &ks * gq + gqd * self.cp;
+                    let mut view = p.view_mut((j * n_s, i * n_s), (n_s, n_s));
+                    view += block;
+                }
+            }
+            let inv = p.lu().try_inverse().expect("the pad system is regular");
+            inv.transpose().as_slice().to_vec()
+        });
+        // Error weights: the end state with the forces linear through nodes 0 and s.
+        let lin_vehicle = PolynomialResponse::new(&self.veh_a, &self.veh_b, &self.trapezoid, h);
+        let err_modal = |full: &ModalPropagator| -> Vec<[Vec<f64>; 2]> {
+            (0..=s)
+                .map(|i| {
+                    std::array::from_fn(|k| {
+                        let mut v = full.weights[s - 1][i][k].clone();
+                        let li = if i == 0 {
+                            Some(0)
+                        } else if i == s {
+                            Some(1)
+                        } else {
+                            None
+                        };
+                        if let Some(li) = li {
+                            v.iter_mut()
+                                .zip(&full.trapezoid[li][k])
+                                .for_each(|(a, b)| *a -= b);
+                        }
+                        v
+                    })
+                })
+                .collect()
+        };
+        let err_vehicle = (0..=s)
+            .map(|i| {
+                let mut e = vehicle.weights[s - 1][i].clone();
+                if i == 0 {
+                    e -= &lin_vehicle.weights[0][0];
+                } else if i == s {
+                    e -= &lin_vehicle.weights[0][1];
+                }
+                e
+            })
+            .collect();
+        let vehicle_node_polynomial =
+            polynomial_input_response(&self.veh_a, &self.veh_b, &self.nodes.node_polynomial(), h);
+        let dense_rail = DenseModal::new(&model.rail_c, &model.rail_omega2, &self.nodes, h, DENSE_SUB_STEPS);
+        let dense_vehicle = PolynomialResponse::at_sub_points(&self.veh_a, &self.veh_b, &self.nodes, h, DENSE_SUB_STEPS);
+        Ok(StepTables {
+            dense_rail,
+            dense_vehicle,
+            vehicle_node_polynomial,
+            err_rail: err_modal(&rail),
+            err_sleeper: err_modal(&sleeper),
+            err_vehicle,
+            sleeper,
+            vehicle,
+            rail_wqd: (0..s)
+                .map(|j| {
+                    (0..=s)
+                        .map(|i| {
+                            let [wq, wp] = &rail.weights[j][i];
+                            (0..nr).map(|m| wp[m] - model.rail_c[m] * wq[m]).collect()
+                        })
+                        .collect()
+                })
+                .collect(),
+            g_q,
+            pad_inverse_columns: pad_inverse.clone().map(|m| {
+                let size = s * n_s;
+                let mut t = vec![0.0; m.len()];
+                for r in 0..size {
+                    for c in 0..size {
+                        t[c * size + r] = m[r * size + c];
+                    }
+                }
+                t
+            }),
+            pad_inverse,
+            rail,
+            sl_q,
+        })
+    }
+
+    /// One accepted step of at most `h_max` (and the step size the controller proposes
+    /// next). `h_try` is the size to try first.
+    fn step(
+        &mut self,
+        model: &mut Model,
+        mut h_try: f64,
+        settings: &SolverSettings,
+        next_output: f64,
+    ) -> Result<(f64, f64), Failure> {
+        loop {
+            let k = ladder_index(h_try.min(settings.exponential.max_step_s));
+            let h = ladder_step(k);
+            if h < settings.min_step_s.max(8.0 * f64::EPSILON * self.t.abs()) {
+                return Err(Failure::StepTooSmall {
+                    step_s: h,
+                    min_step_s: settings.min_step_s,
+                });
+            }
+            if self.stats.accepted_steps + self.stats.rejected_steps >= settings.max_steps {
+                return Err(Failure::TooManySteps {
+                    max_steps: settings.max_steps,
+                    step_s: h,
+                });
+            }
+            let attempt = self
+                .attempt(model, k)
+                .map_err(|_| Failure::NonFiniteRhs { step_s: h })?;
+            match attempt {
+                Attempt::Event { theta } if h > settings.switch_step_s => {
+                    self.stats.rejected_steps += 1;
+                    h_try = (theta * h).max(settings.switch_step_s).min(0.5 * h);
+                }
+                Attempt::Failed => {
+                    self.stats.rejected_steps += 1;
+                    h_try = 0.25 * h;
+                }
+                Attempt::Done { error } if !(error <= 1.0) => {
+                    self.stats.rejected_steps += 1;
+                    let f = if error.is_finite() {
+                        (0.9 * error.powf(-1.0 / 3.0)).clamp(0.2, 0.9)
+                    } else {
+                        0.25
+                    };
+                    h_try = h * f;
+                }
+                done => {
+                    let error = match done {
+                        Attempt::Done { error } => error,
+                        _ => 0.0,
+                    };
+                    let event = matches!(done, Attempt::Event { .. });
+                    let tb = self.cache.remove(&k).expect("built by the attempt");
+                    let dense = self.t + h >= next_output && h > 1.5 * self.output_interval;
+                    self.commit(model, h, event, dense.then_some(&tb));
+                    self.cache.insert(k, tb);
+                    // The error grows like h³ (the forces' interpolation) to h⁵ (Simpson
+                    // cancellation in the slow modes): grow with the cautious exponent.
+                    let grow = if error > 0.0 {
+                        (0.8 * error.powf(-0.25)).clamp(0.2, 2.0)
+                    } else {
+                        2.0
+                    };
+                    return Ok((h, h * grow));
+                }
+            }
+        }
+    }
+
+    /// Try one step of ladder size `k` from the current state; on success the end state is
+    /// in `y_new` and the node values in `pads`, `contact`.
+    fn attempt(&mut self, model: &Model, k: i32) -> Result<Attempt, SimError> {
+        self.tables(model, k)?;
+        let tb = self.cache.remove(&k).expect("built above");
+        let out = self.attempt_with(model, &tb, ladder_step(k));
+        self.cache.insert(k, tb);
+        Ok(out)
+    }
+
+    fn attempt_with(&mut self, model: &Model, tb: &StepTables, h: f64) -> Attempt {
+        let (s, nr, n_s) = (self.s, self.nr, self.n_s);
+        // Kinematics and the predicted contact forces at the inner nodes.
+        for w in 0..self.nw {
+            for j in 1..=s {
+                let tj = self.t + self.nodes.c()[j] * h;
+                let x = model.wheel_x(w, tj);
+                let f = self.predicted_force(w, tj);
+                let xc = match &model.contact {
+                    WheelRailContact::Table { .. } if self.contact[w][0].alpha != ROUND_WHEEL_ANGLE => {
+                        let (alpha, _) =
+                            wheel_angle_and_drop(&model.contact, &model.irregularities, w, x);
+                        x + model.contact.offset(alpha, f)
+                    }
+                    _ => x,
+                };
+                let mut c = self.contact_at(model, w, x, xc);
+                c.force = f;
+                self.contact[w][j] = c;
+            }
+        }
+        for j in 1..=s {
+            let cu = &mut self.cuse[j];
+            cu.fill(0.0);
+            for w in 0..self.nw {
+                let r = model.wheel_rail[w];
+                let c = &self.contact[w][j];
+                for m in 0..nr {
+                    cu[r * nr + m] += c.phi[m] * c.force;
+                }
+            }
+        }
+        self.rail_bases(model, tb);
+        self.sleeper_bases(model, tb);
+        self.vehicle_bases(tb);
+        self.passes = 0;
+        let mut last_change = 0.0f64;
+        let tol = self.gs_tol;
+        loop {
+            self.passes += 1;
+            self.solve_pads(model, tb);
+            if self.passes == 1 {
+                self.pad_model = Some(self.pad_model(model, tb));
+            }
+            let pm = self.pad_model.take();
+            let change = self.solve_contacts(model, tb, pm.as_ref().map(|m| &m.e));
+            self.pad_model = pm;
+            let Some(change) = change else {
+                return Attempt::Failed;
+            };
+            if self.passes > 1 && last_change > 0.0 {
+                // The contraction of a pass (the error of the contacts' model of the pads),
+                // remembered with a slow decay so that one lucky pass does not lower it.
+                let theta = (change / last_change).min(1.0);
+                self.contraction = theta.max(0.7 * self.contraction);
+            }
+            // Stop when the next pass would change the forces by less than the tolerance:
+            // ‖Δ‖ ≤ tol, or θ ‖Δ‖ ≤ tol/10 with θ the contraction seen (the stopping rule of
+            // Hairer & Wanner, Solving ODEs II, §IV.8). The pads then follow the last change
+            // through the model.
+            if change <= tol || self.contraction * change <= 0.1 * tol {
+                self.model_pad_update(model);
+                break;
+            }
+            last_change = change;
+            if self.passes >= MAX_PASSES {
+                return Attempt::Failed;
+            }
+            self.correct_bases(model, tb);
+        }
+        self.stats.rhs_evals += (self.passes * s) as u64;
+        // Fold the contacts' last change into the bases (the pads' response to it is below
+        // the Gauss–Seidel tolerance).
+        self.fold_contact_change(model, tb);
+        if let Some(theta) = self.event(model, h) {
+            self.end_state(model, tb);
+            return Attempt::Event { theta };
+        }
+        self.end_state(model, tb);
+        let error = self.error_norm(model, tb, h);
+        let _ = n_s;
+        Attempt::Done { error }
+    }
+
+    /// The contact force of wheel `w` at time `t` predicted from the last step's polynomial
+    /// (constant after a regime change or at the start).
+    fn predicted_force(&self, w: usize, t: f64) -> f64 {
+        if !self.predict || self.last.h == 0.0 {
+            return self.contact[w][0].force;
+        }
+        let theta = (t - self.last.t0) / self.last.h;
+        let values: Vec<f64> = self.last.wheel[w].iter().map(|v| v[0]).collect();
+        self.nodes.interpolate(theta, &values).max(0.0)
+    }
+
+    /// q̂, p̂, q̂̇ of both rails at the inner nodes (everything but the inner nodes' pad
+    /// forces) and the rail-seat motion of the bases.
+    fn rail_bases(&mut self, model: &Model, tb: &StepTables) {
+        let (s, nr) = (self.s, self.nr);
+        for j in 0..s {
+            let tr = &tb.rail.transition[j];
+            let [wq0, wp0] = &tb.rail.weights[j][0];
+            for r in 0..2 {
+                let o = model.rail_offset(r);
+                let (q, p) = (&self.y[o..o + nr], &self.y[o + nr..o + 2 * nr]);
+                let (t0, c0) = (&self.tr[0][r * nr..(r + 1) * nr], &self.cuse[0][r * nr..(r + 1) * nr]);
+                let qb = &mut self.qb[j][r * nr..(r + 1) * nr];
+                let pb = &mut self.pb[j][r * nr..(r + 1) * nr];
+                for m in 0..nr {
+                    let g0 = t0[m] - c0[m];
+                    qb[m] = tr[0][m] * q[m] + tr[1][m] * p[m] + wq0[m] * g0;
+                    pb[m] = tr[2][m] * q[m] + tr[3][m] * p[m] + wp0[m] * g0;
+                }
+                for i in 1..=s {
+                    let [wq, wp] = &tb.rail.weights[j][i];
+                    let c = &self.cuse[i][r * nr..(r + 1) * nr];
+                    for m in 0..nr {
+                        qb[m] -= wq[m] * c[m];
+                        pb[m] -= wp[m] * c[m];
+                    }
+                }
+                let qdb = &mut self.qdb[j][r * nr..(r + 1) * nr];
+                for m in 0..nr {
+                    qdb[m] = pb[m] - model.rail_c[m] * qb[m];
+                }
+            }
+            let (q0, q1) = self.qb[j].split_at(nr);
+            let (d0, d1) = self.qdb[j].split_at(nr);
+            kernels::row_dots(&model.seat_phi, nr, [q0, d0, q1, d1], &mut self.seat[j]);
+        }
+    }
+
+    /// The sleepers' bases at the inner nodes and their seat motion.
+    fn sleeper_bases(&mut self, model: &Model, tb: &StepTables) {
+        let (s, ns, n_s) = (self.s, self.ns, self.n_s);
+        let (psi0, psi1) = self.psi.split_at(ns);
+        for j in 0..s {
+            let tr = &tb.sleeper.transition[j];
+            let [wq0, wp0] = &tb.sleeper.weights[j][0];
+            for sl in 0..n_s {
+                let o = model.sleeper_offset(sl);
+                let (r0, r1) = (self.pads[0][sl], self.pads[0][n_s + sl]);
+                let (mut u0, mut ud0, mut u1, mut ud1) = (0.0, 0.0, 0.0, 0.0);
+                for n in 0..ns {
+                    let (q, p) = (self.y[o + n], self.y[o + ns + n]);
+                    let g0 = -(psi0[n] * r0 + psi1[n] * r1);
+                    let qv = tr[0][n] * q + tr[1][n] * p + wq0[n] * g0;
+                    let pv = tr[2][n] * q + tr[3][n] * p + wp0[n] * g0;
+                    self.sb[j][sl * 2 * ns + n] = qv;
+                    self.sb[j][sl * 2 * ns + ns + n] = pv;
+                    let qd = pv - model.sleeper_c[n] * qv;
+                    u0 += psi0[n] * qv;
+                    ud0 += psi0[n] * qd;
+                    u1 += psi1[n] * qv;
+                    ud1 += psi1[n] * qd;
+                }
+                self.sleeper_seat[j][sl] = [u0, ud0, u1, ud1];
+            }
+        }
+    }
+
+    /// The vehicle's bases: the start state, node 0's forces and the constant loads.
+    fn vehicle_bases(&mut self, tb: &StepTables) {
+        let (s, nw, nv) = (self.s, self.nw, self.nv);
+        let vo = self.y.len() - 2 * nv;
+        let v0 = DVector::from_column_slice(&self.y[vo..]);
+        let mut u0 = DVector::zeros(nw + 1);
+        for w in 0..nw {
+            u0[w] = self.contact[w][0].force;
+        }
+        u0[nw] = 1.0;
+        for j in 0..s {
+            let mut b = &tb.vehicle.transition[j] * &v0 + &tb.vehicle.weights[j][0] * &u0;
+            for i in 1..=s {
+                b += tb.vehicle.weights[j][i].column(nw);
+            }
+            self.vb[j] = b;
+        }
+    }
+
+    /// Solve the pad system for the current contact forces (`cuse`), then ΦᵀR and, with the
+    /// static correction, the pad compressions.
+    fn solve_pads(&mut self, model: &Model, tb: &StepTables) {
+        let (s, nr, n_s) = (self.s, self.nr, self.n_s);
+        let mut sc = std::mem::take(&mut self.pad_scratch);
+        sc.resize(s * n_s);
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        for j in 0..s {
+            for r in 0..2 {
+                let b = &mut sc.b[r * n_s..(r + 1) * n_s];
+                for sl in 0..n_s {
+                    let (st, sl_) = (&self.seat[j][sl], &self.sleeper_seat[j][sl]);
+                    sc.chi[sl] = sl_[2 * r] - st[2 * r];
+                    b[sl] = self.cp * (sl_[2 * r + 1] - st[2 * r + 1]);
+                }
+                match &self.ks {
+                    Some(ks) => {
+                        apply(ks, &sc.chi, &mut sc.tmp, &mut sc.rows[..n_s]);
+                        b.iter_mut().zip(&sc.tmp).for_each(|(bv, k)| *bv += k);
+                    }
+                    None => b.iter_mut().zip(&sc.chi).for_each(|(bv, c)| *bv += self.kp * c),
+                }
+            }
+            if self.ks.is_some() {
+                for w in 0..self.nw {
+                    let r = model.wheel_rail[w];
+                    let c = &self.contact[w][j + 1];
+                    let b = &mut sc.b[r * n_s..(r + 1) * n_s];
+                    b.iter_mut().zip(&c.r1).for_each(|(bv, r1)| *bv += r1 * c.force);
+                }
+            }
+            for sl in 0..n_s {
+                let (b0, b1) = (sc.b[sl], sc.b[n_s + sl]);
+                sc.sym[0][j * n_s + sl] = h * (b0 + b1);
+                sc.sym[1][j * n_s + sl] = h * (b0 - b1);
+            }
+        }
+        for c in 0..2 {
+            let (v, out) = (&sc.sym[c], &mut sc.solved[c]);
+            apply(&tb.pad_inverse[c], v, out, &mut sc.rows);
+        }
+        for j in 0..s {
+            let pads = &mut self.pads[j + 1];
+            for sl in 0..n_s {
+                let (p, m) = (sc.solved[0][j * n_s + sl], sc.solved[1][j * n_s + sl]);
+                pads[sl] = h * (p + m);
+                pads[n_s + sl] = h * (p - m);
+            }
+            let tr = &mut self.tr[j + 1];
+            tr.fill(0.0);
+            let (p0, p1) = pads.split_at(n_s);
+            let (f0, f1) = tr.split_at_mut(nr);
+            kernels::accumulate_rows(&model.seat_phi, [p0, p1], [f0, f1]);
+        }
+        self.pad_scratch = sc;
+        if self.ks.is_some() {
+            self.pad_compressions(tb);
+        }
+    }
+
+    /// χ_j = χ̂_j − Σ_i (G_ji + S_ji) R_i, for the static correction's gᵀR⁰ = r₁ᵀχ.
+    fn pad_compressions(&mut self, tb: &StepTables) {
+        let (s, n_s) = (self.s, self.n_s);
+        let mut gr = std::mem::take(&mut self.pair_scratch);
+        gr.resize(n_s, [0.0; 2]);
+        for j in 0..s {
+            for r in 0..2 {
+                for sl in 0..n_s {
+                    self.chi[j][r * n_s + sl] =
+                        self.sleeper_seat[j][sl][2 * r] - self.seat[j][sl][2 * r];
+                }
+            }
+            for i in 1..=s {
+                let idx = j * s + (i - 1);
+                let [same, other] = tb.sl_q[idx];
+                let (r0, r1) = self.pads[i].split_at(n_s);
+                kernels::row_dots(&tb.g_q[idx], n_s, [r0, r1], &mut gr);
+                let chi = &mut self.chi[j];
+                for a in 0..n_s {
+                    chi[a] -= gr[a][0] + same * r0[a] + other * r1[a];
+                    chi[n_s + a] -= gr[a][1] + same * r1[a] + other * r0[a];
+                }
+            }
+        }
+        self.pair_scratch = gr;
+    }
+
+    /// Newton on every wheel's inner-node forces with the pads fixed; with a table, the
+    /// contact points follow the offsets. Returns the largest change of a contact force
+    /// against the forces the pads were solved for (relative to P0, with the contact points'
+    /// shift), or None if Newton fails.
+    fn solve_contacts(
+        &mut self,
+        model: &Model,
+        tb: &StepTables,
+        pad_model: Option<&DMatrix<f64>>,
+    ) -> Option<f64> {
+        let (s, nr, nw) = (self.s, self.nr, self.nw);
+        let n = nw * s;
+        let p0 = model.vehicle.static_wheel_load_n();
+        let used: Vec<f64> = (0..n)
+            .map(|k| self.contact[k / s][k % s + 1].force)
+            .collect();
+        self.used_force.clone_from(&used);
+        let used_x: Vec<f64> = (0..n).map(|k| self.contact[k / s][k % s + 1].xc).collect();
+        // The rails' modal displacement at the inner nodes without any inner-node contact force.
+        let mut qnc = vec![vec![0.0; 2 * nr]; s];
+        for (j, q) in qnc.iter_mut().enumerate() {
+            q.copy_from_slice(&self.qb[j]);
+            for i in 1..=s {
+                let wq = &tb.rail.weights[j][i][0];
+                for r in 0..2 {
+                    for m in 0..nr {
+                        q[r * nr + m] += wq[m] * (self.tr[i][r * nr + m] + self.cuse[i][r * nr + m]);
+                    }
+                }
+            }
+        }
+        let mut forces: Vec<f64> = used.clone();
+        let mut explicit_v: Vec<f64> = Vec::new();
+        for _offset_pass in 0..8 {
+            // Affine parts and influences at the current contact points.
+            let mut a = vec![0.0; n];
+            let mut d = DMatrix::zeros(n, n);
+            let mut wheel_a = vec![0.0; n];
+            let mut rail_a = vec![0.0; n];
+            explicit_v.resize(n, 0.0);
+            for k in 0..n {
+                let (w, j) = (k / s, k % s);
+                let r = model.wheel_rail[w];
+                let c = &self.contact[w][j + 1];
+                let vm: f64 = c.phi.iter().zip(&qnc[j][r * nr..(r + 1) * nr]).map(|(p, q)| p * q).sum();
+                let explicit = if self.ks.is_some() {
+                    let chi = &self.chi[j][r * self.n_s..(r + 1) * self.n_s];
+                    c.r1.iter().zip(chi).map(|(a, b)| a * b).sum()
+                } else {
+                    0.0
+                };
+                let wz: f64 = (0..self.nv)
+                    .map(|dof| self.wheel_map[(w, dof)] * self.vb[j][dof])
+                    .sum();
+                rail_a[k] = vm + explicit;
+                explicit_v[k] = explicit;
+                wheel_a[k] = wz;
+                a[k] = compression(vm + explicit, c.rail_irregularity, wz, c.eta);
+                for l in 0..n {
+                    let (w2, i) = (l / s, l % s);
+                    let mut dv = 0.0;
+                    if model.wheel_rail[w2] == r {
+                        let wq = &tb.rail.weights[j][i + 1][0];
+                        let c2 = &self.contact[w2][i + 1];
+                        dv += (0..nr).map(|m| c.phi[m] * wq[m] * c2.phi[m]).sum::<f64>();
+                    }
+                    let wv = &tb.vehicle.weights[j][i + 1];
+                    dv += (0..self.nv)
+                        .map(|dof| self.wheel_map[(w, dof)] * wv[(dof, w2)])
+                        .sum::<f64>();
+                    d[(k, l)] = dv;
+                }
+            }
+            // The pads' linearised response to the contact forces' change from those they
+            // were solved for: δ = a − D F + E (F − F_used).
+            if let Some(e) = pad_model {
+                let eu = e * DVector::from_column_slice(&used);
+                for k in 0..n {
+                    a[k] -= eu[k];
+                    rail_a[k] -= eu[k];
+                }
+                d -= e;
+            }
+            // Newton on G(F) = F − F_ser(α, a − D F).
+            let mut converged = false;
+            for _ in 0..40 {
+                let df = &d * DVector::from_column_slice(&forces);
+                let mut g = DVector::zeros(n);
+                let mut jac = DMatrix::identity(n, n);
+                for k in 0..n {
+                    let (w, j) = (k / s, k % s);
+                    let c = &self.contact[w][j + 1];
+                    let total = a[k] - df[k];
+                    let (_, f) = model.contact.force_in_series(c.alpha, total, c.c_eff);
+                    g[k] = forces[k] - f.force_n;
+                    for l in 0..n {
+                        jac[(k, l)] += f.stiffness_n_per_m * d[(k, l)];
+                    }
+                }
+                if g.amax() <= 1e-11 * p0 {
+                    converged = true;
+                    break;
+                }
+                let mut step = g.as_slice().to_vec();
+                // Row-major for solve_small: nalgebra stores columns.
+                let mut rows = jac.transpose();
+                if !solve_small(n, rows.as_mut_slice(), &mut step) {
+                    return None;
+                }
+                for k in 0..n {
+                    forces[k] = (forces[k] - step[k]).max(0.0);
+                }
+                if !forces.iter().all(|f| f.is_finite()) {
+                    return None;
+                }
+            }
+            if !converged {
+                return None;
+            }
+            // Store the node values; with a table, move the contact points.
+            let df = &d * DVector::from_column_slice(&forces);
+            let mut moved = 0.0f64;
+            for k in 0..n {
+                let (w, j) = (k / s, k % s);
+                let total = a[k] - df[k];
+                let c = &self.contact[w][j + 1];
+                let (delta_c, f) = model.contact.force_in_series(c.alpha, total, c.c_eff);
+                let wheel_dyn: f64 = (0..n)
+                    .map(|l| {
+                        let (w2, i) = (l / s, l % s);
+                        let wv = &tb.vehicle.weights[j][i + 1];
+                        (0..self.nv)
+                            .map(|dof| self.wheel_map[(w, dof)] * wv[(dof, w2)])
+                            .sum::<f64>()
+                            * forces[l]
+                    })
+                    .sum();
+                let rail_dyn = df[k] - wheel_dyn;
+                let c = &mut self.contact[w][j + 1];
+                c.force = forces[k];
+                c.compression = delta_c;
+                c.total = total;
+                c.stiffness = f.stiffness_n_per_m;
+                c.rail_z = rail_a[k] - rail_dyn - c.c_eff * forces[k];
+                c.wheel_z = wheel_a[k] + wheel_dyn;
+                c.explicit = explicit_v[k];
+                if model.contact.is_table() && c.alpha != ROUND_WHEEL_ANGLE && forces[k] > 0.0 {
+                    let xc = (c.x + model.contact.offset(c.alpha, forces[k])).clamp(0.0, model.rail_length);
+                    moved = moved.max((xc - c.xc).abs());
+                }
+            }
+            if moved <= 1e-9 {
+                break;
+            }
+            for k in 0..n {
+                let (w, j) = (k / s, k % s);
+                let (alpha, x, f) = {
+                    let c = &self.contact[w][j + 1];
+                    (c.alpha, c.x, c.force)
+                };
+                if f > 0.0 && alpha != ROUND_WHEEL_ANGLE {
+                    let xc = x + model.contact.offset(alpha, f);
+                    let mut c = std::mem::take(&mut self.contact[w][j + 1]);
+                    self.set_contact_point(model, w, xc, &mut c);
+                    self.contact[w][j + 1] = c;
+                }
+            }
+        }
+        let change = (0..n)
+            .map(|k| {
+                let c = &self.contact[k / s][k % s + 1];
+                ((c.force - used[k]).abs() + c.force * (c.xc - used_x[k]).abs() / 1e-3) / p0
+            })
+            .fold(0.0, f64::max);
+        let _ = nr;
+        Some(change)
+    }
+
+    /// The contacts' linearised view of the pads, E = C P⁻¹ B (n_w s × n_w s): how the
+    /// compression at each wheel and inner node rises through the pads' response when a
+    /// contact force rises (module docs). Built from the rail seats within [`LOCAL_SEATS`]
+    /// of each wheel (the rail's response within one step spreads over a few bays), with the
+    /// exact pad system; it only guides the contact Newton, the pad solves stay exact.
+    fn pad_model(&self, model: &Model, tb: &StepTables) -> PadModel {
+        let (s, nr, n_s, nw) = (self.s, self.nr, self.n_s, self.nw);
+        let n = nw * s;
+        let size = s * n_s;
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let t_row = |a: usize| &model.seat_phi[a * nr..(a + 1) * nr];
+        let local = |xc: f64| -> std::ops::Range<usize> {
+            let a0 = ((xc - model.seat_x[0]) / self.seat_spacing)
+                .round()
+                .clamp(0.0, (n_s - 1) as f64) as usize;
+            a0.saturating_sub(LOCAL_SEATS)..(a0 + LOCAL_SEATS + 1).min(n_s)
+        };
+        // Per column (w', i): the local compression changes per unit force at every inner
+        // node j (displacement, velocity), the local pad right-hand side B and X = P⁻¹ B.
+        let mut x_cols: Vec<Vec<f64>> = Vec::with_capacity(n);
+        let mut chi_cols: Vec<Vec<Vec<f64>>> = Vec::with_capacity(n);
+        let mut wphi = vec![0.0; nr];
+        let mut wphid = vec![0.0; nr];
+        for l in 0..n {
+            let (w2, i) = (l / s, l % s + 1);
+            let r2 = model.wheel_rail[w2];
+            let c2 = &self.contact[w2][i];
+            let seats = local(c2.xc);
+            // B on (node j, seat a) of rail r2, local seats only.
+            let mut b_loc: Vec<(usize, usize, f64)> = Vec::with_capacity(s * seats.len());
+            let mut chis = Vec::with_capacity(s);
+            for j in 0..s {
+                let wq = &tb.rail.weights[j][i][0];
+                let wqd = &tb.rail_wqd[j][i];
+                for m in 0..nr {
+                    wphi[m] = wq[m] * c2.phi[m];
+                    wphid[m] = wqd[m] * c2.phi[m];
+                }
+                let mut chi = vec![0.0; n_s];
+                let mut chid = vec![0.0; n_s];
+                for a in seats.clone() {
+                    let row = t_row(a);
+                    chi[a] = dot(row, &wphi);
+                    chid[a] = dot(row, &wphid);
+                }
+                for a in seats.clone() {
+                    let mut bv = self.cp * chid[a];
+                    match &self.ks {
+                        Some(ks) => {
+                            let row = &ks[a * n_s..(a + 1) * n_s];
+                            bv += seats.clone().map(|c| row[c] * chi[c]).sum::<f64>();
+                            if j + 1 == i {
+                                bv += c2.r1[a];
+                            }
+                        }
+                        None => bv += self.kp * chi[a],
+                    }
+                    b_loc.push((j, a, bv));
+                }
+                chis.push(chi);
+            }
+            // X = P⁻¹ B per class: B on rail r2 is (B/√2)(1, ±1) in the (+, −) classes.
+            let mut x = vec![0.0; 2 * n_s * s];
+            let mut cls = [vec![0.0; size], vec![0.0; size]];
+            for (c, out) in cls.iter_mut().enumerate() {
+                let sign = if c == 1 && r2 == 1 { -h } else { h };
+                let inv = &tb.pad_inverse_columns[c];
+                for &(j, a, bv) in &b_loc {
+                    let col = j * n_s + a;
+                    let f = sign * bv;
+                    let column = &inv[col * size..(col + 1) * size];
+                    out.iter_mut().zip(column).for_each(|(o, v)| *o += v * f);
+                }
+            }
+            for j in 0..s {
+                for a in 0..n_s {
+                    let (p, m) = (cls[0][j * n_s + a], cls[1][j * n_s + a]);
+                    x[(j * 2) * n_s + a] = h * (p + m);
+                    x[(j * 2 + 1) * n_s + a] = h * (p - m);
+                }
+            }
+            x_cols.push(x);
+            chi_cols.push(chis);
+        }
+        // E = C X + the direct seat path, C the compressions' sensitivity to the pad forces
+        // (local seats).
+        let mut e = DMatrix::zeros(n, n);
+        for k in 0..n {
+            let (w, j) = (k / s, k % s);
+            let r = model.wheel_rail[w];
+            let c = &self.contact[w][j + 1];
+            let seats = local(c.xc);
+            // Rail modal path: Σ_i Σ_a T_a(W^q_ji ⊙ φ) R_{r,i,a}.
+            let mut rows: Vec<(usize, usize, f64)> = Vec::with_capacity(s * seats.len());
+            for i in 0..s {
+                let wq = &tb.rail.weights[j][i + 1][0];
+                for m in 0..nr {
+                    wphi[m] = wq[m] * c.phi[m];
+                }
+                for a in seats.clone() {
+                    rows.push((i, a, dot(t_row(a), &wphi)));
+                }
+            }
+            // Static correction: −Σ_i r₁ᵀ(G_ji + S_ji) R_i, r₁ on the local seats.
+            let mut stat: Vec<(usize, usize, Vec<f64>)> = Vec::new();
+            if self.ks.is_some() {
+                for i in 0..s {
+                    let idx = j * s + i;
+                    let g = &tb.g_q[idx];
+                    let [same, other] = tb.sl_q[idx];
+                    let mut same_rail = vec![0.0; n_s];
+                    for a in seats.clone() {
+                        let ra = c.r1[a];
+                        let grow = &g[a * n_s..(a + 1) * n_s];
+                        same_rail.iter_mut().zip(grow).for_each(|(v, gv)| *v += ra * gv);
+                        same_rail[a] += same * ra;
+                    }
+                    let mut other_rail = vec![0.0; n_s];
+                    for a in seats.clone() {
+                        other_rail[a] = other * c.r1[a];
+                    }
+                    stat.push((i, r, same_rail));
+                    stat.push((i, 1 - r, other_rail));
+                }
+            }
+            for (l, x) in x_cols.iter().enumerate() {
+                let mut v = 0.0;
+                for &(i, a, coef) in &rows {
+                    v += coef * x[(i * 2 + r) * n_s + a];
+                }
+                for (i, rr, vec) in &stat {
+                    let xs = &x[(i * 2 + rr) * n_s..(i * 2 + rr + 1) * n_s];
+                    v -= dot(vec, xs);
+                }
+                // The force moves the rail seats near the wheel, and with them r₁ᵀχ directly.
+                if self.ks.is_some() && model.wheel_rail[l / s] == r {
+                    v += seats.clone().map(|a| c.r1[a] * chi_cols[l][j][a]).sum::<f64>();
+                }
+                e[(k, l)] = v;
+            }
+        }
+        PadModel { e, x: x_cols }
+    }
+
+    /// On leaving the Gauss–Seidel passes: the pads' response to the contacts' last change
+    /// (the forces the pads were solved for → the final ones), by the model the contact
+    /// Newton assumed, R += X ΔF, and ΦᵀR with it.
+    fn model_pad_update(&mut self, model: &Model) {
+        let (s, nr, n_s) = (self.s, self.nr, self.n_s);
+        let Some(pm) = &self.pad_model else {
+            return;
+        };
+        let mut dr = vec![0.0; 2 * n_s * s];
+        let mut any = false;
+        for (l, x) in pm.x.iter().enumerate() {
+            let (w, i) = (l / s, l % s + 1);
+            let c = &self.contact[w][i];
+            let r = model.wheel_rail[w];
+            // The force the pads were solved for: cuse's share of this wheel, φ·c / |φ|².
+            let used = self.used_force[l];
+            let df = c.force - used;
+            if df != 0.0 {
+                any = true;
+                dr.iter_mut().zip(x).for_each(|(d, xv)| *d += xv * df);
+            }
+            let _ = r;
+        }
+        if !any {
+            return;
+        }
+        for j in 0..s {
+            let (d0, d1) = (&dr[(j * 2) * n_s..(j * 2 + 1) * n_s], &dr[(j * 2 + 1) * n_s..(j * 2 + 2) * n_s]);
+            let pads = &mut self.pads[j + 1];
+            pads[..n_s].iter_mut().zip(d0).for_each(|(p, d)| *p += d);
+            pads[n_s..].iter_mut().zip(d1).for_each(|(p, d)| *p += d);
+            let (f0, f1) = self.tr[j + 1].split_at_mut(nr);
+            kernels::accumulate_rows(&model.seat_phi, [d0, d1], [f0, f1]);
+        }
+    }
+
+    /// Δc_i = Σ φ(x_c) F − cuse_i per rail and inner node i.
+    fn contact_change(&self, model: &Model) -> Vec<Vec<f64>> {
+        let (s, nr) = (self.s, self.nr);
+        let mut dc = vec![vec![0.0; 2 * nr]; s];
+        for (i, d) in dc.iter_mut().enumerate() {
+            d.copy_from_slice(&self.cuse[i + 1]);
+            d.iter_mut().for_each(|v| *v = -*v);
+            for w in 0..self.nw {
+                let r = model.wheel_rail[w];
+                let c = &self.contact[w][i + 1];
+                for m in 0..nr {
+                    d[r * nr + m] += c.phi[m] * c.force;
+                }
+            }
+        }
+        dc
+    }
+
+    /// After a contact solve: move the rail bases (and their seat motion) to the new contact
+    /// loads, for the next pad solve.
+    fn correct_bases(&mut self, model: &Model, tb: &StepTables) {
+        let (s, nr) = (self.s, self.nr);
+        let dc = self.contact_change(model);
+        let mut dq = vec![0.0; 2 * nr];
+        let mut dqd = vec![0.0; 2 * nr];
+        let mut out = vec![[0.0; 4]; self.n_s];
+        for j in 0..s {
+            dq.fill(0.0);
+            dqd.fill(0.0);
+            for (i, d) in dc.iter().enumerate() {
+                let [wq, wp] = &tb.rail.weights[j][i + 1];
+                for r in 0..2 {
+                    for m in 0..nr {
+                        let v = d[r * nr + m];
+                        dq[r * nr + m] -= wq[m] * v;
+                        dqd[r * nr + m] -= (wp[m] - model.rail_c[m] * wq[m]) * v;
+                        self.pb[j][r * nr + m] -= wp[m] * v;
+                    }
+                }
+            }
+            for k in 0..2 * nr {
+                self.qb[j][k] += dq[k];
+                self.qdb[j][k] += dqd[k];
+            }
+            let (q0, q1) = dq.split_at(nr);
+            let (d0, d1) = dqd.split_at(nr);
+            kernels::row_dots(&model.seat_phi, nr, [q0, d0, q1, d1], &mut out);
+            for (st, o) in self.seat[j].iter_mut().zip(&out) {
+                for k in 0..4 {
+                    st[k] += o[k];
+                }
+            }
+        }
+        for (i, d) in dc.iter().enumerate() {
+            for (c, v) in self.cuse[i + 1].iter_mut().zip(d) {
+                *c += v;
+            }
+        }
+    }
+
+    /// Fold the last contact change into the rail bases q̂, p̂ (not the seat motion).
+    fn fold_contact_change(&mut self, model: &Model, tb: &StepTables) {
+        let (s, nr) = (self.s, self.nr);
+        let dc = self.contact_change(model);
+        for j in 0..s {
+            for (i, d) in dc.iter().enumerate() {
+                let [wq, wp] = &tb.rail.weights[j][i + 1];
+                for k in 0..2 * nr {
+                    let m = k % nr;
+                    self.qb[j][k] -= wq[m] * d[k];
+                    self.pb[j][k] -= wp[m] * d[k];
+                }
+            }
+        }
+        for (i, d) in dc.iter().enumerate() {
+            for (c, v) in self.cuse[i + 1].iter_mut().zip(d) {
+                *c += v;
+            }
+        }
+    }
+
+    /// A regime change inside the step (contact made or lost, a flat's zone entered or
+    /// left): the fraction θ of the step where the first one happens.
+    fn event(&self, model: &Model, h: f64) -> Option<f64> {
+        let s = self.s;
+        let c = self.nodes.c();
+        let mut first: Option<f64> = None;
+        for w in 0..self.nw {
+            let nodes = &self.contact[w];
+            let bit = |i: usize| model.wheel_regime_bits(w, self.t + c[i] * h, nodes[i].force);
+            let b0 = bit(0);
+            if (1..=s).all(|i| bit(i) == b0) {
+                continue;
+            }
+            // Contact: the total compression's polynomial crosses 0; zone: bisect on x.
+            let totals: Vec<f64> = nodes.iter().map(|n| n.total).collect();
+            let contact_changes = (1..=s).any(|i| (nodes[i].force > 0.0) != (nodes[0].force > 0.0));
+            let theta = if contact_changes {
+                let g = |th: f64| self.nodes.interpolate(th, &totals);
+                bisect(g, 0.0, 1.0)
+            } else {
+                let g = |th: f64| {
+                    if model.wheel_regime_bits(w, self.t + th * h, nodes[0].force) & 2
+                        == b0 & 2
+                    {
+                        -1.0
+                    } else {
+                        1.0
+                    }
+                };
+                bisect(g, 0.0, 1.0)
+            };
+            first = Some(first.map_or(theta, |f: f64| f.min(theta)));
+        }
+        first
+    }
+
+    /// The end state into `y_new`.
+    fn end_state(&mut self, model: &Model, tb: &StepTables) {
+        let (s, nr, ns, n_s, nv) = (self.s, self.nr, self.ns, self.n_s, self.nv);
+        let j = s - 1;
+        for r in 0..2 {
+            let o = model.rail_offset(r);
+            for m in 0..nr {
+                let mut q = self.qb[j][r * nr + m];
+                let mut p = self.pb[j][r * nr + m];
+                for i in 1..=s {
+                    let [wq, wp] = &tb.rail.weights[j][i];
+                    q += wq[m] * self.tr[i][r * nr + m];
+                    p += wp[m] * self.tr[i][r * nr + m];
+                }
+                self.y_new[o + m] = q;
+                self.y_new[o + nr + m] = p;
+            }
+        }
+        let (psi0, psi1) = self.psi.split_at(ns);
+        for sl in 0..n_s {
+            let o = model.sleeper_offset(sl);
+            for n in 0..ns {
+                let mut q = self.sb[j][sl * 2 * ns + n];
+                let mut p = self.sb[j][sl * 2 * ns + ns + n];
+                for i in 1..=s {
+                    let [wq, wp] = &tb.sleeper.weights[j][i];
+                    let f = -(psi0[n] * self.pads[i][sl] + psi1[n] * self.pads[i][n_s + sl]);
+                    q += wq[n] * f;
+                    p += wp[n] * f;
+                }
+                self.y_new[o + n] = q;
+                self.y_new[o + ns + n] = p;
+            }
+        }
+        let vo = self.y.len() - 2 * nv;
+        let mut v = self.vb[j].clone();
+        for i in 1..=s {
+            let w = &tb.vehicle.weights[j][i];
+            for wh in 0..self.nw {
+                let f = self.contact[wh][i].force;
+                for k in 0..2 * nv {
+                    v[k] += w[(k, wh)] * f;
+                }
+            }
+        }
+        self.y_new[vo..].copy_from_slice(v.as_slice());
+    }
+
+    /// The modal forces at node i: rails ΦᵀR − Σ φ F, sleepers −ψR, the wheels' F.
+    fn node_modal_forces(&self, model: &Model, i: usize, rail: &mut [f64], sleeper: &mut [f64], wheel: &mut [f64]) {
+        let (nr, ns, n_s) = (self.nr, self.ns, self.n_s);
+        rail.copy_from_slice(&self.tr[i]);
+        for w in 0..self.nw {
+            let r = model.wheel_rail[w];
+            let c = &self.contact[w][i];
+            for m in 0..nr {
+                rail[r * nr + m] -= c.phi[m] * c.force;
+            }
+            wheel[w] = c.force;
+        }
+        let (psi0, psi1) = self.psi.split_at(ns);
+        for sl in 0..n_s {
+            for n in 0..ns {
+                sleeper[sl * ns + n] =
+                    -(psi0[n] * self.pads[i][sl] + psi1[n] * self.pads[i][n_s + sl]);
+            }
+        }
+    }
+
+    /// The error estimate into `err`: the leading interpolation error of the force
+    /// polynomials, κ Π_i(θ − c_i) with κ from the previous step's last inner node (module
+    /// docs), propagated exactly through every mode; without a usable previous step, the
+    /// difference to linear forces between the step's ends.
+    fn error_estimate(&mut self, model: &Model, tb: &StepTables, h: f64) {
+        let (s, nr, ns, n_s, nv, nw) = (self.s, self.nr, self.ns, self.n_s, self.nv, self.nw);
+        self.err.fill(0.0);
+        let mut rail = vec![vec![0.0; 2 * nr]; s + 1];
+        let mut sleeper = vec![vec![0.0; n_s * ns]; s + 1];
+        let mut wheel = vec![vec![0.0; nw]; s + 1];
+        for i in 0..=s {
+            let (r, sl, w) = (&mut rail[i], &mut sleeper[i], &mut wheel[i]);
+            self.node_modal_forces(model, i, r, sl, w);
+        }
+        let vo = self.y.len() - 2 * nv;
+        if self.predict && self.last.h > 0.0 && !self.last.rail_force.is_empty() {
+            let theta = (self.nodes.c()[s - 1] - 1.0) * self.last.h / h;
+            let mut l = vec![0.0; s + 1];
+            self.nodes.lagrange(theta, &mut l);
+            let denom: f64 = self.nodes.c().iter().map(|c| theta - c).product();
+            let kappa = |hist: f64, node: &dyn Fn(usize) -> f64| -> f64 {
+                let p: f64 = (0..=s).map(|i| l[i] * node(i)).sum();
+                (hist - p) / denom
+            };
+            let [zq, zp] = &tb.rail.node_polynomial;
+            for r in 0..2 {
+                let o = model.rail_offset(r);
+                for m in 0..nr {
+                    let k = kappa(self.last.rail_force[r * nr + m], &|i| rail[i][r * nr + m]);
+                    self.err[o + m] = k * zq[m];
+                    self.err[o + nr + m] = k * zp[m];
+                }
+            }
+            let [zq, zp] = &tb.sleeper.node_polynomial;
+            for sl in 0..n_s {
+                let o = model.sleeper_offset(sl);
+                for n in 0..ns {
+                    let k = kappa(self.last.sleeper_force[sl * ns + n], &|i| sleeper[i][sl * ns + n]);
+                    self.err[o + n] = k * zq[n];
+                    self.err[o + ns + n] = k * zp[n];
+                }
+            }
+            let z = &tb.vehicle_node_polynomial;
+            for w in 0..nw {
+                let k = kappa(self.last.wheel_force[w], &|i| wheel[i][w]);
+                for d in 0..2 * nv {
+                    self.err[vo + d] += k * z[(d, w)];
+                }
+            }
+            return;
+        }
+        for i in 0..=s {
+            let [eq, ep] = &tb.err_rail[i];
+            for r in 0..2 {
+                let o = model.rail_offset(r);
+                for m in 0..nr {
+                    let f = rail[i][r * nr + m];
+                    self.err[o + m] += eq[m] * f;
+                    self.err[o + nr + m] += ep[m] * f;
+                }
+            }
+            let [eq, ep] = &tb.err_sleeper[i];
+            for sl in 0..n_s {
+                let o = model.sleeper_offset(sl);
+                for n in 0..ns {
+                    let f = sleeper[i][sl * ns + n];
+                    self.err[o + n] += eq[n] * f;
+                    self.err[o + ns + n] += ep[n] * f;
+                }
+            }
+            let ev = &tb.err_vehicle[i];
+            for k in 0..2 * nv {
+                let mut e = ev[(k, nw)];
+                for w in 0..nw {
+                    e += ev[(k, w)] * wheel[i][w];
+                }
+                self.err[vo + k] += e;
+            }
+        }
+    }
+
+    /// The weighted RMS norm of the error estimate (module docs).
+    fn error_norm(&mut self, model: &Model, tb: &StepTables, h: f64) -> f64 {
+        self.error_estimate(model, tb, h);
+        let mut sum = 0.0;
+        for k in 0..self.err.len() {
+            let sc = self.atol * self.weights[k] + self.rtol * self.y[k].abs().max(self.y_new[k].abs());
+            let e = self.err[k] / sc;
+            sum += e * e;
+        }
+        let mut norm = (sum / self.err.len() as f64).sqrt();
+        // The contact forces between the nodes (what the output samples show): their own
+        // interpolation error against atol of compression × the contact stiffness + rtol |F|.
+        if self.predict && self.last.h > 0.0 && !self.last.wheel_force.is_empty() {
+            let s = self.s;
+            let theta = (self.nodes.c()[s - 1] - 1.0) * self.last.h / h;
+            let mut l = vec![0.0; s + 1];
+            self.nodes.lagrange(theta, &mut l);
+            let denom: f64 = self.nodes.c().iter().map(|c| theta - c).product();
+            for w in 0..self.nw {
+                let p: f64 = (0..=s).map(|i| l[i] * self.contact[w][i].force).sum();
+                let kappa = (self.last.wheel_force[w] - p) / denom;
+                let (f, k) = (0..=s).fold((0.0f64, 0.0f64), |(f, k), i| {
+                    let c = &self.contact[w][i];
+                    (f.max(c.force), k.max(c.stiffness))
+                });
+                let _ = k;
+                let scale = self.force_rtol * f.max(self.p0);
+                if scale > 0.0 {
+                    norm = norm.max((kappa * self.node_polynomial_max).abs() / scale);
+                }
+            }
+        }
+        norm
+    }
+
+    /// Accept the attempted step of size h.
+    fn commit(&mut self, model: &Model, h: f64, event: bool, tb: Option<&StepTables>) {
+        let s = self.s;
+        self.last.t0 = self.t;
+        self.last.h = h;
+        self.last.sub.clear();
+        if let Some(tb) = tb {
+            self.dense_output(model, tb, h);
+        }
+        self.last.wheel = (0..self.nw)
+            .map(|w| {
+                self.contact[w]
+                    .iter()
+                    .map(|c| [c.force, c.rail_z, c.wheel_z, c.compression, c.xc])
+                    .collect()
+            })
+            .collect();
+        self.last.pads = self.pads.clone();
+        let (nr, ns, n_s, nw) = (self.nr, self.ns, self.n_s, self.nw);
+        let mut rail = vec![0.0; 2 * nr];
+        let mut sleeper = vec![0.0; n_s * ns];
+        let mut wheel = vec![0.0; nw];
+        self.node_modal_forces(model, s - 1, &mut rail, &mut sleeper, &mut wheel);
+        self.last.rail_force = rail;
+        self.last.sleeper_force = sleeper;
+        self.last.wheel_force = wheel;
+        self.predict = !event;
+        std::mem::swap(&mut self.y, &mut self.y_new);
+        self.t += h;
+        self.stats.accept(h);
+        if event {
+            self.stats.regime_changes += 1;
+        }
+        // The last node is the next step's first.
+        self.pads.swap(0, s);
+        self.tr.swap(0, s);
+        for w in 0..self.nw {
+            self.contact[w].swap(0, s);
+        }
+        self.node_zero_loads(model);
+    }
+
+    /// The values under every wheel at the sub-points θ = k/K of the accepted step (before
+    /// the state moves on): the rail's exact modal response there to the step's node forces,
+    /// the wheel's likewise, and the contact law at that compression (module docs).
+    fn dense_output(&mut self, model: &Model, tb: &StepTables, h: f64) {
+        let (s, nr, nv, nw) = (self.s, self.nr, self.nv, self.nw);
+        let count = tb.dense_rail.count;
+        // The modal forces of the rails at every node.
+        let mut g = vec![vec![0.0; 2 * nr]; s + 1];
+        let mut u = vec![DVector::zeros(nw + 1); s + 1];
+        for i in 0..=s {
+            g[i].copy_from_slice(&self.tr[i]);
+            for w in 0..nw {
+                let c = &self.contact[w][i];
+                let r = model.wheel_rail[w];
+                for m in 0..nr {
+                    g[i][r * nr + m] -= c.phi[m] * c.force;
+                }
+                u[i][w] = c.force;
+            }
+            u[i][nw] = 1.0;
+        }
+        let vo = self.y.len() - 2 * nv;
+        let v0 = DVector::from_column_slice(&self.y[vo..]);
+        let mut sub = vec![vec![[0.0; 5]; count + 1]; nw];
+        for w in 0..nw {
+            let c0 = &self.contact[w][0];
+            let cs = &self.contact[w][s];
+            sub[w][0] = [c0.force, c0.rail_z, c0.wheel_z, c0.compression, c0.xc];
+            sub[w][count] = [cs.force, cs.rail_z, cs.wheel_z, cs.compression, cs.xc];
+        }
+        let mut phi = vec![0.0; nr];
+        let mut l = vec![0.0; s + 1];
+        let mut gs = vec![0.0; self.n_s];
+        let mut r1 = vec![0.0; self.n_s];
+        let zeros = vec![0.0; self.n_s];
+        for k in 1..count {
+            let theta = k as f64 / count as f64;
+            self.nodes.lagrange(theta, &mut l);
+            let t = self.t + theta * h;
+            let mut vs = &tb.dense_vehicle.transition[k - 1] * &v0;
+            for i in 0..=s {
+                vs += &tb.dense_vehicle.weights[k - 1][i] * &u[i];
+            }
+            let [e0, e1] = &tb.dense_rail.transition[k - 1];
+            let wk = &tb.dense_rail.weights[k - 1];
+            for w in 0..nw {
+                let nodes = &self.contact[w];
+                let interp = |f: &dyn Fn(&ContactNode) -> f64| -> f64 {
+                    nodes.iter().zip(&l).map(|(n, a)| a * f(n)).sum()
+                };
+                let r = model.wheel_rail[w];
+                let x = model.wheel_x(w, t);
+                let (alpha, eta) = wheel_angle_and_drop(&model.contact, &model.irregularities, w, x);
+                let f_guess = interp(&|n| n.force).max(0.0);
+                let xc = if model.contact.is_table() && alpha != ROUND_WHEEL_ANGLE && f_guess > 0.0 {
+                    (x + model.contact.offset(alpha, f_guess)).clamp(0.0, model.rail_length)
+                } else {
+                    x.clamp(0.0, model.rail_length)
+                };
+                model.rail_table.eval_all(xc, &mut phi);
+                let o = model.rail_offset(r);
+                let mut vm = 0.0;
+                for m in 0..nr {
+                    let mut q = e0[m] * self.y[o + m] + e1[m] * self.y[o + nr + m];
+                    for i in 0..=s {
+                        q += wk[i][m] * g[i][r * nr + m];
+                    }
+                    vm += phi[m] * q;
+                }
+                let explicit = interp(&|n| n.explicit);
+                let c_eff = match &model.rail_residual {
+                    Some(res) => res.contact_terms(xc, &zeros, &mut gs, &mut r1).1,
+                    None => 0.0,
+                };
+                let wz: f64 = (0..nv).map(|d| self.wheel_map[(w, d)] * vs[d]).sum();
+                let rirr = model.irregularities.rail(r, xc);
+                let total = compression(vm + explicit, rirr, wz, eta);
+                let (delta_c, f) = model.contact.force_in_series(alpha, total, c_eff);
+                sub[w][k] = [
+                    f.force_n,
+                    vm + explicit - c_eff * f.force_n,
+                    wz,
+                    delta_c,
+                    xc,
+                ];
+            }
+        }
+        self.last.sub = sub;
+    }
+
+    /// The forces at time `t` inside the last accepted step (from the node polynomials) into
+    /// `forces`.
+    fn sample(&self, model: &Model, t: f64, forces: &mut Forces) {
+        let theta = ((t - self.last.t0) / self.last.h).clamp(0.0, 1.0);
+        let mut l = [0.0; 8];
+        let l = &mut l[..self.nodes.len()];
+        self.nodes.lagrange(theta, l);
+        // Cubic interpolation on the dense-output sub-points, when the step has them.
+        let count = self.last.sub.first().map_or(0, |v| v.len().saturating_sub(1));
+        let (base, cubic) = if count >= 3 {
+            let u = theta * count as f64;
+            let i0 = (u.floor() as usize).saturating_sub(1).min(count - 3);
+            let x = u - i0 as f64;
+            let w = [
+                -(x - 1.0) * (x - 2.0) * (x - 3.0) / 6.0,
+                x * (x - 2.0) * (x - 3.0) / 2.0,
+                -x * (x - 1.0) * (x - 3.0) / 2.0,
+                x * (x - 1.0) * (x - 2.0) / 6.0,
+            ];
+            (i0, Some(w))
+        } else {
+            (0, None)
+        };
+        for w in 0..self.nw {
+            let v = |k: usize| -> f64 {
+                match cubic {
+                    Some(c) => (0..4).map(|j| c[j] * self.last.sub[w][base + j][k]).sum(),
+                    None => self.last.wheel[w]
+                        .iter()
+                        .zip(l.iter())
+                        .map(|(n, a)| a * n[k])
+                        .sum(),
+                }
+            };
+            forces.contact_n[w] = v(0).max(0.0);
+            forces.rail_z_m[w] = v(1);
+            forces.wheel_z_m[w] = v(2);
+            forces.compression_m[w] = v(3);
+            forces.contact_x_m[w] = v(4);
+        }
+        for (k, f) in forces.railpad_n.iter_mut().enumerate() {
+            *f = self.last.pads.iter().zip(l.iter()).map(|(p, a)| a * p[k]).sum();
+        }
+        let _ = model;
+    }
+}
+
+/// a · b.
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// out = M v for the row-major square matrix M (SIMD row kernel).
+fn apply(m: &[f64], v: &[f64], out: &mut [f64], scratch: &mut [[f64; 1]]) {
+    kernels::row_dots(m, v.len(), [v], scratch);
+    out.iter_mut().zip(scratch.iter()).for_each(|(o, s)| *o = s[0]);
+}
+
+/// Solve the small dense system A x = b in place (A row-major n × n, overwritten; b becomes
+/// x) by Gaussian elimination with partial pivoting. False if A is singular.
+fn solve_small(n: usize, a: &mut [f64], b: &mut [f64]) -> bool {
+    for c in 0..n {
+        let p = (c..n)
+            .max_by(|&i, &j| a[i * n + c].abs().total_cmp(&a[j * n + c].abs()))
+            .expect("n > 0");
+        if !(a[p * n + c].abs() > 0.0) {
+            return false;
+        }
+        if p != c {
+            for k in 0..n {
+                a.swap(p * n + k, c * n + k);
+            }
+            b.swap(p, c);
+        }
+        let piv = a[c * n + c];
+        for i in c + 1..n {
+            let f = a[i * n + c] / piv;
+            if f != 0.0 {
+                for k in c..n {
+                    a[i * n + k] -= f * a[c * n + k];
+                }
+                b[i] -= f * b[c];
+            }
+        }
+    }
+    for c in (0..n).rev() {
+        let mut v = b[c];
+        for k in c + 1..n {
+            v -= a[c * n + k] * b[k];
+        }
+        b[c] = v / a[c * n + c];
+    }
+    true
+}
+
+/// The vehicle of eq. (7) in first order: ẋ = A x + B u, x = (w, ẇ), u = (the contact
+/// forces, 1), B's last column the constant loads.
+fn vehicle_first_order(model: &Model) -> (DMatrix<f64>, DMatrix<f64>) {
+    let v = &model.vehicle;
+    let nv = v.dof_count();
+    let nw = v.wheel_count();
+    let minv = DMatrix::from_diagonal(&v.mass_matrix().diagonal().map(|m| 1.0 / m));
+    let mut a = DMatrix::zeros(2 * nv, 2 * nv);
+    a.view_mut((0, nv), (nv, nv)).fill_with_identity();
+    a.view_mut((nv, 0), (nv, nv)).copy_from(&(-(&minv * v.stiffness_matrix())));
+    a.view_mut((nv, nv), (nv, nv)).copy_from(&(-(&minv * v.damping_matrix())));
+    let mut b = DMatrix::zeros(2 * nv, nw + 1);
+    let map = v.wheel_map();
+    let mb = &minv * map.transpose();
+    b.view_mut((nv, 0), (nv, nw)).copy_from(&mb);
+    let fext = DVector::from_column_slice(v.external_force());
+    b.view_mut((nv, nw), (nv, 1)).copy_from(&(&minv * fext));
+    (a, b)
+}
+
+/// The root of g in [lo, hi] where g changes sign (g(lo) and g(hi) of opposite signs, else
+/// the end where |g| is smallest), to 1e-9.
+fn bisect(g: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    let (glo, ghi) = (g(lo), g(hi));
+    if glo.signum() == ghi.signum() {
+        return if glo.abs() < ghi.abs() { lo } else { hi };
+    }
+    let s0 = glo.signum();
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if g(mid).signum() == s0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo < 1e-9 {
+            break;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Integrate `model` from `y0` over `span` with the exponential collocation method, handing
+/// the forces at every output time to `observer` (the first at `span.t0`). As
+/// [`crate::integrate::integrate`] for the other methods: the run stops early when the
+/// observer breaks, and a failure carries the last good state.
+pub fn integrate<O>(
+    model: &mut Model,
+    settings: &SolverSettings,
+    span: &TimeSpan,
+    y0: &[f64],
+    observer: &mut O,
+) -> Result<Outcome, Box<IntegrationError>>
+where
+    O: FnMut(&Model, f64, &Forces) -> ControlFlow<()>,
+{
+    let fail = |failure: Failure, t: f64, y: Vec<f64>, stats: Stats| {
+        Box::new(IntegrationError {
+            failure,
+            method: Method::Exponential,
+            t,
+            y,
+            stats,
+        })
+    };
+    let invalid = |e: SimError| {
+        let (what, detail) = match e {
+            SimError::Invalid { what, detail } => (what, detail),
+            other => ("settings".into(), other.to_string()),
+        };
+        fail(Failure::Invalid { what, detail }, span.t0, Vec::new(), Stats::default())
+    };
+    settings.validate().map_err(invalid)?;
+    span.validate().map_err(invalid)?;
+    let mut ex = Exponential::new(model, settings, span.t0, y0).map_err(invalid)?;
+    ex.output_interval = span.output_interval_s;
+    let mut forces = model.forces.clone();
+    model.evaluate_forces(span.t0, y0);
+    let mut stats_samples = 1;
+    if observer(model, span.t0, &model.forces.clone()).is_break() {
+        return Ok(Outcome {
+            t: span.t0,
+            y: y0.to_vec(),
+            stopped_early: true,
+            stats: ex.stats,
+        });
+    }
+    let n_samples = span.sample_count();
+    let mut next_sample = 1u64;
+    let mut h = settings
+        .initial_step_s
+        .max(0.0)
+        .min(settings.exponential.max_step_s);
+    if h == 0.0 {
+        h = 1e-5f64.min(settings.exponential.max_step_s);
+    }
+    while next_sample < n_samples {
+        let next_output = span.sample_time(next_sample);
+        let (_, h_next) = ex.step(model, h, settings, next_output).map_err(|f| {
+            let mut st = ex.stats;
+            st.samples = stats_samples;
+            fail(f, ex.t, ex.y.clone(), st)
+        })?;
+        h = h_next;
+        if !ex.y.iter().all(|v| v.is_finite()) {
+            let mut st = ex.stats;
+            st.samples = stats_samples;
+            return Err(fail(
+                Failure::NonFiniteRhs { step_s: ex.last.h },
+                ex.last.t0,
+                ex.y.clone(),
+                st,
+            ));
+        }
+        while next_sample < n_samples {
+            let ts = span.sample_time(next_sample);
+            if ts > ex.t + 1e-12 * ex.t.abs().max(1.0) {
+                break;
+            }
+            ex.sample(model, ts, &mut forces);
+            next_sample += 1;
+            stats_samples += 1;
+            if observer(model, ts, &forces).is_break() {
+                let mut st = ex.stats;
+                st.samples = stats_samples;
+                return Ok(Outcome {
+                    t: ts,
+                    y: ex.y.clone(),
+                    stopped_early: true,
+                    stats: st,
+                });
+            }
+        }
+    }
+    let mut st = ex.stats;
+    st.samples = stats_samples;
+    Ok(Outcome {
+        t: ex.t,
+        y: ex.y,
+        stopped_early: false,
+        stats: st,
+    })
+}

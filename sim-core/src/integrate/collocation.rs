@@ -1,0 +1,736 @@
+//! Exact propagation of linear systems driven by polynomial inputs: the numerics of the
+//! exponential collocation integrator ([`crate::exponential`]).
+//!
+//! Over a step [t, t + h] an input u(τ) is represented by its interpolation polynomial through
+//! the values u_i at the collocation nodes τ_i = t + c_i h (Lobatto nodes: c_0 = 0, …, c_s = 1),
+//!
+//! ```text
+//! u(t + θh) = Σ_i ℓ_i(θ) u_i,     ℓ_i the Lagrange basis of the nodes.
+//! ```
+//!
+//! For a linear system ẋ = A x + B u, the state at t + c_j h is then exactly (variation of
+//! constants)
+//!
+//! ```text
+//! x(t + c_j h) = e^{A c_j h} x(t) + Σ_i W_{ji} u_i,
+//! W_{ji} = ∫_0^{c_j h} e^{A (c_j h − τ)} B ℓ_i(τ/h) dτ.
+//! ```
+//!
+//! With ℓ_i(θ) = Σ_k a_ik θ^k, W_{ji} = Σ_k a_ik k! Y_k(c_j h), where
+//! Y_k(t) = ∫_0^t e^{A(t−τ)} B (τ/h)^k / k! dτ are the top-right blocks of one matrix
+//! exponential (Van Loan 1978, "Computing integrals involving the matrix exponential", IEEE
+//! Trans. Autom. Control 23; Al-Mohy & Higham 2011 for the φ-function form):
+//!
+//! ```text
+//! exp(t · [[A, B E_0], [0, N/h]]) = [[e^{At}, Y_0 … Y_p], [0, e^{tN/h}]],
+//! ```
+//!
+//! N the nilpotent shift (v̇_k = v_{k+1} of the monomials v_k = (τ/h)^k/k!). The exponential
+//! of these small matrices is computed by scaling and squaring with a Taylor polynomial of
+//! degree 18 after scaling the norm below 1/2 (truncation error below 1e-22 relative), which
+//! is exact to rounding for every kind of mode: rigid (ω = 0), undamped, under- and
+//! overdamped.
+
+use nalgebra::DMatrix;
+
+/// Collocation nodes c_0 = 0 < c_1 < … < c_s = 1 on the unit step and their Lagrange basis.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Nodes {
+    c: Vec<f64>,
+    /// Monomial coefficients of ℓ_i: `basis[i][k]` = a_ik.
+    basis: Vec<Vec<f64>>,
+}
+
+impl Nodes {
+    /// The Gauss–Lobatto nodes with `count` points (3: 0, ½, 1; 4: 0, (5 ∓ √5)/10, 1).
+    /// Collocation on them (Lobatto IIIA) has order 2 count − 2 for the coupling forces.
+    ///
+    /// # Panics
+    /// If `count` is not 2, 3 or 4.
+    pub fn lobatto(count: usize) -> Self {
+        let c = match count {
+            2 => vec![0.0, 1.0],
+            3 => vec![0.0, 0.5, 1.0],
+            4 => {
+                let r = 5f64.sqrt() / 10.0;
+                vec![0.0, 0.5 - r, 0.5 + r, 1.0]
+            }
+            _ => panic!("Lobatto nodes: 2, 3 or 4 points, not {count}"),
+        };
+        Self::new(c)
+    }
+
+    /// Nodes `c` (increasing, in [0, 1]).
+    pub fn new(c: Vec<f64>) -> Self {
+        let n = c.len();
+        let basis = (0..n)
+            .map(|i| {
+                // ℓ_i(θ) = Π_{k≠i} (θ − c_k)/(c_i − c_k), expanded in monomials.
+                let mut poly = vec![1.0];
+                let mut denom = 1.0;
+                for (k, &ck) in c.iter().enumerate() {
+                    if k == i {
+                        continue;
+                    }
+                    let mut next = vec![0.0; poly.len() + 1];
+                    for (d, &a) in poly.iter().enumerate() {
+                        next[d + 1] += a;
+                        next[d] -= a * ck;
+                    }
+                    poly = next;
+                    denom *= c[i] - ck;
+                }
+                poly.iter().map(|a| a / denom).collect()
+            })
+            .collect();
+        Nodes { c, basis }
+    }
+
+    /// Number of nodes (s + 1).
+    pub fn len(&self) -> usize {
+        self.c.len()
+    }
+
+    /// Always false (a node set has at least two nodes).
+    pub fn is_empty(&self) -> bool {
+        self.c.is_empty()
+    }
+
+    /// The nodes.
+    pub fn c(&self) -> &[f64] {
+        &self.c
+    }
+
+    /// Degree of the interpolation polynomial (s).
+    pub fn degree(&self) -> usize {
+        self.c.len() - 1
+    }
+
+    /// The Lagrange weights ℓ_i(θ) of every node at θ (θ may lie outside [0, 1]:
+    /// extrapolation) into `out`.
+    pub fn lagrange(&self, theta: f64, out: &mut [f64]) {
+        for (o, a) in out.iter_mut().zip(&self.basis) {
+            *o = a.iter().rev().fold(0.0, |acc, &ak| acc * theta + ak);
+        }
+    }
+
+    /// The interpolated value at θ of node values `values`.
+    pub fn interpolate(&self, theta: f64, values: &[f64]) -> f64 {
+        let mut w = [0.0; 8];
+        let w = &mut w[..self.len()];
+        self.lagrange(theta, w);
+        w.iter().zip(values).map(|(a, b)| a * b).sum()
+    }
+}
+
+/// The exact response of ẋ = A x + B u over one step with u interpolated on `nodes`: the
+/// transition matrices e^{A c_j h} and the input weights W_{ji} for every node j ≥ 1 and
+/// every input node i (module docs).
+#[derive(Clone, Debug)]
+pub struct PolynomialResponse {
+    /// e^{A c_j h} for j = 1..=s (index j − 1).
+    pub transition: Vec<DMatrix<f64>>,
+    /// W_{ji} for j = 1..=s (index j − 1), i = 0..=s: `weights[j − 1][i]`, n × m.
+    pub weights: Vec<Vec<DMatrix<f64>>>,
+}
+
+impl PolynomialResponse {
+    /// The response of ẋ = A x + B u (A n × n, B n × m) over a step of `h` seconds.
+    pub fn new(a: &DMatrix<f64>, b: &DMatrix<f64>, nodes: &Nodes, h: f64) -> Self {
+        let (n, m) = (a.nrows(), b.ncols());
+        let p = nodes.degree();
+        let size = n + m * (p + 1);
+        let mut transition = Vec::with_capacity(p);
+        let mut weights = Vec::with_capacity(p);
+        for &cj in &nodes.c()[1..] {
+            let t = cj * h;
+            // [[A t, B t (at each input's monomial 0)], [0, N t / h]] per input column.
+            let mut big = DMatrix::zeros(size, size);
+            big.view_mut((0, 0), (n, n)).copy_from(&(a * t));
+            for col in 0..m {
+                let base = n + col * (p + 1);
+                for r in 0..n {
+                    big[(r, base)] = b[(r, col)] * t;
+                }
+                for k in 0..p {
+                    big[(base + k, base + k + 1)] = cj;
+                }
+            }
+            let e = expm(&big);
+            transition.push(e.view((0, 0), (n, n)).into_owned());
+            // Y_k for input col is the column n + col (p + 1) + k of the top block.
+            let mut wj = Vec::with_capacity(p + 1);
+            for basis in &nodes.basis {
+                let mut w = DMatrix::zeros(n, m);
+                for col in 0..m {
+                    let base = n + col * (p + 1);
+                    let mut factorial = 1.0;
+                    for (k, &a_ik) in basis.iter().enumerate() {
+                        if k > 0 {
+                            factorial *= k as f64;
+                        }
+                        let coef = a_ik * factorial;
+                        for r in 0..n {
+                            w[(r, col)] += coef * e[(r, base + k)];
+                        }
+                    }
+                }
+                wj.push(w);
+            }
+            weights.push(wj);
+        }
+        PolynomialResponse {
+            transition,
+            weights,
+        }
+    }
+}
+
+/// The response at t = h of ẋ = A x + B u, x(0) = 0, to the input u(t + θh) = P(θ) (one
+/// polynomial for every input column, coefficients `poly[k]` of θ^k): n × m.
+pub fn polynomial_input_response(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    poly: &[f64],
+    h: f64,
+) -> DMatrix<f64> {
+    let (n, m) = (a.nrows(), b.ncols());
+    let p = poly.len() - 1;
+    let size = n + m * (p + 1);
+    let mut big = DMatrix::zeros(size, size);
+    big.view_mut((0, 0), (n, n)).copy_from(&(a * h));
+    for col in 0..m {
+        let base = n + col * (p + 1);
+        for r in 0..n {
+            big[(r, base)] = b[(r, col)] * h;
+        }
+        for k in 0..p {
+            big[(base + k, base + k + 1)] = 1.0;
+        }
+    }
+    let e = expm(&big);
+    let mut out = DMatrix::zeros(n, m);
+    for col in 0..m {
+        let base = n + col * (p + 1);
+        let mut factorial = 1.0;
+        for (k, &ak) in poly.iter().enumerate() {
+            if k > 0 {
+                factorial *= k as f64;
+            }
+            for r in 0..n {
+                out[(r, col)] += ak * factorial * e[(r, base + k)];
+            }
+        }
+    }
+    out
+}
+
+impl Nodes {
+    /// The monomial coefficients of the node polynomial Π_i (θ − c_i), the shape of the
+    /// leading interpolation error.
+    pub fn node_polynomial(&self) -> Vec<f64> {
+        let mut poly = vec![1.0];
+        for &ck in &self.c {
+            let mut next = vec![0.0; poly.len() + 1];
+            for (d, &a) in poly.iter().enumerate() {
+                next[d + 1] += a;
+                next[d] -= a * ck;
+            }
+            poly = next;
+        }
+        poly
+    }
+}
+
+/// The matrix exponential e^M of a small dense matrix: scaling and squaring with a degree-18
+/// Taylor polynomial (after scaling, ‖M/2^k‖₁ ≤ 1/2: truncation below 0.5^19/19! ≈ 1.6e-23).
+pub fn expm(m: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = m.nrows();
+    let norm = (0..n)
+        .map(|j| m.column(j).iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let squarings = if norm > 0.5 {
+        (norm / 0.5).log2().ceil() as i32
+    } else {
+        0
+    };
+    let a = m * 0.5f64.powi(squarings);
+    // Horner: I + a (I + a/2 (I + a/3 (… (I + a/18)))).
+    let id = DMatrix::<f64>::identity(n, n);
+    let mut e = id.clone();
+    for k in (1..=18).rev() {
+        e = &id + (&a * &e) / k as f64;
+    }
+    for _ in 0..squarings {
+        e = &e * &e;
+    }
+    e
+}
+
+/// The propagation of a set of uncoupled modal oscillators in the paper's first-order form,
+/// q̇ = −c q + p, ṗ = −ω² q + f (eqs. (4), (6)), over one step with the modal force f
+/// interpolated on the nodes: per mode, e^{A c_j h} (2 × 2) and W_{ji} (2 × 1), stored as
+/// flat arrays over the modes for the step's inner loops.
+#[derive(Clone, Debug)]
+pub struct ModalPropagator {
+    /// Number of modes.
+    pub modes: usize,
+    /// Inner nodes s (the nodes j = 1..=s).
+    pub s: usize,
+    /// e^{A c_j h} entries per node j − 1: `[qq, qp, pq, pp]`, each `modes` long.
+    pub transition: Vec<[Vec<f64>; 4]>,
+    /// W_{ji} per node j − 1 and input node i: (on q, on p), each `modes` long.
+    pub weights: Vec<Vec<[Vec<f64>; 2]>>,
+    /// The end-of-step response (on q, on p) to the modal force Π_i (θ − c_i), for the
+    /// error estimate.
+    pub node_polynomial: [Vec<f64>; 2],
+    /// The end-of-step weights (on q, on p) of a force linear between the step's ends
+    /// (`[0]` the start's, `[1]` the end's): the error estimate without a previous step.
+    pub trapezoid: [[Vec<f64>; 2]; 2],
+}
+
+impl ModalPropagator {
+    /// The propagator of the modes with damping coefficients `c` (= 2ζω) and squared
+    /// frequencies `omega2` over a step `h` on `nodes` (3 or 4 Lobatto nodes).
+    ///
+    /// # Panics
+    /// If `nodes` does not have 3 or 4 points.
+    pub fn new(c: &[f64], omega2: &[f64], nodes: &Nodes, h: f64) -> Self {
+        match nodes.len() {
+            3 => Self::build::<6>(c, omega2, nodes, h),
+            4 => Self::build::<7>(c, omega2, nodes, h),
+            n => panic!("ModalPropagator: 3 or 4 nodes, not {n}"),
+        }
+    }
+
+    /// With the monomial responses Y_k (k ≤ s + 1) of each node from one N × N exponential,
+    /// N = 2 + s + 2 (module docs), stack-allocated.
+    fn build<const N: usize>(c: &[f64], omega2: &[f64], nodes: &Nodes, h: f64) -> Self {
+        let modes = c.len();
+        let s = nodes.degree();
+        let degree = N - 3;
+        debug_assert_eq!(degree, s + 1);
+        let mut transition = vec![std::array::from_fn(|_| vec![0.0; modes]); s];
+        let mut weights = vec![vec![std::array::from_fn(|_| vec![0.0; modes]); s + 1]; s];
+        let mut node_polynomial = [vec![0.0; modes], vec![0.0; modes]];
+        let mut trapezoid = [
+            [vec![0.0; modes], vec![0.0; modes]],
+            [vec![0.0; modes], vec![0.0; modes]],
+        ];
+        let np = nodes.node_polynomial();
+        let mut factorial = [1.0; 8];
+        for k in 1..8 {
+            factorial[k] = factorial[k - 1] * k as f64;
+        }
+        for m in 0..modes {
+            for (j, &cj) in nodes.c()[1..].iter().enumerate() {
+                // M(c) = c [[A h, b h e_0ᵀ], [0, N]] with A = [[−c, 1], [−ω², 0]], b = e_1.
+                let mut big = [[0.0; N]; N];
+                big[0][0] = -c[m] * h * cj;
+                big[0][1] = h * cj;
+                big[1][0] = -omega2[m] * h * cj;
+                big[1][2] = h * cj;
+                for k in 0..degree {
+                    big[2 + k][3 + k] = cj;
+                }
+                let e = expm_fixed(&big);
+                let tr: &mut [Vec<f64>; 4] = &mut transition[j];
+                tr[0][m] = e[0][0];
+                tr[1][m] = e[0][1];
+                tr[2][m] = e[1][0];
+                tr[3][m] = e[1][1];
+                // Y_k on (q, p) = column 2 + k of the top rows.
+                for (i, basis) in nodes.basis.iter().enumerate() {
+                    for r in 0..2 {
+                        weights[j][i][r][m] = basis
+                            .iter()
+                            .enumerate()
+                            .map(|(k, a)| a * factorial[k] * e[r][2 + k])
+                            .sum();
+                    }
+                }
+                if j + 1 == s {
+                    for r in 0..2 {
+                        node_polynomial[r][m] = np
+                            .iter()
+                            .enumerate()
+                            .map(|(k, a)| a * factorial[k] * e[r][2 + k])
+                            .sum();
+                        trapezoid[0][r][m] = e[r][2] - e[r][3];
+                        trapezoid[1][r][m] = e[r][3];
+                    }
+                }
+            }
+        }
+        ModalPropagator {
+            modes,
+            s,
+            transition,
+            weights,
+            node_polynomial,
+            trapezoid,
+        }
+    }
+}
+
+/// The displacement part of a [`ModalPropagator`] at the sub-points θ_k = k/K (k = 1..K−1)
+/// of the step: for the exact state under the wheels between the nodes (dense output).
+#[derive(Clone, Debug)]
+pub struct DenseModal {
+    /// Sub-intervals K.
+    pub count: usize,
+    /// e^{A θ_k h} first row (on q from q, from p), `[k − 1]`, each `modes` long.
+    pub transition: Vec<[Vec<f64>; 2]>,
+    /// W_{θ_k, i} on q, `[k − 1][i]`.
+    pub weights: Vec<Vec<Vec<f64>>>,
+}
+
+impl DenseModal {
+    /// The sub-point weights of the modes (as [`ModalPropagator::new`]) for `count`
+    /// sub-intervals: one exponential per mode at θ = 1/K and its powers (the augmented
+    /// matrix of the module docs is linear in θ).
+    ///
+    /// # Panics
+    /// If `nodes` does not have 3 or 4 points.
+    pub fn new(c: &[f64], omega2: &[f64], nodes: &Nodes, h: f64, count: usize) -> Self {
+        match nodes.len() {
+            3 => Self::build::<5>(c, omega2, nodes, h, count),
+            4 => Self::build::<6>(c, omega2, nodes, h, count),
+            n => panic!("DenseModal: 3 or 4 nodes, not {n}"),
+        }
+    }
+
+    fn build<const N: usize>(c: &[f64], omega2: &[f64], nodes: &Nodes, h: f64, count: usize) -> Self {
+        let modes = c.len();
+        let s = nodes.degree();
+        let degree = N - 3;
+        debug_assert_eq!(degree, s);
+        let mut transition = vec![[vec![0.0; modes], vec![0.0; modes]]; count - 1];
+        let mut weights = vec![vec![vec![0.0; modes]; s + 1]; count - 1];
+        let mut factorial = [1.0; 8];
+        for k in 1..8 {
+            factorial[k] = factorial[k - 1] * k as f64;
+        }
+        let th = 1.0 / count as f64;
+        for m in 0..modes {
+            let mut big = [[0.0; N]; N];
+            big[0][0] = -c[m] * h * th;
+            big[0][1] = h * th;
+            big[1][0] = -omega2[m] * h * th;
+            big[1][2] = h * th;
+            for k in 0..degree {
+                big[2 + k][3 + k] = th;
+            }
+            let step = expm_fixed(&big);
+            let mut e = step;
+            for k in 0..count - 1 {
+                if k > 0 {
+                    e = mat_mul(&e, &step);
+                }
+                transition[k][0][m] = e[0][0];
+                transition[k][1][m] = e[0][1];
+                for (i, basis) in nodes.basis.iter().enumerate() {
+                    weights[k][i][m] = basis
+                        .iter()
+                        .enumerate()
+                        .map(|(d, a)| a * factorial[d] * e[0][2 + d])
+                        .sum();
+                }
+            }
+        }
+        DenseModal {
+            count,
+            transition,
+            weights,
+        }
+    }
+}
+
+/// The product of two small fixed-size matrices.
+fn mat_mul<const N: usize>(a: &[[f64; N]; N], b: &[[f64; N]; N]) -> [[f64; N]; N] {
+    let mut out = [[0.0; N]; N];
+    for i in 0..N {
+        for l in 0..N {
+            let ail = a[i][l];
+            if ail != 0.0 {
+                for j in 0..N {
+                    out[i][j] += ail * b[l][j];
+                }
+            }
+        }
+    }
+    out
+}
+
+impl PolynomialResponse {
+    /// The response at the sub-points θ_k = k/K, k = 1..K−1 (as [`PolynomialResponse::new`]
+    /// at those nodes), from one exponential and its powers.
+    pub fn at_sub_points(
+        a: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        nodes: &Nodes,
+        h: f64,
+        count: usize,
+    ) -> Self {
+        let (n, m) = (a.nrows(), b.ncols());
+        let p = nodes.degree();
+        let size = n + m * (p + 1);
+        let th = 1.0 / count as f64;
+        let mut big = DMatrix::zeros(size, size);
+        big.view_mut((0, 0), (n, n)).copy_from(&(a * (h * th)));
+        for col in 0..m {
+            let base = n + col * (p + 1);
+            for r in 0..n {
+                big[(r, base)] = b[(r, col)] * h * th;
+            }
+            for k in 0..p {
+                big[(base + k, base + k + 1)] = th;
+            }
+        }
+        let step = expm(&big);
+        let mut e = step.clone();
+        let mut transition = Vec::with_capacity(count - 1);
+        let mut weights = Vec::with_capacity(count - 1);
+        for k in 0..count - 1 {
+            if k > 0 {
+                e = &e * &step;
+            }
+            transition.push(e.view((0, 0), (n, n)).into_owned());
+            let mut wk = Vec::with_capacity(p + 1);
+            for basis in &nodes.basis {
+                let mut w = DMatrix::zeros(n, m);
+                for col in 0..m {
+                    let base = n + col * (p + 1);
+                    let mut factorial = 1.0;
+                    for (d, &a_id) in basis.iter().enumerate() {
+                        if d > 0 {
+                            factorial *= d as f64;
+                        }
+                        for r in 0..n {
+                            w[(r, col)] += a_id * factorial * e[(r, base + d)];
+                        }
+                    }
+                }
+                wk.push(w);
+            }
+            weights.push(wk);
+        }
+        PolynomialResponse {
+            transition,
+            weights,
+        }
+    }
+}
+
+/// [`expm`] for a small fixed-size matrix, without allocation (Taylor degree 16 after
+/// scaling to ‖M‖₁ ≤ 1/2: truncation below 0.5^17/17! ≈ 2e-20).
+pub fn expm_fixed<const N: usize>(m: &[[f64; N]; N]) -> [[f64; N]; N] {
+    let norm = (0..N)
+        .map(|j| (0..N).map(|i| m[i][j].abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let squarings = if norm > 0.5 {
+        (norm / 0.5).log2().ceil() as i32
+    } else {
+        0
+    };
+    let scale = 0.5f64.powi(squarings);
+    let mut a = *m;
+    a.iter_mut().flatten().for_each(|v| *v *= scale);
+    let mut e = [[0.0; N]; N];
+    for (i, row) in e.iter_mut().enumerate() {
+        row[i] = 1.0;
+    }
+    for k in (1..=16).rev() {
+        let inv = 1.0 / k as f64;
+        let mut next = [[0.0; N]; N];
+        for i in 0..N {
+            for l in 0..N {
+                let ail = a[i][l] * inv;
+                if ail != 0.0 {
+                    for j in 0..N {
+                        next[i][j] += ail * e[l][j];
+                    }
+                }
+            }
+            next[i][i] += 1.0;
+        }
+        e = next;
+    }
+    for _ in 0..squarings {
+        let mut sq = [[0.0; N]; N];
+        for i in 0..N {
+            for l in 0..N {
+                let eil = e[i][l];
+                if eil != 0.0 {
+                    for j in 0..N {
+                        sq[i][j] += eil * e[l][j];
+                    }
+                }
+            }
+        }
+        e = sq;
+    }
+    e
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lagrange_basis_reproduces_polynomials_up_to_the_degree() {
+        for count in [2, 3, 4] {
+            let nodes = Nodes::lobatto(count);
+            let p = nodes.degree();
+            for k in 0..=p {
+                let values: Vec<f64> = nodes.c().iter().map(|c| c.powi(k as i32)).collect();
+                for &theta in &[0.0, 0.13, 0.5, 0.77, 1.0, 1.4] {
+                    let v = nodes.interpolate(theta, &values);
+                    assert!((v - theta.powi(k as i32)).abs() < 1e-13, "{count} {k} {theta}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn expm_matches_closed_forms() {
+        // Rotation: exp([[0, w], [−w, 0]] t) = [[cos, sin], [−sin, cos]] for a large angle.
+        let w = 43.0;
+        let e = expm(&DMatrix::from_row_slice(2, 2, &[0.0, w, -w, 0.0]));
+        assert!((e[(0, 0)] - w.cos()).abs() < 1e-13 && (e[(0, 1)] - w.sin()).abs() < 1e-13);
+        // Nilpotent: exp([[0, 1], [0, 0]]) = [[1, 1], [0, 1]] exactly.
+        let e = expm(&DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]));
+        assert!((e[(0, 1)] - 1.0).abs() < 1e-15 && e[(1, 0)].abs() < 1e-15);
+        // Strong decay: exp(−30) to relative accuracy.
+        let e = expm(&DMatrix::from_row_slice(1, 1, &[-30.0]));
+        assert!((e[(0, 0)] / (-30f64).exp() - 1.0).abs() < 1e-12);
+    }
+
+    /// The weights integrate polynomial inputs exactly: an oscillator q̈ + c q̇ + ω² q = u(τ)
+    /// with u a polynomial of the nodes' degree, against a fine RK4 solution; also the rigid
+    /// mode (ω = 0, c = 0), where the response is the input's integral in closed form.
+    #[test]
+    fn modal_weights_integrate_polynomial_inputs_exactly() {
+        let nodes = Nodes::lobatto(4);
+        let h = 3e-4;
+        let u = |tau: f64| 1.0 - 2.0 * (tau / h) + 0.7 * (tau / h).powi(2) + 3.0 * (tau / h).powi(3);
+        let values: Vec<f64> = nodes.c().iter().map(|&c| u(c * h)).collect();
+        for &(c, w2) in &[(0.0, 0.0), (0.0, 4.3e4f64.powi(2)), (800.0, 2.0e3f64.powi(2)), (3.0e4, 1e6)] {
+            let prop = ModalPropagator::new(&[c], &[w2], &nodes, h);
+            let (q0, p0) = (1e-3, -0.2);
+            for j in 0..nodes.degree() {
+                let tj = nodes.c()[j + 1] * h;
+                let tr = &prop.transition[j];
+                let mut q = tr[0][0] * q0 + tr[1][0] * p0;
+                let mut p = tr[2][0] * q0 + tr[3][0] * p0;
+                for (i, v) in values.iter().enumerate() {
+                    q += prop.weights[j][i][0][0] * v;
+                    p += prop.weights[j][i][1][0] * v;
+                }
+                // RK4 reference with 20 000 steps.
+                let n = 20_000;
+                let dt = tj / n as f64;
+                let f = |t: f64, y: [f64; 2]| [-c * y[0] + y[1], -w2 * y[0] + u(t)];
+                let mut y = [q0, p0];
+                let mut t = 0.0;
+                for _ in 0..n {
+                    let k1 = f(t, y);
+                    let k2 = f(t + dt / 2.0, [y[0] + dt / 2.0 * k1[0], y[1] + dt / 2.0 * k1[1]]);
+                    let k3 = f(t + dt / 2.0, [y[0] + dt / 2.0 * k2[0], y[1] + dt / 2.0 * k2[1]]);
+                    let k4 = f(t + dt, [y[0] + dt * k3[0], y[1] + dt * k3[1]]);
+                    for d in 0..2 {
+                        y[d] += dt / 6.0 * (k1[d] + 2.0 * k2[d] + 2.0 * k3[d] + k4[d]);
+                    }
+                    t += dt;
+                }
+                let scale_q = q.abs().max(y[0].abs()).max(1e-12);
+                let scale_p = p.abs().max(y[1].abs()).max(1e-12);
+                assert!(
+                    ((q - y[0]) / scale_q).abs() < 1e-9 && ((p - y[1]) / scale_p).abs() < 1e-9,
+                    "c {c} ω² {w2} node {j}: ({q}, {p}) vs RK4 ({}, {})",
+                    y[0],
+                    y[1]
+                );
+            }
+        }
+    }
+
+    /// The node-polynomial response equals the Lagrange weights applied to the polynomial's
+    /// node values, extended by one node (the weights are exact for degree s + 1 there).
+    #[test]
+    fn node_polynomial_response_matches_a_finer_interpolation() {
+        let nodes = Nodes::lobatto(3);
+        let fine = Nodes::new(vec![0.0, 0.25, 0.5, 1.0]);
+        let np = nodes.node_polynomial();
+        let poly = |th: f64| np.iter().rev().fold(0.0, |acc, &a| acc * th + a);
+        let h = 4e-4;
+        let prop = ModalPropagator::new(&[120.0], &[3e3f64.powi(2)], &nodes, h);
+        let finer = ModalPropagator::new(&[120.0], &[3e3f64.powi(2)], &fine, h);
+        for k in 0..2 {
+            let via_fine: f64 = (0..4)
+                .map(|i| finer.weights[2][i][k][0] * poly(fine.c()[i]))
+                .sum();
+            let z = prop.node_polynomial[k][0];
+            assert!((z - via_fine).abs() < 1e-12 * via_fine.abs().max(1e-30), "{z} {via_fine}");
+        }
+    }
+
+    /// The sub-point weights at θ = ½ (K = 2) equal the node weights of the Lobatto node ½.
+    #[test]
+    fn sub_point_weights_match_the_node_weights() {
+        let nodes = Nodes::lobatto(3);
+        let (c, w2, h) = ([35.0, 0.0], [2.2e3f64.powi(2), 0.0], 7e-4);
+        let prop = ModalPropagator::new(&c, &w2, &nodes, h);
+        let dense = DenseModal::new(&c, &w2, &nodes, h, 2);
+        for m in 0..2 {
+            assert!((dense.transition[0][0][m] - prop.transition[0][0][m]).abs() < 1e-13);
+            assert!((dense.transition[0][1][m] - prop.transition[0][1][m]).abs() < 1e-16);
+            for i in 0..3 {
+                let (a, b) = (dense.weights[0][i][m], prop.weights[0][i][0][m]);
+                assert!((a - b).abs() < 1e-12 * b.abs().max(1e-18), "{m} {i}: {a} {b}");
+            }
+        }
+    }
+
+    /// The stack-allocated exponential equals the general one.
+    #[test]
+    fn fixed_size_expm_matches_the_general_one() {
+        let m = [
+            [-3.0, 40.0, 0.0, 1.0],
+            [-40.0, -0.5, 2.0, 0.0],
+            [0.0, 0.0, 0.0, 1.0],
+            [0.0, 0.0, 0.0, 0.0],
+        ];
+        let e = expm_fixed(&m);
+        let g = expm(&DMatrix::from_fn(4, 4, |i, j| m[i][j]));
+        for i in 0..4 {
+            for j in 0..4 {
+                assert!((e[i][j] - g[(i, j)]).abs() < 1e-13 * g.amax(), "{i} {j}");
+            }
+        }
+    }
+
+    /// A dense two-mass system: the multi-input response equals the sum of single-input ones
+    /// and e^{At} matches the eigen-decomposition.
+    #[test]
+    fn dense_response_is_linear_in_the_inputs() {
+        let a = DMatrix::from_row_slice(
+            4,
+            4,
+            &[0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, -2e4, 1e4, -5.0, 2.0, 1e4, -1e4, 2.0, -3.0],
+        );
+        let b = DMatrix::from_row_slice(4, 2, &[0.0, 0.0, 0.0, 0.0, 1.0, 0.5, 0.0, 2.0]);
+        let nodes = Nodes::lobatto(3);
+        let both = PolynomialResponse::new(&a, &b, &nodes, 2e-3);
+        for col in 0..2 {
+            let one = PolynomialResponse::new(&a, &b.columns(col, 1).into_owned(), &nodes, 2e-3);
+            for j in 0..2 {
+                assert!((&one.transition[j] - &both.transition[j]).amax() < 1e-14);
+                for i in 0..3 {
+                    let d = &one.weights[j][i].column(0) - &both.weights[j][i].column(col);
+                    assert!(d.amax() < 1e-16, "{}", d.amax());
+                }
+            }
+        }
+    }
+}
