@@ -1,7 +1,7 @@
 //! Wall time of a track receptance sweep (SPEC §8: "a 0–3 kHz FRF sweep in about a second"),
 //! modal (the paper's substructuring, [`sim_core::receptance`]) against the FE reference
-//! ([`sim_core::fe::harmonic`]), on the benchmark track (51 sleepers, 90 rail modes, 9 sleeper
-//! modes; FE 16 rail elements per bay, 4 530 DOFs) at the middle of the middle bay, one core
+//! ([`sim_core::fe::harmonic`]), on the benchmark track at its defaults (51 sleepers, the rail and sleeper modes up to
+//! 7 kHz; FE 16 rail elements per bay, 4 530 DOFs) at the middle of the middle bay, one core
 //! (faer's global parallelism set to sequential).
 //!
 //! The table (one run of each) gives, for the modal method, the assembly, the
@@ -24,7 +24,7 @@ use sim_core::track::TrackSettings;
 
 /// The modal sweep from the track settings to the 1 Hz receptance.
 fn modal_sweep(track: &TrackSettings, x: f64) -> f64 {
-    let modes = ModalTrack::new(track, track.rail_modes)
+    let modes = ModalTrack::new(track, track.rail_mode_count().expect("benchmark track"))
         .and_then(|m| m.decompose())
         .expect("benchmark track");
     let frf = modes
@@ -40,7 +40,7 @@ fn seconds(start: Instant) -> f64 {
 
 fn table(track: &TrackSettings, x: f64) {
     let t = Instant::now();
-    let mt = ModalTrack::new(track, track.rail_modes).expect("benchmark track");
+    let mt = ModalTrack::new(track, track.rail_mode_count().expect("benchmark track")).expect("benchmark track");
     let assembly = seconds(t);
     let t = Instant::now();
     let modes = mt.decompose().expect("decomposition");

@@ -1,20 +1,21 @@
 //! Wall time of the benchmark scenario (SPEC §8: "faster than real time on one core").
 //!
 //! Cases, each 1 s simulated at 100 km/h (27.8 m of travel) with Hertz contact and the
-//! benchmark's rounded flat (150 mm x 2.15 mm) on wheel 1, default solver (Tsit5, rtol 1e-6,
-//! atol 1e-9, max step 0.1 ms), contact forces sampled at the default 20 kHz:
+//! benchmark's rounded flat (150 mm x 2.15 mm) on wheel 1, contact forces sampled at the default
+//! 20 kHz, each track with two integrators: `tsit5` (the explicit Runge–Kutta at rtol 1e-6,
+//! atol 1e-9, max step 0.2 ms) and `exponential` (the default for linear tracks, at its
+//! defaults; [`sim_core::exponential`]):
 //!
-//! | case | track | rail modes | states |
-//! | --- | --- | --- | --- |
-//! | `wheelset` | the benchmark: 51 sleepers, 32.5 m | 90 | 1086 |
-//! | `wheelset-plain` | the same without the static correction (the paper's plain modal rail) | 90 | 1086 |
-//! | `car` | 101 sleepers, 65 m (*) | 90 | 1810 |
-//! | `car-180` | 101 sleepers, 65 m (*) | 180 (the benchmark's modes per metre) | 2170 |
+//! | case | track | rail modes |
+//! | --- | --- | --- |
+//! | `wheelset` | the benchmark at the defaults: 51 sleepers, 32.5 m | auto (7 kHz) |
+//! | `wheelset-90` | the same with the paper's 90 modes (2.1 kHz) | 90 |
+//! | `wheelset-plain` | 90 modes without the static correction (the paper's plain modal rail) | 90 |
+//! | `car` | 101 sleepers, 65 m (*), the defaults | auto (7 kHz) |
 //!
 //! (*) The car's wheelsets span 20.5 m: with the rear wheelset starting mid third bay, 1 s at
 //! 100 km/h needs 1.6 + 20.5 + 27.8 m of rail, more than the benchmark's 32.5 m; 101 sleepers
-//! (65 m) hold it. With 90 modes the longer rail's modes are twice as sparse (about half the
-//! frequency range of the benchmark); `car-180` keeps the benchmark's modal density.
+//! (65 m) hold it.
 //!
 //! What is timed: the time integration from the static equilibrium (built and solved before
 //! the clock starts), with an observer that evaluates the forces at every output sample
@@ -47,8 +48,8 @@ use sim_core::vehicle::VehicleKind;
 /// Simulated time of every case (s).
 const SIMULATED_S: f64 = 1.0;
 
-/// The scenario of a case `track/method`: track `wheelset`, `wheelset-plain`, `wheelset-240`,
-/// `car`, `car-180`; method `tsit5` (the explicit Runge–Kutta) or `exponential`.
+/// The scenario of a case `track/method`: track `wheelset`, `wheelset-90`, `wheelset-plain`,
+/// `car`; method `tsit5` (the explicit Runge–Kutta) or `exponential`.
 fn scenario(case: &str) -> Scenario {
     let (track, method) = case.split_once('/').expect("track/method");
     let mut s = Scenario::benchmark();
@@ -57,15 +58,15 @@ fn scenario(case: &str) -> Scenario {
     s.run.duration_s = Some(SIMULATED_S);
     match track {
         "wheelset" => {}
-        "wheelset-plain" => s.track.rail_static_correction = false,
-        "wheelset-240" => s.track.rail_modes = 240,
-        "car" | "car-180" => {
+        "wheelset-90" => s.track.rail_modes = 90.into(),
+        "wheelset-plain" => {
+            s.track.rail_modes = 90.into();
+            s.track.rail_static_correction = false;
+        }
+        "car" => {
             s.vehicle.kind = VehicleKind::Car;
             s.track.sleepers = 101;
             s.output.rail_seat_sleepers = vec![51];
-            if track == "car-180" {
-                s.track.rail_modes = 180;
-            }
         }
         _ => unreachable!("unknown case {case}"),
     }
@@ -141,17 +142,15 @@ fn simulate(p: &mut Prepared) -> (Stats, f64) {
     (out.stats, black_box(peak))
 }
 
-const CASES: [&str; 10] = [
+const CASES: [&str; 8] = [
     "wheelset/tsit5",
     "wheelset/exponential",
+    "wheelset-90/tsit5",
+    "wheelset-90/exponential",
     "wheelset-plain/tsit5",
     "wheelset-plain/exponential",
-    "wheelset-240/tsit5",
-    "wheelset-240/exponential",
     "car/tsit5",
     "car/exponential",
-    "car-180/tsit5",
-    "car-180/exponential",
 ];
 
 /// One timed run of `case`, printed as a table row labelled `label`.
@@ -192,9 +191,9 @@ fn table() {
         table_row(case, case);
     }
     // The same-run baseline of the kernels: the wheelset with the portable (SSE2) ones.
-    if kernels::simd_enabled() && "wheelset/tsit5, portable".contains(filter.as_str()) {
+    if kernels::simd_enabled() && "wheelset-90/tsit5, portable".contains(filter.as_str()) {
         kernels::force_portable(true);
-        table_row("wheelset/tsit5", "wheelset/tsit5, portable");
+        table_row("wheelset-90/tsit5", "wheelset-90/tsit5, portable");
         kernels::force_portable(false);
     }
     // The whole library run, with history.csv (20 kHz) and summary.json.

@@ -16,6 +16,7 @@ use crate::plots::{write_frf_plot, write_modes_needed_plot};
 use crate::receptance::{modal_receptance, FrequencyGrid, Frf, ReceptanceSettings};
 use crate::scenario::{Scenario, TrackModel, BENCHMARK_TOML};
 use crate::simulate::{run as run_simulation, RunOptions};
+use crate::track::ModeCount;
 use crate::truncation::{self, ModesNeeded, TruncationSettings};
 use crate::vehicle::VehicleKind;
 use crate::SimError;
@@ -95,12 +96,15 @@ struct SimulateArgs {
     /// Corrugation end (m)
     #[arg(long)]
     corrugation_to_m: Option<f64>,
-    /// Elastic modes per rail
+    /// Elastic modes per rail: a number, or auto (every mode up to --bandwidth-hz)
+    #[arg(long, value_name = "N|auto")]
+    rail_modes: Option<ModeCount>,
+    /// Elastic modes per sleeper: a number, or auto (every mode up to --bandwidth-hz)
+    #[arg(long, value_name = "N|auto")]
+    sleeper_modes: Option<ModeCount>,
+    /// Bandwidth the auto mode counts keep (Hz) [default: 7000]
     #[arg(long)]
-    rail_modes: Option<usize>,
-    /// Elastic modes per sleeper
-    #[arg(long)]
-    sleeper_modes: Option<usize>,
+    bandwidth_hz: Option<f64>,
     /// Front wheelset's x at t = 0 (m)
     #[arg(long)]
     start_m: Option<f64>,
@@ -144,9 +148,13 @@ struct FrfArgs {
     /// Frequency step (Hz)
     #[arg(long, default_value_t = 1.0)]
     df_hz: f64,
-    /// Elastic modes per rail (modal method) [default: the scenario's]
+    /// Elastic modes per rail (modal method): a number, or auto (every mode up to
+    /// --bandwidth-hz) [default: the scenario's]
+    #[arg(long, value_name = "N|auto")]
+    rail_modes: Option<ModeCount>,
+    /// Bandwidth the auto mode counts keep (Hz) [default: the scenario's, 7000]
     #[arg(long)]
-    rail_modes: Option<usize>,
+    bandwidth_hz: Option<f64>,
     /// modal (the paper's substructuring, eqs. 11-17) or fe (the FE reference, a direct
     /// solve per frequency)
     #[arg(long, default_value = "modal", value_name = "modal|fe")]
@@ -245,6 +253,9 @@ fn frf(a: &FrfArgs, out: &mut dyn Write) -> Result<(), SimError> {
     if let Some(n) = a.rail_modes {
         scenario.track.rail_modes = n;
     }
+    if let Some(f) = a.bandwidth_hz {
+        scenario.track.bandwidth_hz = f;
+    }
     let track = &scenario.track;
     track.validate()?;
     let settings = ReceptanceSettings {
@@ -264,8 +275,8 @@ fn frf(a: &FrfArgs, out: &mut dyn Write) -> Result<(), SimError> {
         "modal" => (
             modal_receptance(track, &settings)?,
             format!(
-                "modal, {} rail modes, {}",
-                track.rail_modes,
+                "modal, {}, {}",
+                track.describe_modes()?,
                 if track.rail_static_correction {
                     "static correction"
                 } else {
@@ -354,6 +365,14 @@ fn modes_needed(a: &ModesNeededArgs, out: &mut dyn Write) -> Result<(), SimError
     bar.iter().for_each(|b| b.finish_and_clear());
     let rows = rows?;
     write_modes_table(&rows, &settings, out)?;
+    writeln!(
+        out,
+        "the scenario's own track ({} sleepers, {:.2} m): {}",
+        scenario.track.sleepers,
+        scenario.track.rail_length_m(),
+        scenario.track.describe_modes()?
+    )
+    .map_err(stdout_error)?;
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir).map_err(|e| SimError::io("creating", dir, e))?;
         truncation::write_csv(&rows, &dir.join("modes_needed.csv"))?;
@@ -371,7 +390,7 @@ fn write_modes_table(
     writeln!(
         out,
         "rail modes needed for criterion (18) < {} % against {} modes\n\
-         {:>5} {:>10} {:>9} {:>11} {:>11} {:>15}",
+         {:>5} {:>10} {:>9} {:>11} {:>11} {:>15} {:>13}",
         settings.tolerance_pct,
         settings.reference_modes,
         "bays",
@@ -379,7 +398,8 @@ fn write_modes_table(
         "x [m]",
         "f_max [Hz]",
         "rail modes",
-        "criterion [%]"
+        "criterion [%]",
+        "top mode [Hz]"
     )
     .map_err(stdout_error)?;
     let mut capped = false;
@@ -392,8 +412,8 @@ fn write_modes_table(
         };
         writeln!(
             out,
-            "{:>5} {:>10.2} {:>9.4} {:>11} {:>11} {:>15.3}{mark}",
-            r.bays, r.rail_length_m, r.x_m, r.fmax_hz, r.modes, r.criterion_pct
+            "{:>5} {:>10.2} {:>9.4} {:>11} {:>11} {:>15.3} {:>13.0}{mark}",
+            r.bays, r.rail_length_m, r.x_m, r.fmax_hz, r.modes, r.criterion_pct, r.top_mode_hz
         )
         .map_err(stdout_error)?;
     }
@@ -423,7 +443,7 @@ fn simulate(args: &SimulateArgs, out: &mut dyn Write) -> Result<(), SimError> {
     };
     writeln!(
         out,
-        "{} ({} states): {:.4} s simulated in {:.2} s wall, {} steps\n\
+        "{} ({} states; {}; {} integrator): {:.4} s simulated in {:.2} s wall, {} steps\n\
          static contact force [kN]: {}\n\
          peak contact force [kN]:   {}\n\
          min contact force [kN]:    {}\n\
@@ -431,6 +451,8 @@ fn simulate(args: &SimulateArgs, out: &mut dyn Write) -> Result<(), SimError> {
          wrote {}",
         s.status,
         s.states,
+        s.track_discretisation,
+        s.integrator,
         s.simulated_s,
         s.wall_time_s,
         s.steps,
@@ -549,6 +571,9 @@ fn scenario_with_flags(a: &SimulateArgs) -> Result<Scenario, SimError> {
     }
     if let Some(n) = a.sleeper_modes {
         s.track.sleeper_modes = n;
+    }
+    if let Some(f) = a.bandwidth_hz {
+        s.track.bandwidth_hz = f;
     }
     if a.start_m.is_some() {
         s.run.start_m = a.start_m;

@@ -36,26 +36,34 @@
 //!   step and through the vehicle), with the rail's residual compliance in series and, with a
 //!   table, the pressure-centre offset e(α, F) moving the contact point.
 //! * The two are coupled (a contact force moves the nearby rail seats within the step): block
-//!   Gauss–Seidel, pads for the current contact forces, then contacts for those pads, until
-//!   the contact forces change by less than `rtol`/10 of P0. The first guess of the contact
-//!   forces is the previous step's polynomial, extrapolated.
+//!   Gauss–Seidel, pads for the current contact forces, then contacts for those pads. The
+//!   contacts see the pads through a local linear model (the ±4 rail seats nearest each wheel,
+//!   built once per attempt), so the passes contract fast; they stop when the contact forces
+//!   change by less than the tolerance, or when the contraction θ seen times the last change is
+//!   below a tenth of it (the stopping rule of a contracting fixed point). The first guess of
+//!   the contact forces is the previous step's polynomial, extrapolated.
 //!
 //! With c_s = 1 the forces at a step's last node are those of the next step's first: one
 //! evaluation of the couplings (rail-seat products Φq and ΦᵀR) per inner node and pass.
 //!
 //! # Accuracy and step control
 //! The linear track is exact for any step, so the step is set by how well polynomials of
-//! degree s follow the interaction forces. The local error is estimated by the difference
-//! between the end state with the degree-s force polynomials and with the linear ones through
-//! the step's end forces (the trapezoidal rule of the forces), measured in the same weighted
-//! norm as Tsit5 (`rtol`, `atol` and [`crate::integrate::OdeSystem::atol_weights`]); the next
-//! step is h · 0.9 ‖e‖^(−1/3), rounded down to the ladder. A step across which a wheel makes or
-//! loses contact, or enters or leaves its flat's zone, is rejected and retried up to the
-//! change (located on the node polynomials), until it is crossed by a step of at most
-//! `switch_step_s`.
+//! degree s follow the interaction forces. The local error is estimated from the history: the
+//! node polynomial through the previous step's inner node (a degree-s+1 term the collocation
+//! polynomial leaves out), falling back to the difference against the trapezoidal rule of the
+//! forces on the first step, measured in the same weighted norm as Tsit5 (`rtol`, `atol` of
+//! `[solver.exponential]` and [`crate::integrate::OdeSystem::atol_weights`]), plus the contact
+//! forces' interpolation error against `force_rtol` × max(F, P0). A rejected step is retried
+//! at h · 0.9 ‖e‖^(−1/3) (at least 0.2 h); after an accepted one the next is
+//! h · 0.8 ‖e‖^(−1/4), within [0.2 h, 2 h], rounded down to the ladder and at most
+//! `max_step_s`. A step across which a wheel makes or loses contact, or enters or leaves its
+//! flat's zone, is rejected and retried up to the change (located by bisection on the node
+//! polynomials), until it is crossed by a step of at most `switch_step_s`.
 //!
-//! Output samples between the nodes are the node values' interpolation polynomials: forces,
-//! displacements under the wheels, railpad forces (no extra evaluation).
+//! Output samples inside a long step come from a dense output: the modes under the wheels are
+//! propagated exactly to 8 sub-points of the step under the force polynomials and the contact
+//! law is evaluated there; samples between sub-points are cubic interpolants. Railpad forces
+//! are the node polynomials.
 //!
 //! # Limits
 //! Linear railpads and linear ballast only (the pad system is linear): a nonlinear pad law,

@@ -137,7 +137,7 @@ impl Model {
         scenario.validate()?;
         let t = &scenario.track;
         let rail_length = t.rail_length_m();
-        let rail = RailModes::new(&t.rail, rail_length, t.rail_modes)?;
+        let rail = RailModes::new(&t.rail, rail_length, t.rail_mode_count()?)?;
         let rail_table = rail.table(DEFAULT_TABLE_SPACING_M)?;
         let rail_residual = t
             .rail_static_correction

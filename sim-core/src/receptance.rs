@@ -220,9 +220,13 @@ impl ReceptanceSettings {
         Ok(x)
     }
 
-    /// The number of elastic rail modes on `track`.
-    pub fn rail_modes_on(&self, track: &TrackSettings) -> usize {
-        self.rail_modes.unwrap_or(track.rail_modes)
+    /// The number of elastic rail modes on `track` (the override, or the track's count,
+    /// [`TrackSettings::rail_mode_count`]).
+    pub fn rail_modes_on(&self, track: &TrackSettings) -> Result<usize, SimError> {
+        match self.rail_modes {
+            Some(n) => Ok(n),
+            None => track.rail_mode_count(),
+        }
     }
 }
 
@@ -659,7 +663,7 @@ impl ModalTrack {
     /// provide the modes (its message names the limit).
     pub fn new(track: &TrackSettings, rail_modes: usize) -> Result<Self, SimError> {
         let mut t = track.clone();
-        t.rail_modes = rail_modes;
+        t.rail_modes = rail_modes.into();
         t.validate()?;
         let rail = RailModes::new(&t.rail, t.rail_length_m(), rail_modes)?;
         let sleeper = t.sleeper_mode_set()?;
@@ -1219,7 +1223,7 @@ pub fn modal_receptance(
 ) -> Result<Frf, SimError> {
     settings.grid.validate()?;
     let x = settings.point_on(track)?;
-    let modes = ModalTrack::new(track, settings.rail_modes_on(track))?.decompose()?;
+    let modes = ModalTrack::new(track, settings.rail_modes_on(track)?)?.decompose()?;
     Ok(modes
         .point_receptance(settings.rail, x)?
         .sweep(&settings.grid))
@@ -1269,7 +1273,7 @@ mod tests {
     #[test]
     fn pole_residue_form_matches_the_direct_solve() {
         let t = benchmark();
-        let mt = ModalTrack::new(&t, t.rail_modes).unwrap();
+        let mt = ModalTrack::new(&t, t.rail_mode_count().unwrap()).unwrap();
         let start = std::time::Instant::now();
         let modes = mt.decompose().unwrap();
         println!(
@@ -1438,7 +1442,7 @@ mod tests {
     fn static_correction_fits_fe_to_2_khz_with_90_modes() {
         let t = benchmark();
         assert!(t.rail_static_correction, "the default");
-        let (modal, fe) = modal_and_fe(&t, t.rail_modes, &grid(2000.0, 20.0));
+        let (modal, fe) = modal_and_fe(&t, t.rail_mode_count().unwrap(), &grid(2000.0, 20.0));
         let c = criterion_to(&modal, &fe, 2000.0);
         let h0 = modal.h_m_per_n[0].re / fe.h_m_per_n[0].re - 1.0;
         println!(
@@ -1565,7 +1569,7 @@ mod tests {
     #[test]
     fn resonances_match_independent_estimates_in_both_models() {
         let t = benchmark();
-        let (modal, fe) = modal_and_fe(&t, t.rail_modes, &grid(1100.0, 1.0));
+        let (modal, fe) = modal_and_fe(&t, t.rail_mode_count().unwrap(), &grid(1100.0, 1.0));
         let est = resonance_estimates(&t);
         println!("estimates [Hz]: {est:?}");
         println!(

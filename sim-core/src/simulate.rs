@@ -65,6 +65,16 @@ pub struct Summary {
     pub states: usize,
     /// The track model: "modal" or "fe".
     pub model: String,
+    /// Elastic rail modes per rail (the modal model; 0 for the FE model).
+    pub rail_modes: usize,
+    /// Elastic sleeper modes per sleeper (the modal model; 0 for the FE model).
+    pub sleeper_modes: usize,
+    /// The track's discretisation in words: the mode counts and their top frequencies, or the
+    /// FE mesh.
+    pub track_discretisation: String,
+    /// The time integrator that ran: "exponential", "tsit5" or "rk4" (modal), "hht-alpha"
+    /// (the FE model's fixed-step stepper).
+    pub integrator: String,
 }
 
 /// The recorded history (also streamed to `history.csv`).
@@ -113,6 +123,9 @@ fn run_modal(scenario: &Scenario, options: &RunOptions) -> Result<RunResult, Sim
     model.check_wheels_on_the_track(t1)?;
     std::fs::create_dir_all(&options.out).map_err(|e| SimError::io("creating", &options.out, e))?;
     let st = model.static_equilibrium()?;
+    let mut solver = scenario.solver.clone();
+    solver.method = resolved_method(&model, solver.method);
+    let track = &scenario.track;
     let mut rec = Recording::start(
         scenario,
         options,
@@ -121,14 +134,16 @@ fn run_modal(scenario: &Scenario, options: &RunOptions) -> Result<RunResult, Sim
             speed_m_s: model.speed_m_s(),
             states: model.dim(),
             model: "modal".into(),
+            rail_modes: track.rail_mode_count()?,
+            sleeper_modes: track.sleeper_mode_count()?,
+            track_discretisation: track.describe_modes()?,
+            integrator: solver.method.to_string(),
             ..Summary::default()
         },
         t1,
         dt,
     )?;
     let span = TimeSpan::new(0.0, t1, dt);
-    let mut solver = scenario.solver.clone();
-    solver.method = resolved_method(&model, solver.method);
     let started = Instant::now();
     let outcome = if solver.method == Method::Exponential {
         let mut observer = |m: &Model, t: f64, forces: &Forces| {
@@ -186,6 +201,11 @@ fn run_fe(scenario: &Scenario, options: &RunOptions) -> Result<RunResult, SimErr
             speed_m_s: sim.speed_m_s(),
             states: sim.states(),
             model: "fe".into(),
+            track_discretisation: format!(
+                "FE: {} rail elements per bay, {} elements per sleeper",
+                scenario.fe.elements_per_bay, scenario.fe.sleeper_elements
+            ),
+            integrator: "hht-alpha".into(),
             ..Summary::default()
         },
         t1,

@@ -13,8 +13,94 @@ use serde::{Deserialize, Serialize};
 use crate::ballast::BallastSettings;
 use crate::beam::BeamSection;
 use crate::railpad::RailpadSettings;
+use crate::rail_modes::{RailModes, MAX_ELASTIC_MODES};
 use crate::sleeper_modes::SleeperModes;
 use crate::SimError;
+
+/// Default `track.bandwidth_hz` (Hz): the rail and sleeper modes kept by `"auto"`. The
+/// convergence study of impact peaks (README, "Rail modes from a bandwidth";
+/// `scripts/mode_convergence.py`) puts every peak within 1 % of the converged value from here on.
+pub const DEFAULT_BANDWIDTH_HZ: f64 = 7000.0;
+
+/// Most elastic rail modes per rail a scenario may ask for (explicitly or through the
+/// bandwidth).
+pub const MAX_RAIL_MODES: usize = 2000;
+
+/// Most elastic sleeper modes `"auto"` keeps: the Euler sleeper's 12th mode is near 12 kHz,
+/// where its wavelength is comparable with the sleeper's depth and the model has no meaning.
+pub const MAX_AUTO_SLEEPER_MODES: usize = 12;
+
+/// A mode count: `"auto"` (from `track.bandwidth_hz`) or a number (TOML: `"auto"` or an
+/// integer).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ModeCount {
+    /// Every mode up to the bandwidth.
+    #[default]
+    Auto,
+    /// This many elastic modes.
+    Count(usize),
+}
+
+impl From<usize> for ModeCount {
+    fn from(n: usize) -> Self {
+        ModeCount::Count(n)
+    }
+}
+
+impl std::fmt::Display for ModeCount {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ModeCount::Auto => f.write_str("auto"),
+            ModeCount::Count(n) => write!(f, "{n}"),
+        }
+    }
+}
+
+impl std::str::FromStr for ModeCount {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s.trim().eq_ignore_ascii_case("auto") {
+            return Ok(ModeCount::Auto);
+        }
+        s.trim()
+            .parse::<usize>()
+            .map(ModeCount::Count)
+            .map_err(|_| format!("{s:?}: expected \"auto\" or a whole number of modes"))
+    }
+}
+
+impl Serialize for ModeCount {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            ModeCount::Auto => s.serialize_str("auto"),
+            ModeCount::Count(n) => s.serialize_u64(*n as u64),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for ModeCount {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = ModeCount;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("\"auto\" or a whole number of modes")
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<ModeCount, E> {
+                Ok(ModeCount::Count(v as usize))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<ModeCount, E> {
+                usize::try_from(v)
+                    .map(ModeCount::Count)
+                    .map_err(|_| E::custom(format!("{v}: a mode count cannot be negative")))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<ModeCount, E> {
+                v.parse().map_err(E::custom)
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
+}
 
 /// Track settings (scenario table `[track]`, with `[track.rail]`, `[track.sleeper]`,
 /// `[track.railpad]` and `[track.ballast]`). Every field has a documented default.
@@ -31,8 +117,13 @@ pub struct TrackSettings {
     pub rail_seat_m: f64,
     /// Rail section and material [default: Table 1].
     pub rail: BeamSection,
-    /// Elastic rail modes N_mr per rail, besides the two rigid-body modes [default: 90].
-    pub rail_modes: usize,
+    /// Elastic rail modes N_mr per rail, besides the two rigid-body modes [default: `"auto"`:
+    /// every mode up to `bandwidth_hz`; an explicit number is accepted].
+    pub rail_modes: ModeCount,
+    /// Bandwidth (Hz) the `"auto"` mode counts keep: every rail and sleeper mode with natural
+    /// frequency up to it [default: [`DEFAULT_BANDWIDTH_HZ`], from the convergence study of
+    /// impact peaks in the README, "Rail modes from a bandwidth"].
+    pub bandwidth_hz: f64,
     /// Add the static flexibility of the rail modes left out at each contact point, in series
     /// with the contact spring ([`crate::residual_flexibility`]) [default: true; false gives
     /// the paper's plain modal rail, which is a few per cent too stiff under a wheel].
@@ -44,9 +135,10 @@ pub struct TrackSettings {
     pub sleeper: BeamSection,
     /// Sleeper length L_s (m) [default: 2.36].
     pub sleeper_length_m: f64,
-    /// Elastic sleeper modes N_ms per sleeper, besides the two rigid-body modes [default: 5,
-    /// up to about 2.3 kHz; see [`crate::sleeper_modes`]].
-    pub sleeper_modes: usize,
+    /// Elastic sleeper modes N_ms per sleeper, besides the two rigid-body modes [default:
+    /// `"auto"`: every mode up to `bandwidth_hz`, at most [`MAX_AUTO_SLEEPER_MODES`]; see
+    /// [`crate::sleeper_modes`]].
+    pub sleeper_modes: ModeCount,
     /// Railpads [default: linear, Table 1].
     pub railpad: RailpadSettings,
     /// Ballast [default: linear Winkler, Table 1].
@@ -61,12 +153,13 @@ impl Default for TrackSettings {
             overhang_m: 0.0,
             rail_seat_m: 0.75,
             rail: BeamSection::paper_rail(),
-            rail_modes: crate::rail_modes::DEFAULT_RAIL_ELASTIC_MODES,
+            rail_modes: ModeCount::Auto,
+            bandwidth_hz: DEFAULT_BANDWIDTH_HZ,
             rail_static_correction: true,
             rail_damping_ratio: 0.0,
             sleeper: BeamSection::paper_sleeper(),
             sleeper_length_m: 2.36,
-            sleeper_modes: crate::sleeper_modes::DEFAULT_SLEEPER_ELASTIC_MODES,
+            sleeper_modes: ModeCount::Auto,
             railpad: RailpadSettings::default(),
             ballast: BallastSettings::default(),
         }
@@ -90,15 +183,96 @@ impl TrackSettings {
     }
 
     /// The sleeper modes of these settings: free-free Euler beams on the ballast's Winkler
-    /// foundation with `sleeper_modes` elastic modes ([`SleeperModes::new`]).
+    /// foundation with [`Self::sleeper_mode_count`] elastic modes ([`SleeperModes::new`]).
     pub fn sleeper_mode_set(&self) -> Result<SleeperModes, SimError> {
+        self.sleeper_modes_with(self.sleeper_mode_count()?)
+    }
+
+    fn sleeper_modes_with(&self, elastic_modes: usize) -> Result<SleeperModes, SimError> {
         SleeperModes::new(
             &self.sleeper,
             self.sleeper_length_m,
             self.ballast.stiffness_n_per_m2,
             self.ballast.damping_n_s_per_m2,
-            self.sleeper_modes,
+            elastic_modes,
         )
+    }
+
+    /// The elastic rail modes per rail these settings ask for: the explicit count, or for
+    /// `"auto"` the number of modes of the free-free rail of length L_r with natural frequency
+    /// up to `bandwidth_hz` (at least 1).
+    pub fn rail_mode_count(&self) -> Result<usize, SimError> {
+        match self.rail_modes {
+            ModeCount::Count(n) => Ok(n),
+            ModeCount::Auto => {
+                let omega_max = 2.0 * std::f64::consts::PI * self.bandwidth_hz;
+                // Frequencies grow with the index: grow the computed set until one lies above.
+                let mut n = 64;
+                loop {
+                    let modes = RailModes::new(&self.rail, self.rail_length_m(), n)?;
+                    let elastic = &modes.angular_frequencies()[2..];
+                    let below = elastic.iter().take_while(|&&w| w <= omega_max).count();
+                    if below < n {
+                        return Ok(below.max(1));
+                    }
+                    if n >= MAX_ELASTIC_MODES {
+                        return Err(SimError::invalid(
+                            "track.bandwidth_hz",
+                            format!(
+                                "{} Hz needs more than {MAX_ELASTIC_MODES} rail modes on this \
+                                 {:.1} m rail; lower it or give track.rail_modes",
+                                self.bandwidth_hz,
+                                self.rail_length_m()
+                            ),
+                        ));
+                    }
+                    n = (2 * n).min(MAX_ELASTIC_MODES);
+                }
+            }
+        }
+    }
+
+    /// The chosen mode counts and their top natural frequencies, for the console and the
+    /// summaries, e.g. "240 rail modes per rail (auto: up to 7000 Hz; top 6985 Hz), 9 sleeper
+    /// modes (auto; top 6120 Hz)".
+    pub fn describe_modes(&self) -> Result<String, SimError> {
+        let nr = self.rail_mode_count()?;
+        let rail = RailModes::new(&self.rail, self.rail_length_m(), nr)?;
+        let top_r = rail.angular_frequencies().last().copied().unwrap_or(0.0);
+        let ns = self.sleeper_mode_count()?;
+        let top_s = self
+            .sleeper_modes_with(ns)?
+            .angular_frequencies()
+            .last()
+            .copied()
+            .unwrap_or(0.0);
+        let how = |m: ModeCount| match m {
+            ModeCount::Auto => format!("auto: up to {} Hz; ", self.bandwidth_hz),
+            ModeCount::Count(_) => String::new(),
+        };
+        let hz = |w: f64| w / (2.0 * std::f64::consts::PI);
+        Ok(format!(
+            "{nr} rail modes per rail ({}top {:.0} Hz), {ns} sleeper modes ({}top {:.0} Hz)",
+            how(self.rail_modes),
+            hz(top_r),
+            how(self.sleeper_modes),
+            hz(top_s)
+        ))
+    }
+
+    /// The elastic sleeper modes per sleeper these settings ask for: the explicit count, or
+    /// for `"auto"` the number of modes with natural frequency up to `bandwidth_hz`, at most
+    /// [`MAX_AUTO_SLEEPER_MODES`].
+    pub fn sleeper_mode_count(&self) -> Result<usize, SimError> {
+        match self.sleeper_modes {
+            ModeCount::Count(n) => Ok(n),
+            ModeCount::Auto => {
+                let omega_max = 2.0 * std::f64::consts::PI * self.bandwidth_hz;
+                let modes = self.sleeper_modes_with(MAX_AUTO_SLEEPER_MODES)?;
+                let elastic = &modes.angular_frequencies()[2..];
+                Ok(elastic.iter().take_while(|&&w| w <= omega_max).count())
+            }
+        }
     }
 
     /// Lateral position y of rail `r` (0 = right, 1 = left) (m).
@@ -151,17 +325,41 @@ impl TrackSettings {
                 ),
             ));
         }
-        if !(1..=400).contains(&self.rail_modes) {
+        if let ModeCount::Count(n) = self.rail_modes {
+            if !(1..=MAX_RAIL_MODES).contains(&n) {
+                return Err(SimError::invalid(
+                    "track.rail_modes (--rail-modes)",
+                    format!("{n}; allowed 1 to {MAX_RAIL_MODES}, or \"auto\""),
+                ));
+            }
+        }
+        if let ModeCount::Count(n) = self.sleeper_modes {
+            if n > 40 {
+                return Err(SimError::invalid(
+                    "track.sleeper_modes (--sleeper-modes)",
+                    format!("{n}; allowed 0 to 40, or \"auto\""),
+                ));
+            }
+        }
+        let f = self.bandwidth_hz;
+        if !(100.0..=50_000.0).contains(&f) {
             return Err(SimError::invalid(
-                "track.rail_modes (--rail-modes)",
-                format!("{}; allowed 1 to 400", self.rail_modes),
+                "track.bandwidth_hz (--bandwidth-hz)",
+                format!("{f}; allowed 100 to 50000 Hz (default {DEFAULT_BANDWIDTH_HZ})"),
             ));
         }
-        if self.sleeper_modes > 40 {
-            return Err(SimError::invalid(
-                "track.sleeper_modes (--sleeper-modes)",
-                format!("{}; allowed 0 to 40", self.sleeper_modes),
-            ));
+        if let ModeCount::Auto = self.rail_modes {
+            let n = self.rail_mode_count()?;
+            if n > MAX_RAIL_MODES {
+                return Err(SimError::invalid(
+                    "track.bandwidth_hz (--bandwidth-hz)",
+                    format!(
+                        "{f} Hz keeps {n} rail modes on this {:.1} m rail; at most \
+                         {MAX_RAIL_MODES}: lower the bandwidth or shorten the track",
+                        self.rail_length_m()
+                    ),
+                ));
+            }
         }
         let z = self.rail_damping_ratio;
         if !(0.0..1.0).contains(&z) {

@@ -198,10 +198,12 @@ pub struct ModesNeeded {
     pub modes: usize,
     /// Criterion (18) with that many modes (%).
     pub criterion_pct: f64,
+    /// Natural frequency of the highest of those modes (Hz).
+    pub top_mode_hz: f64,
 }
 
 /// The header of `modes_needed.csv`.
-pub const MODES_NEEDED_CSV_HEADER: &str = "bays,rail_length_m,x_m,fmax_hz,rail_modes,criterion_pct";
+pub const MODES_NEEDED_CSV_HEADER: &str = "bays,rail_length_m,x_m,fmax_hz,rail_modes,criterion_pct,top_mode_hz";
 
 /// Write `rows` to `path` as CSV with the header [`MODES_NEEDED_CSV_HEADER`].
 pub fn write_csv(rows: &[ModesNeeded], path: &std::path::Path) -> Result<(), SimError> {
@@ -212,12 +214,19 @@ pub fn write_csv(rows: &[ModesNeeded], path: &std::path::Path) -> Result<(), Sim
     for r in rows {
         writeln!(
             w,
-            "{},{},{},{},{},{}",
-            r.bays, r.rail_length_m, r.x_m, r.fmax_hz, r.modes, r.criterion_pct
+            "{},{},{},{},{},{},{}",
+            r.bays, r.rail_length_m, r.x_m, r.fmax_hz, r.modes, r.criterion_pct, r.top_mode_hz
         )
         .map_err(io)?;
     }
     w.flush().map_err(io)
+}
+
+/// Natural frequency (Hz) of elastic rail mode `modes` of `track`.
+fn top_mode_hz(track: &TrackSettings, modes: usize) -> Result<f64, SimError> {
+    let rail = crate::rail_modes::RailModes::new(&track.rail, track.rail_length_m(), modes)?;
+    let w = rail.angular_frequencies().last().copied().unwrap_or(0.0);
+    Ok(w / (2.0 * std::f64::consts::PI))
 }
 
 /// The modal receptance at the study point of `track` with `modes` rail modes on `grid`.
@@ -279,6 +288,7 @@ pub fn modes_needed(
                 fmax_hz: fmax,
                 modes,
                 criterion_pct,
+                top_mode_hz: top_mode_hz(&track, modes)?,
             });
         }
     }

@@ -17,7 +17,7 @@ fn scenario_default_prints_the_benchmark_that_parses_back() {
     let parsed =
         sim_core::scenario::Scenario::from_toml(&stdout, std::path::Path::new("stdout")).unwrap();
     assert_eq!(parsed, sim_core::scenario::Scenario::benchmark());
-    assert!(stdout.contains("sleepers = 51") && stdout.contains("rail_modes = 90"));
+    assert!(stdout.contains("sleepers = 51") && stdout.contains("rail_modes = \"auto\""));
 }
 
 #[test]

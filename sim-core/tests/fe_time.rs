@@ -214,6 +214,84 @@ fn rounded_flat_peak_force_modal_vs_fe_at_50_kmh() {
     assert!((pm / pf - 1.0).abs() < 0.02, "modal {pm} N vs FE {pf} N");
 }
 
+/// The benchmark's flat moved to strike at `phase` of the bay after sleeper 25 (16.25 m; 0 is
+/// over the sleeper, 0.5 mid-bay), of `kind` (a fresh flat: the paper's 92.7 mm chord), Hertz
+/// contact, at `speed_kmh`: one passage, as [`rounded_flat`].
+fn strike(phase: f64, speed_kmh: f64, kind: FlatKind) -> Scenario {
+    let mut s = rounded_flat(speed_kmh);
+    let x = 16.25 + phase * s.track.sleeper_spacing_m;
+    let flat = &mut s.irregularity.flat;
+    flat.position_m = x;
+    flat.kind = kind;
+    if kind == FlatKind::Fresh {
+        flat.length_m = Some(0.0927);
+        flat.depth_m = None;
+    }
+    s.run.start_m = Some(x - 0.35);
+    s.run.to_m = Some(x + 0.35);
+    s
+}
+
+/// Modal at the defaults (rail and sleeper modes up to 7 kHz, the exponential integrator)
+/// against FE over the cases; returns the largest |modal/FE − 1|.
+fn defaults_against_fe(cases: &[(f64, f64, FlatKind)]) -> f64 {
+    let mut worst = 0.0f64;
+    for &(phase, speed, kind) in cases {
+        let s = strike(phase, speed, kind);
+        let name = format!("strike-{phase}-{speed}-{kind:?}");
+        let modal = run_with(&s, TrackModel::Modal, &format!("{name}-modal"));
+        let fe = run_with(&s, TrackModel::Fe, &format!("{name}-fe"));
+        let (pm, pf) = (peak(&modal), peak(&fe));
+        let dev = pm / pf - 1.0;
+        println!(
+            "{kind:?} flat, {phase} bay, {speed} km/h: modal {:.2} kN ({}; {} steps, {:.2} s), \
+             FE {:.2} kN ({:.2} s): {:+.2} %",
+            pm * 1e-3,
+            modal.summary.track_discretisation,
+            modal.summary.steps,
+            modal.summary.wall_time_s,
+            pf * 1e-3,
+            fe.summary.wall_time_s,
+            100.0 * dev
+        );
+        worst = worst.max(dev.abs());
+    }
+    worst
+}
+
+/// SPEC §7 at the defaults, not at one point: the rounded flat striking over a sleeper and
+/// mid-bay, at 50 and 150 km/h, peak contact force within 2 % of the FE reference (the
+/// 90-mode modal model of the paper missed the mid-bay strike at 100 km/h by +6.7 %).
+#[test]
+fn defaults_match_fe_over_a_sleeper_and_mid_bay() {
+    let cases = [
+        (0.0, 50.0, FlatKind::Rounded),
+        (0.5, 50.0, FlatKind::Rounded),
+        (0.0, 150.0, FlatKind::Rounded),
+        (0.5, 150.0, FlatKind::Rounded),
+    ];
+    let worst = defaults_against_fe(&cases);
+    assert!(worst < 0.02, "worst modal/FE deviation {:.2} %", 100.0 * worst);
+}
+
+/// The whole sweep: strikes over a sleeper, a quarter bay and mid-bay; 30 to 150 km/h; rounded
+/// and fresh flats. About 5 minutes:
+/// `cargo test -p sim-core --release --test fe_time -- --ignored --nocapture over_the_strike`.
+#[test]
+#[ignore = "about 5 min: the full strike x speed x flat sweep against FE"]
+fn defaults_match_fe_over_the_strike_speed_flat_sweep() {
+    let mut cases = Vec::new();
+    for kind in [FlatKind::Rounded, FlatKind::Fresh] {
+        for phase in [0.0, 0.25, 0.5] {
+            for speed in [30.0, 50.0, 70.0, 100.0, 150.0] {
+                cases.push((phase, speed, kind));
+            }
+        }
+    }
+    let worst = defaults_against_fe(&cases);
+    assert!(worst < 0.02, "worst modal/FE deviation {:.2} %", 100.0 * worst);
+}
+
 /// `railmodal simulate --model fe` writes the contract's history columns and summary keys.
 #[test]
 fn cli_model_fe_writes_the_contract_outputs() {

@@ -42,7 +42,7 @@ fn benchmark() -> Scenario {
 fn reduced(sleepers: usize, rail_modes: usize) -> Scenario {
     let mut s = benchmark();
     s.track.sleepers = sleepers;
-    s.track.rail_modes = rail_modes;
+    s.track.rail_modes = rail_modes.into();
     s.output.rail_seat_sleepers = vec![sleepers / 2 + 1];
     s
 }

@@ -919,7 +919,7 @@ mod tests {
         sc.track = track.clone();
         sc.irregularity.flat.kind = crate::irregularity::FlatKind::None;
         sc.run.start_m = Some(x);
-        sc.track.rail_modes = rail_modes;
+        sc.track.rail_modes = rail_modes.into();
         let mut m = crate::model::Model::new(&sc).unwrap();
         let st = m.static_equilibrium().unwrap();
         let f = &st.forces;
@@ -954,7 +954,7 @@ mod tests {
     fn compare_modal_with_fe(name: &str, x: f64) -> f64 {
         let t = TrackSettings::default();
         let fe = TrackFe::new(&t, DEFAULT_ELEMENTS_PER_BAY).unwrap();
-        let wheels = modal_static(x, t.rail_modes);
+        let wheels = modal_static(x, t.rail_mode_count().unwrap());
         let w_fe = fe_under_wheels(&fe, &wheels);
         let mut worst = 0.0f64;
         for (k, (&(r, xc, f, v), &u)) in wheels.iter().zip(&w_fe).enumerate() {
@@ -1086,7 +1086,7 @@ mod tests {
         let fe = TrackFe::new(&euler, DEFAULT_ELEMENTS_PER_BAY).unwrap();
         for ns in [5, 7, 20, 40] {
             let mut t = euler.clone();
-            t.sleeper_modes = ns;
+            t.sleeper_modes = ns.into();
             let (wheels, _) = modal_static_on(&t, x, 174);
             let u = fe_under_wheels(&fe, &wheels)[0];
             println!(

@@ -387,7 +387,8 @@ impl fmt::Display for Method {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SolverSettings {
-    /// Integration method. Default `tsit5`.
+    /// Integration method. Default `auto`: `exponential` for a linear track (linear railpads
+    /// and ballast), else `tsit5`.
     pub method: Method,
     /// Relative tolerance (tsit5). Default 1e-6: contact forces to about 1e-5 relative on the
     /// benchmark. Allowed: 1e-13 ≤ rtol ≤ 0.1.
@@ -494,7 +495,7 @@ impl ExponentialSettings {
 impl Default for SolverSettings {
     fn default() -> Self {
         SolverSettings {
-            method: Method::Tsit5,
+            method: Method::Auto,
             rtol: 1e-6,
             atol: 1e-9,
             max_step_s: 2e-4,

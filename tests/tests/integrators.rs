@@ -1,0 +1,272 @@
+//! End to end: the exponential collocation integrator (`sim_core::exponential`, the default for
+//! linear tracks) against the explicit Tsit5 at a tight tolerance (a converged reference of the
+//! same modal model), across the parameter space: flats striking over a sleeper and mid-bay,
+//! slow and fast, rounded and fresh, one wheel and both, wheelset and car.
+//!
+//! | test | truth |
+//! | --- | --- |
+//! | `exponential_matches_tight_tsit5_across_strikes_speeds_and_flats` | peak and history within 0.1 % / 0.5 % of the peak |
+//! | `exponential_matches_tight_tsit5_for_the_car` | the same for the car's four wheels |
+//! | `exponential_follows_a_corrugated_rail_as_tight_tsit5_does` | steady ripple within 0.5 % of P0 |
+//! | `nonlinear_pads_run_with_tsit5_under_auto_and_are_refused_by_exponential` | the method's limit |
+//! | `long_run_on_a_corrugated_rail_is_stable_and_bounded` (ignored, ~1 min) | 10 s at the defaults: bounded, mean P0 |
+//!
+//! The tracks are shortened and their rail modes fixed at the benchmark's modal density (about
+//! three modes per metre) so that the tight Tsit5 reference stays cheap; the integrators do not
+//! depend on the track's size. Each test prints what it measured (`-- --nocapture`).
+
+use railmodal_e2e::scratch_dir;
+use sim_core::integrate::Method;
+use sim_core::irregularity::{CorrugationSettings, FlatKind, WheelSelection};
+use sim_core::railpad::RailpadLaw;
+use sim_core::scenario::Scenario;
+use sim_core::simulate::{run, RunOptions, RunResult};
+use sim_core::vehicle::VehicleKind;
+
+/// The benchmark on `sleepers` sleepers with `rail_modes` rail modes, no plots, samples at
+/// 100 kHz (so that sampling the peak costs less than 0.1 %).
+fn short_track(sleepers: usize, rail_modes: usize) -> Scenario {
+    let mut s = Scenario::benchmark();
+    s.output.plots = false;
+    s.track.sleepers = sleepers;
+    s.track.rail_modes = rail_modes.into();
+    s.track.sleeper_modes = 5.into();
+    s.output.rail_seat_sleepers = vec![sleepers / 2 + 1];
+    s.run.output_rate_hz = 100e3;
+    s
+}
+
+/// One passage of a flat on the first wheelset striking at `phase` of the bay after sleeper
+/// `sleeper` (0-based): from 0.35 m before the flat's centre to 0.25 m after it.
+fn strike(s: &mut Scenario, sleeper: usize, phase: f64, speed_kmh: f64, kind: FlatKind) {
+    let x = s.track.sleeper_x_m(sleeper) + phase * s.track.sleeper_spacing_m;
+    let flat = &mut s.irregularity.flat;
+    flat.kind = kind;
+    flat.position_m = x;
+    if kind == FlatKind::Fresh {
+        flat.length_m = Some(0.0927);
+        flat.depth_m = None;
+    }
+    s.run.speed_kmh = speed_kmh;
+    s.run.start_m = Some(x - 0.35);
+    s.run.to_m = Some(x + 0.25);
+}
+
+fn run_with(s: &Scenario, method: Method, name: &str) -> RunResult {
+    let mut s = s.clone();
+    s.solver.method = method;
+    if method == Method::Tsit5 {
+        s.solver.rtol = 1e-9;
+        s.solver.atol = 1e-12;
+    }
+    let out = scratch_dir(name);
+    let r = run(
+        &s,
+        &RunOptions {
+            out: out.clone(),
+            progress: false,
+        },
+    )
+    .expect("the run finishes");
+    let _ = std::fs::remove_dir_all(&out);
+    r
+}
+
+/// (largest relative peak difference over the wheels, largest |ΔF| over every sample and wheel
+/// relative to the largest peak) of `a` against the reference `b`.
+fn compare(a: &RunResult, b: &RunResult) -> (f64, f64) {
+    let nw = b.summary.peak_contact_force_n.len();
+    let top = b.summary.peak_contact_force_n.iter().fold(0.0f64, |m, &p| m.max(p));
+    let mut peak = 0.0f64;
+    let mut history = 0.0f64;
+    for w in 0..nw {
+        let (pa, pb) = (a.summary.peak_contact_force_n[w], b.summary.peak_contact_force_n[w]);
+        peak = peak.max((pa / pb - 1.0).abs());
+        let col = format!("force_n_{}", w + 1);
+        let (fa, fb) = (a.history.column(&col).unwrap(), b.history.column(&col).unwrap());
+        assert_eq!(fa.len(), fb.len(), "the same samples");
+        for (x, y) in fa.iter().zip(&fb) {
+            history = history.max((x - y).abs() / top);
+        }
+    }
+    (peak, history)
+}
+
+/// Run `s` with both integrators, print and return the comparison.
+fn exponential_vs_tsit5(s: &Scenario, label: &str) -> (f64, f64) {
+    let exp = run_with(s, Method::Exponential, "exp");
+    let reference = run_with(s, Method::Tsit5, "tsit5");
+    let (peak, history) = compare(&exp, &reference);
+    println!(
+        "{label}: peak {:.2} kN (Tsit5 1e-9: {:.2} kN), peak diff {:.4} %, largest |dF| {:.4} % \
+         of the peak; steps exponential {} (wall {:.2} s), Tsit5 {} (wall {:.2} s)",
+        exp.summary.peak_contact_force_n[0] * 1e-3,
+        reference.summary.peak_contact_force_n[0] * 1e-3,
+        100.0 * peak,
+        100.0 * history,
+        exp.summary.steps,
+        exp.summary.wall_time_s,
+        reference.summary.steps,
+        reference.summary.wall_time_s
+    );
+    (peak, history)
+}
+
+/// The exponential integrator at its defaults reproduces the converged Tsit5 run on impacts:
+/// peaks within 0.1 %, every sample within 0.5 % of the peak; over a sleeper and mid-bay, at
+/// 50 and 150 km/h, rounded flat on one wheel and fresh flats on both (Hertz contact).
+#[test]
+fn exponential_matches_tight_tsit5_across_strikes_speeds_and_flats() {
+    let cases = [
+        (0.0, 50.0, FlatKind::Rounded, WheelSelection::First),
+        (0.5, 150.0, FlatKind::Rounded, WheelSelection::First),
+        (0.5, 50.0, FlatKind::Fresh, WheelSelection::All),
+        (0.0, 150.0, FlatKind::Fresh, WheelSelection::All),
+    ];
+    for (phase, speed, kind, wheels) in cases {
+        let mut s = short_track(21, 40);
+        strike(&mut s, 8, phase, speed, kind);
+        s.irregularity.flat.wheels = wheels.clone();
+        let (peak, history) =
+            exponential_vs_tsit5(&s, &format!("{kind:?} flat, {phase} bay, {speed} km/h, {wheels:?}"));
+        assert!(peak < 1e-3, "peak differs by {:.4} %", 100.0 * peak);
+        assert!(history < 5e-3, "history differs by {:.4} % of the peak", 100.0 * history);
+    }
+}
+
+/// The same for the car (four wheels, the bogies and the car body in the coupling): the flat on
+/// wheel 1 striking a quarter bay past a sleeper at 100 km/h.
+#[test]
+fn exponential_matches_tight_tsit5_for_the_car() {
+    let mut s = short_track(41, 80);
+    s.vehicle.kind = VehicleKind::Car;
+    strike(&mut s, 37, 0.25, 100.0, FlatKind::Rounded);
+    let (peak, history) = exponential_vs_tsit5(&s, "car, rounded flat, 0.25 bay, 100 km/h");
+    assert!(peak < 1e-3, "peak differs by {:.4} %", 100.0 * peak);
+    assert!(history < 5e-3, "history differs by {:.4} % of the peak", 100.0 * history);
+}
+
+/// A corrugated rail (40 mm, 20 µm) at 50 km/h, no flat: a forced steady ripple at
+/// V/λ = 347 Hz over many wavelengths; the two integrators agree on every sample within 0.5 %
+/// of the static load.
+#[test]
+fn exponential_follows_a_corrugated_rail_as_tight_tsit5_does() {
+    let mut s = short_track(21, 40);
+    s.irregularity.flat.kind = FlatKind::None;
+    s.irregularity.corrugation = vec![CorrugationSettings {
+        wavelength_m: 0.04,
+        amplitude_m: 20e-6,
+        from_m: 4.0,
+        to_m: 9.0,
+        ..CorrugationSettings::default()
+    }];
+    s.run.speed_kmh = 50.0;
+    s.run.start_m = Some(3.8);
+    s.run.to_m = Some(8.8);
+    s.run.output_rate_hz = 20e3;
+    let exp = run_with(&s, Method::Exponential, "corr-exp");
+    let reference = run_with(&s, Method::Tsit5, "corr-tsit5");
+    let p0 = s.vehicle.static_wheel_load_n;
+    let (fa, fb) = (
+        exp.history.column("force_n_1").unwrap(),
+        reference.history.column("force_n_1").unwrap(),
+    );
+    let worst = fa.iter().zip(&fb).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    let swing = fb.iter().fold(0.0f64, |m, f| m.max((f - p0).abs()));
+    println!(
+        "corrugation at 50 km/h over 5 m: ripple ±{:.1} % of P0; largest |dF| {:.4} % of P0; \
+         steps exponential {}, Tsit5 {}",
+        100.0 * swing / p0,
+        100.0 * worst / p0,
+        exp.summary.steps,
+        reference.summary.steps
+    );
+    assert!(swing > 0.05 * p0, "the corrugation excites the contact: {swing} N");
+    assert!(worst < 5e-3 * p0, "largest difference {worst} N");
+}
+
+/// The exponential integrator needs linear couplings: with tension-less railpads `auto` runs
+/// Tsit5, and an explicit `exponential` is refused naming the key.
+#[test]
+fn nonlinear_pads_run_with_tsit5_under_auto_and_are_refused_by_exponential() {
+    let mut s = short_track(21, 40);
+    s.track.railpad.law = RailpadLaw::TensionLess;
+    s.track.rail_static_correction = false;
+    s.irregularity.flat.kind = FlatKind::None;
+    s.run.start_m = Some(5.0);
+    s.run.to_m = Some(5.3);
+    s.solver.method = Method::Auto;
+    let out = scratch_dir("auto-nonlinear");
+    let r = run(
+        &s,
+        &RunOptions {
+            out: out.clone(),
+            progress: false,
+        },
+    )
+    .expect("auto runs");
+    assert_eq!(r.summary.integrator, "tsit5");
+    s.solver.method = Method::Exponential;
+    let e = run(
+        &s,
+        &RunOptions {
+            out: out.clone(),
+            progress: false,
+        },
+    )
+    .unwrap_err()
+    .to_string();
+    let _ = std::fs::remove_dir_all(&out);
+    assert!(e.contains("track.railpad.law"), "{e}");
+}
+
+/// A long run at the defaults (the benchmark track's rail and sleeper modes up to 7 kHz, the
+/// exponential integrator): 10 s over a corrugated rail (50 mm, 30 µm, the whole track) at
+/// 10 km/h. Stable and bounded: it finishes, and the contact force stays within P0 ± 50 %
+/// with its mean within 1 % of P0 (the corrugation's forced ripple, no drift).
+#[test]
+#[ignore = "about a minute: cargo test -p railmodal-e2e --release --test integrators -- --ignored long_run"]
+fn long_run_on_a_corrugated_rail_is_stable_and_bounded() {
+    let mut s = Scenario::benchmark();
+    s.output.plots = false;
+    s.irregularity.flat.kind = FlatKind::None;
+    s.irregularity.corrugation = vec![CorrugationSettings {
+        wavelength_m: 0.05,
+        amplitude_m: 30e-6,
+        from_m: 0.0,
+        to_m: 32.5,
+        ..CorrugationSettings::default()
+    }];
+    s.run.speed_kmh = 10.0;
+    s.run.start_m = None;
+    s.run.to_m = None;
+    s.run.duration_s = Some(10.0);
+    s.run.output_rate_hz = 2e3;
+    let out = scratch_dir("long-run");
+    let r = run(
+        &s,
+        &RunOptions {
+            out: out.clone(),
+            progress: false,
+        },
+    )
+    .expect("the long run finishes");
+    let _ = std::fs::remove_dir_all(&out);
+    let p0 = s.vehicle.static_wheel_load_n;
+    let f = r.history.column("force_n_1").unwrap();
+    let mean = f.iter().sum::<f64>() / f.len() as f64;
+    let (lo, hi) = f.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+    println!(
+        "10 s at 10 km/h on corrugation: {} steps in {:.1} s wall ({}); F in [{:.3}, {:.3}] P0, \
+         mean {:+.3} %",
+        r.summary.steps,
+        r.summary.wall_time_s,
+        r.summary.track_discretisation,
+        lo / p0,
+        hi / p0,
+        100.0 * (mean / p0 - 1.0)
+    );
+    assert_eq!(r.summary.status, "finished");
+    assert!(lo > 0.5 * p0 && hi < 1.5 * p0, "F in [{lo}, {hi}] N");
+    assert!((mean / p0 - 1.0).abs() < 0.01, "mean {mean} N");
+}
