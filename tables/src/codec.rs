@@ -191,8 +191,9 @@ pub fn decode(bytes: &[u8]) -> Result<ContactTable, TableError> {
     Ok(table)
 }
 
-/// Check the header of a table file and return its payload.
-fn check_header(bytes: &[u8]) -> Result<&[u8], TableError> {
+/// Check the magic bytes and the version of a table file's header (at least
+/// [`HEADER_LEN`] bytes) and return the payload length it declares.
+fn check_magic_and_version(bytes: &[u8]) -> Result<u64, TableError> {
     if bytes.len() < HEADER_LEN {
         return Err(short_header(bytes));
     }
@@ -209,7 +210,12 @@ fn check_header(bytes: &[u8]) -> Result<&[u8], TableError> {
     if version == 0 {
         return Err(TableError::ZeroVersion);
     }
-    let declared = u64::from_le_bytes(array(&bytes[12..20]));
+    Ok(u64::from_le_bytes(array(&bytes[12..20])))
+}
+
+/// Check the header of a table file and return its payload.
+fn check_header(bytes: &[u8]) -> Result<&[u8], TableError> {
+    let declared = check_magic_and_version(bytes)?;
     let stored_crc = u32::from_le_bytes(array(&bytes[20..24]));
     let payload = &bytes[HEADER_LEN..];
     let available = payload.len() as u64;
@@ -266,9 +272,10 @@ fn array<const N: usize>(bytes: &[u8]) -> [u8; N] {
     a
 }
 
-/// Validate `table` and write it to `path` atomically: the bytes go to `path.tmp` in the same
-/// directory, are flushed to disk, and the file is then renamed over `path`, so that `path`
-/// always holds either the old table or the complete new one.
+/// Validate `table` and write it to `path` atomically: the bytes go to a temporary file of a
+/// name unique to this process and call (see [`temporary_path`]) in the same directory, are
+/// flushed to disk, and the file is then renamed over `path`, so that `path` always holds
+/// either the old table or the complete new one, never a mixture of two writers' bytes.
 pub fn write_file(path: impl AsRef<Path>, table: &ContactTable) -> Result<(), TableError> {
     let path = path.as_ref();
     table.validate()?;
@@ -276,25 +283,109 @@ pub fn write_file(path: impl AsRef<Path>, table: &ContactTable) -> Result<(), Ta
 }
 
 /// Read, check and decode a table file (at most [`MAX_FILE_BYTES`]).
+///
+/// The 24-byte header is read and checked first, and then only the payload length it
+/// declares (plus one byte, to detect trailing data): a file that is not a table, or a
+/// device such as `/dev/zero`, is refused after 24 bytes.
 pub fn read_file(path: impl AsRef<Path>) -> Result<ContactTable, TableError> {
     let path = path.as_ref();
-    let bytes = read_bounded(path)?;
+    let bytes = read_table_bytes(path)?;
     decode(&bytes).map_err(|e| e.in_file(path))
 }
 
-/// `path` with `.tmp` appended to its file name.
-fn tmp_path(path: &Path) -> PathBuf {
-    let mut name = path.file_name().unwrap_or_default().to_os_string();
-    name.push(".tmp");
+/// The CRC32 of a table's payload: the checksum its file header records (the encoding is
+/// deterministic, so this identifies the table's contents). Simulators record it with their
+/// results.
+pub fn payload_crc32(table: &ContactTable) -> u32 {
+    crc32fast::hash(&encode_value(table))
+}
+
+/// A temporary file name next to `path`, unique to this process and call:
+/// `.NAME.PID-NANOS-N.tmp`. Two writers of one file never share a temporary file.
+pub fn temporary_path(path: &Path) -> PathBuf {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static CALLS: AtomicU64 = AtomicU64::new(0);
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.subsec_nanos());
+    let mut name = std::ffi::OsString::from(".");
+    name.push(path.file_name().unwrap_or_default());
+    name.push(format!(
+        ".{}-{nanos:09}-{}.tmp",
+        std::process::id(),
+        CALLS.fetch_add(1, Ordering::Relaxed)
+    ));
     path.with_file_name(name)
 }
 
-/// Write `bytes` to `path.tmp`, fsync, rename to `path`, fsync the directory (where the
-/// platform allows). The temporary file is removed if anything fails.
+/// Remove the temporary files of `path` ([`temporary_path`]) that processes which no longer
+/// run left behind (a writer killed between creating and renaming its temporary file).
+/// Returns how many were removed. Where the running processes cannot be listed (no `/proc`),
+/// nothing is removed. Call it only while holding the right to write `path` (contact-precompute
+/// holds its lock).
+pub fn remove_stale_temporaries(path: &Path) -> usize {
+    let Some(name) = path.file_name() else {
+        return 0;
+    };
+    let proc_fs = Path::new("/proc/self").exists();
+    if !proc_fs {
+        return 0;
+    }
+    let prefix = format!(".{}.", name.to_string_lossy());
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let Ok(entries) = fs::read_dir(dir) else {
+        return 0;
+    };
+    let mut removed = 0;
+    for entry in entries.flatten() {
+        let file = entry.file_name().to_string_lossy().into_owned();
+        let Some(rest) = file
+            .strip_prefix(&prefix)
+            .and_then(|r| r.strip_suffix(".tmp"))
+        else {
+            continue;
+        };
+        // rest is PID-NANOS-N (exactly; a longer name belongs to another file's temporary).
+        let fields: Vec<&str> = rest.split('-').collect();
+        let [pid, nanos, n] = fields[..] else {
+            continue;
+        };
+        let (Ok(pid), true, true) = (
+            pid.parse::<u32>(),
+            nanos.bytes().all(|b| b.is_ascii_digit()),
+            n.bytes().all(|b| b.is_ascii_digit()),
+        ) else {
+            continue;
+        };
+        let alive = pid == std::process::id() || Path::new(&format!("/proc/{pid}")).exists();
+        if !alive && fs::remove_file(entry.path()).is_ok() {
+            removed += 1;
+        }
+    }
+    removed
+}
+
+/// Write `bytes` to a unique temporary file ([`temporary_path`]), fsync, rename to `path`,
+/// fsync the directory (where the platform allows). The temporary file is removed if
+/// anything fails.
 fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), TableError> {
-    let tmp = tmp_path(path);
+    if path.is_dir() {
+        return Err(TableError::io(
+            "write",
+            path,
+            std::io::Error::other("it is a directory; give a file name"),
+        ));
+    }
+    let tmp = temporary_path(path);
     let result = (|| {
-        let mut file = File::create(&tmp).map_err(|e| TableError::io("create", &tmp, e))?;
+        let mut file = OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+            .map_err(|e| TableError::io("create", &tmp, e))?;
         file.write_all(bytes)
             .map_err(|e| TableError::io("write", &tmp, e))?;
         file.sync_all()
@@ -320,28 +411,85 @@ fn sync_parent_dir(path: &Path) {
     }
 }
 
-/// Read a whole file, refusing files larger than [`MAX_FILE_BYTES`].
-fn read_bounded(path: &Path) -> Result<Vec<u8>, TableError> {
+/// Open `path` for reading, refusing a regular file larger than [`MAX_FILE_BYTES`]; also
+/// returns the size of a regular file.
+fn open_bounded(path: &Path) -> Result<(File, Option<u64>), TableError> {
     let file = File::open(path).map_err(|e| TableError::io("open", path, e))?;
-    let size = file
+    let meta = file
         .metadata()
-        .map_err(|e| TableError::io("inspect", path, e))?
-        .len();
-    let too_large = |size| TableError::TooLarge {
+        .map_err(|e| TableError::io("inspect", path, e))?;
+    if meta.is_dir() {
+        return Err(TableError::io(
+            "read",
+            path,
+            std::io::Error::other("it is a directory, not a file"),
+        ));
+    }
+    let size = meta.is_file().then_some(meta.len());
+    if let Some(size) = size.filter(|&s| s > MAX_FILE_BYTES) {
+        return Err(too_large(path, size));
+    }
+    Ok((file, size))
+}
+
+fn too_large(path: &Path, size: u64) -> TableError {
+    TableError::TooLarge {
         path: path.to_path_buf(),
         size,
         limit: MAX_FILE_BYTES,
-    };
-    if size > MAX_FILE_BYTES {
-        return Err(too_large(size));
     }
-    let mut bytes = Vec::with_capacity(size as usize);
-    // `take` guards against a file that grows while it is read.
-    file.take(MAX_FILE_BYTES + 1)
-        .read_to_end(&mut bytes)
+}
+
+/// Append at most `limit` bytes of `reader` to `bytes`.
+fn read_at_most(
+    reader: &mut impl Read,
+    limit: u64,
+    bytes: &mut Vec<u8>,
+    path: &Path,
+) -> Result<(), TableError> {
+    reader
+        .take(limit)
+        .read_to_end(bytes)
         .map_err(|e| TableError::io("read", path, e))?;
+    Ok(())
+}
+
+/// The bytes of a table file: the header, then at most the declared payload and one byte
+/// more. Errors of the header itself are left to [`decode`], which sees the same bytes.
+fn read_table_bytes(path: &Path) -> Result<Vec<u8>, TableError> {
+    let (mut file, size) = open_bounded(path)?;
+    let mut bytes = Vec::with_capacity(HEADER_LEN);
+    read_at_most(&mut file, HEADER_LEN as u64, &mut bytes, path)?;
+    let Ok(declared) = check_magic_and_version(&bytes) else {
+        return Ok(bytes);
+    };
+    let want = declared.min(MAX_FILE_BYTES);
+    if let Some(size) = size {
+        bytes.reserve(want.min(size) as usize);
+    }
+    read_at_most(&mut file, want.saturating_add(1), &mut bytes, path)?;
+    let payload = (bytes.len() - HEADER_LEN) as u64;
+    if payload > declared {
+        // One byte more than declared was read; a regular file says how many there are.
+        let extra = size.map_or(payload - declared, |s| s - HEADER_LEN as u64 - declared);
+        return Err(TableError::TrailingBytes { declared, extra }.in_file(path));
+    }
+    Ok(bytes)
+}
+
+/// The bytes of a record log: the magic bytes first, and the rest (at most
+/// [`MAX_FILE_BYTES`]) only if they match.
+fn read_log_bytes(path: &Path) -> Result<Vec<u8>, TableError> {
+    let (mut file, size) = open_bounded(path)?;
+    let mut bytes = Vec::with_capacity(size.unwrap_or(0) as usize);
+    read_at_most(&mut file, RECORD_LOG_MAGIC.len() as u64, &mut bytes, path)?;
+    if bytes[..] != RECORD_LOG_MAGIC[..] {
+        return Ok(bytes);
+    }
+    // `take` also guards against a file that grows while it is read.
+    read_at_most(&mut file, MAX_FILE_BYTES, &mut bytes, path)?;
     if bytes.len() as u64 > MAX_FILE_BYTES {
-        return Err(too_large(bytes.len() as u64));
+        return Err(too_large(path, bytes.len() as u64));
     }
     Ok(bytes)
 }
@@ -398,19 +546,14 @@ impl RecordLog {
         header: &impl Serialize,
         records: &[R],
     ) -> Result<(), TableError> {
-        let mut bytes = RECORD_LOG_MAGIC.to_vec();
-        bytes.extend_from_slice(&frame(header)?);
-        for record in records {
-            bytes.extend_from_slice(&frame(record)?);
-        }
-        write_atomically(path.as_ref(), &bytes)
+        write_atomically(path.as_ref(), &Self::encode(header, records)?)
     }
 
     /// Open an existing log for appending, first cutting off an incomplete last record.
     /// Record types are not checked here; [`RecordLog::read`] checks them.
     pub fn open_append(path: impl AsRef<Path>) -> Result<Self, TableError> {
         let path = path.as_ref();
-        let bytes = read_bounded(path)?;
+        let bytes = read_log_bytes(path)?;
         let scan = scan_log(&bytes).map_err(|e| e.in_file(path))?;
         if scan.tail != TailStatus::Complete {
             let file = OpenOptions::new()
@@ -474,8 +617,29 @@ impl RecordLog {
         path: impl AsRef<Path>,
     ) -> Result<(H, Vec<R>, TailStatus), TableError> {
         let path = path.as_ref();
-        let bytes = read_bounded(path)?;
+        let bytes = read_log_bytes(path)?;
         decode_log(&bytes).map_err(|e| e.in_file(path))
+    }
+
+    /// [`RecordLog::read`] of a log held in memory (the bytes of a whole file).
+    pub fn decode<H: DeserializeOwned, R: DeserializeOwned>(
+        bytes: &[u8],
+    ) -> Result<(H, Vec<R>, TailStatus), TableError> {
+        decode_log(bytes)
+    }
+
+    /// The bytes of a log holding `header` and `records`, as [`RecordLog::write_complete`]
+    /// writes them.
+    pub fn encode<R: Serialize>(
+        header: &impl Serialize,
+        records: &[R],
+    ) -> Result<Vec<u8>, TableError> {
+        let mut bytes = RECORD_LOG_MAGIC.to_vec();
+        bytes.extend_from_slice(&frame(header)?);
+        for record in records {
+            bytes.extend_from_slice(&frame(record)?);
+        }
+        Ok(bytes)
     }
 }
 
@@ -959,7 +1123,15 @@ mod tests {
         write_file(&path, &table).unwrap();
         write_file(&path, &table).unwrap(); // replacing an existing file works too
         assert_eq!(read_file(&path).unwrap(), table);
-        assert!(!dir.path().join("t.rmct.tmp").exists());
+        let names: Vec<_> = fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(
+            names,
+            [std::ffi::OsString::from("t.rmct")],
+            "no temporary left"
+        );
     }
 
     #[test]
@@ -974,6 +1146,88 @@ mod tests {
         let err = read_file(&missing).unwrap_err();
         assert!(matches!(err, TableError::Io { .. }));
         assert!(err.to_string().contains("missing.rmct"), "{err}");
+    }
+
+    #[test]
+    fn a_device_or_a_huge_length_claim_is_refused_after_the_header() {
+        // /dev/zero never ends: the 24 zero bytes of its "header" are not the magic.
+        if Path::new("/dev/zero").exists() {
+            let err = read_file("/dev/zero").unwrap_err();
+            assert!(
+                matches!(err.without_path(), TableError::BadMagic { .. }),
+                "{err}"
+            );
+            let err = RecordLog::read::<String, String>("/dev/zero").unwrap_err();
+            assert!(
+                matches!(err.without_path(), TableError::BadMagic { .. }),
+                "{err}"
+            );
+        }
+        // A valid header that claims 2^62 payload bytes, followed by a few: truncated, read
+        // without allocating the claim.
+        let dir = TempDir::new("codec-claim");
+        let path = dir.path().join("claim.rmct");
+        let mut bytes = encoded();
+        bytes[12..20].copy_from_slice(&(1u64 << 62).to_le_bytes());
+        fs::write(&path, &bytes).unwrap();
+        let err = read_file(&path).unwrap_err();
+        assert!(
+            matches!(err.without_path(), TableError::Truncated { .. }),
+            "{err}"
+        );
+        // Trailing bytes of a file are counted exactly.
+        let mut bytes = encoded();
+        bytes.extend_from_slice(&[7; 5]);
+        fs::write(&path, &bytes).unwrap();
+        let err = read_file(&path).unwrap_err();
+        assert!(
+            matches!(
+                err.without_path(),
+                TableError::TrailingBytes { extra: 5, .. }
+            ),
+            "{err}"
+        );
+        assert!(err.to_string().contains("claim.rmct"), "{err}");
+    }
+
+    #[test]
+    fn temporary_names_are_unique_and_hidden_next_to_the_file() {
+        let a = temporary_path(Path::new("dir/t.rmct"));
+        let b = temporary_path(Path::new("dir/t.rmct"));
+        assert_ne!(a, b);
+        assert_eq!(a.parent(), Some(Path::new("dir")));
+        let name = a.file_name().unwrap().to_string_lossy().into_owned();
+        assert!(
+            name.starts_with(".t.rmct.") && name.ends_with(".tmp"),
+            "{name}"
+        );
+        assert!(name.contains(&std::process::id().to_string()), "{name}");
+    }
+
+    #[test]
+    fn stale_temporaries_of_dead_processes_are_removed() {
+        let dir = TempDir::new("codec-stale");
+        let path = dir.path().join("t.rmct");
+        let live = temporary_path(&path);
+        fs::write(&live, b"mine").unwrap();
+        // pid 4194305 is above Linux's largest (2^22).
+        let dead = dir.path().join(".t.rmct.4194305-000000001-0.tmp");
+        fs::write(&dead, b"left by a killed writer").unwrap();
+        let other = dir.path().join(".t.rmct.partial.4194305-000000001-0.tmp");
+        fs::write(&other, b"another file's").unwrap();
+        let removed = remove_stale_temporaries(&path);
+        if Path::new("/proc/self").exists() {
+            assert_eq!(removed, 1);
+            assert!(!dead.exists());
+        }
+        assert!(live.exists() && other.exists());
+    }
+
+    #[test]
+    fn payload_crc_is_the_one_in_the_file_header() {
+        let bytes = encoded();
+        let stored = u32::from_le_bytes(array(&bytes[20..24]));
+        assert_eq!(payload_crc32(&paper_like_table()), stored);
     }
 
     #[test]
@@ -1087,7 +1341,11 @@ mod tests {
         assert_eq!(fs::read(&appended).unwrap(), fs::read(&whole).unwrap());
         let (h, r, tail) = RecordLog::read::<Header, Case>(&whole).unwrap();
         assert_eq!((h, r, tail), (header(), cases(4), TailStatus::Complete));
-        assert!(!dir.path().join("b.tmp").exists());
+        assert_eq!(
+            fs::read_dir(dir.path()).unwrap().count(),
+            2,
+            "no temporary left"
+        );
     }
 
     #[test]

@@ -41,7 +41,7 @@ pub fn offset(alpha: f64, force: f64) -> f64 {
 /// The rigid drop used by the test tables (m).
 pub fn eta(alpha: f64) -> f64 {
     let u = alpha / 0.02;
-    4e-4 * (1.0 - u * u) + 1e-5 * u
+    4e-4 * (1.0 - u * u) + 1e-5 * (1.0 + u)
 }
 
 /// A 5 x 5 table whose cases obey F = k delta^gamma exactly (see the module docs).

@@ -14,6 +14,27 @@ use crate::TableError;
 /// Relative tolerance with which the fine rigid-drop curve must cover the solve angles.
 const COVER_TOL: f64 = 1e-9;
 
+/// The physical ranges every field is checked against. They are generous: they refuse
+/// damaged or hostile files (a radius of 1e274 m, a rigid drop of -4e274 m), not unusual
+/// designs. contact-precompute checks its inputs against the same ranges before a sweep
+/// starts, so that a sweep never computes a table this crate would refuse.
+pub mod limits {
+    /// Wheel radius, rail crown radius and a finite wheel transverse radius (m).
+    pub const RADIUS_M: (f64, f64) = (1e-3, 1e3);
+    /// Young's modulus (Pa).
+    pub const YOUNG_PA: (f64, f64) = (1e6, 1e13);
+    /// Largest load of a table (N).
+    pub const MAX_LOAD_N: f64 = 1e10;
+    /// Fitted exponent gamma of F = k delta^gamma.
+    pub const GAMMA: (f64, f64) = (0.2, 5.0);
+    /// Hertz constants k_H (N/m^1.5): E* sqrt(R) over the radius and modulus ranges.
+    pub const HERTZ_CONSTANT: (f64, f64) = (1e2, 1e17);
+    /// Largest peak pressure (Pa).
+    pub const MAX_PRESSURE_PA: f64 = 1e14;
+    /// Most angles and most loads of a table.
+    pub const MAX_AXIS_LEN: usize = 10_000_000;
+}
+
 type Check = Result<(), TableError>;
 
 fn invalid(message: String) -> TableError {
@@ -38,6 +59,17 @@ fn non_negative(name: &str, value: f64, unit: &str) -> Check {
     } else {
         Err(invalid(format!(
             "{name} = {value} must be finite and >= 0 ({unit})"
+        )))
+    }
+}
+
+/// `value` must lie in [lo, hi].
+fn within(name: &str, value: f64, (lo, hi): (f64, f64), unit: &str) -> Check {
+    if value >= lo && value <= hi {
+        Ok(())
+    } else {
+        Err(invalid(format!(
+            "{name} = {value} must lie in [{lo}, {hi}] ({unit})"
         )))
     }
 }
@@ -90,10 +122,16 @@ impl ContactTable {
         self.validate_axes()?;
         self.validate_fits()?;
         self.validate_cases()?;
-        validate_rigid_drop(&self.rigid_drop, &self.angles_rad)?;
+        validate_rigid_drop(&self.rigid_drop, &self.angles_rad, &self.header.geometry)?;
         positive(
             "round_wheel_hertz_constant",
             self.round_wheel_hertz_constant,
+            "N/m^1.5",
+        )?;
+        within(
+            "round_wheel_hertz_constant",
+            self.round_wheel_hertz_constant,
+            limits::HERTZ_CONSTANT,
             "N/m^1.5",
         )
     }
@@ -120,8 +158,26 @@ impl ContactTable {
                 self.loads_n.len()
             )));
         }
+        for (name, len) in [
+            ("angles_rad", self.angles_rad.len()),
+            ("loads_n", self.loads_n.len()),
+        ] {
+            if len > limits::MAX_AXIS_LEN {
+                return Err(invalid(format!(
+                    "{name} has {len} values, more than the {} a table may hold",
+                    limits::MAX_AXIS_LEN
+                )));
+            }
+        }
         strictly_increasing("loads_n", &self.loads_n, "N")?;
-        positive("loads_n[0]", self.loads_n[0], "N")
+        positive("loads_n[0]", self.loads_n[0], "N")?;
+        let last = self.loads_n[self.loads_n.len() - 1];
+        within(
+            &format!("loads_n[{}]", self.loads_n.len() - 1),
+            last,
+            (0.0, limits::MAX_LOAD_N),
+            "N",
+        )
     }
 
     fn validate_fits(&self) -> Check {
@@ -131,8 +187,9 @@ impl ContactTable {
             "angles_rad",
             self.angles_rad.len(),
         )?;
+        let g = &self.header.geometry;
         for (i, fit) in self.angle_fits.iter().enumerate() {
-            validate_fit(&format!("angle_fits[{i}]"), fit)?;
+            validate_fit(&format!("angle_fits[{i}]"), fit, g)?;
         }
         Ok(())
     }
@@ -151,24 +208,45 @@ impl ContactTable {
                 self.cases.len()
             )));
         }
+        let g = &self.header.geometry;
         for (n, case) in self.cases.iter().enumerate() {
             let name = format!("cases[{n}] (angle {}, load {})", n / n_loads, n % n_loads);
-            validate_case(&name, case)?;
+            validate_case(&name, case, g)?;
         }
         Ok(())
     }
 }
 
-fn validate_geometry(g: &Geometry) -> Check {
+/// Check a geometry: radii and moduli within [`limits`], Poisson's ratios in (-1, 0.5), the
+/// tread's dimensions against the wheel radius. [`ContactTable::validate`] calls it, and
+/// contact-precompute before any work.
+pub fn validate_geometry(g: &Geometry) -> Result<(), TableError> {
     positive("geometry.wheel_radius_m", g.wheel_radius_m, "m")?;
+    within(
+        "geometry.wheel_radius_m",
+        g.wheel_radius_m,
+        limits::RADIUS_M,
+        "m",
+    )?;
     let rt = g.wheel_transverse_radius_m;
-    if rt.is_nan() || rt <= 0.0 {
+    if rt.is_nan()
+        || rt <= 0.0
+        || (rt.is_finite() && !(rt >= limits::RADIUS_M.0 && rt <= limits::RADIUS_M.1))
+    {
         return Err(invalid(format!(
-            "geometry.wheel_transverse_radius_m = {rt} must be > 0, or +inf for a cylindrical \
-             tread (m)"
+            "geometry.wheel_transverse_radius_m = {rt} must lie in [{}, {}], or be +inf for a \
+             cylindrical tread (m)",
+            limits::RADIUS_M.0,
+            limits::RADIUS_M.1
         )));
     }
     positive("geometry.rail_crown_radius_m", g.rail_crown_radius_m, "m")?;
+    within(
+        "geometry.rail_crown_radius_m",
+        g.rail_crown_radius_m,
+        limits::RADIUS_M,
+        "m",
+    )?;
     validate_material("geometry.wheel_material", &g.wheel_material)?;
     validate_material("geometry.rail_material", &g.rail_material)?;
     validate_surface(&g.surface, g.wheel_radius_m)
@@ -176,6 +254,12 @@ fn validate_geometry(g: &Geometry) -> Check {
 
 fn validate_material(name: &str, m: &Material) -> Check {
     positive(&format!("{name}.young_pa"), m.young_pa, "Pa")?;
+    within(
+        &format!("{name}.young_pa"),
+        m.young_pa,
+        limits::YOUNG_PA,
+        "Pa",
+    )?;
     let nu = m.poisson;
     if nu > -1.0 && nu < 0.5 {
         Ok(())
@@ -275,42 +359,103 @@ fn validate_solver(s: &SolverRecord) -> Check {
     Ok(())
 }
 
-fn validate_fit(name: &str, f: &AngleFit) -> Check {
+/// The range of the rigid drop eta (m) for a tread: 0 <= eta < R for a round wheel or a flat
+/// (allowing round-off); for a profile also the lift of its largest radius excess.
+fn rigid_drop_range(g: &Geometry) -> (f64, f64) {
+    let r = g.wheel_radius_m;
+    let (lift, sink) = match &g.surface {
+        WheelSurface::Profile { deviation_m, .. } => deviation_m
+            .iter()
+            .fold((0.0f64, 0.0f64), |(l, s), &d| (l.max(d), s.max(-d))),
+        _ => (0.0, 0.0),
+    };
+    (-lift - 1e-9 * r, r + sink)
+}
+
+fn validate_fit(name: &str, f: &AngleFit, g: &Geometry) -> Check {
+    let r = g.wheel_radius_m;
     finite(&format!("{name}.rigid_drop_m"), f.rigid_drop_m, "m")?;
-    finite(
+    within(
+        &format!("{name}.rigid_drop_m"),
+        f.rigid_drop_m,
+        rigid_drop_range(g),
+        "m: >= 0 and below the wheel radius",
+    )?;
+    within(
         &format!("{name}.rigid_contact_x_m"),
         f.rigid_contact_x_m,
-        "m",
+        (-r, r),
+        "m: within the wheel radius",
     )?;
     positive(&format!("{name}.k"), f.k, "N/m^gamma")?;
-    positive(&format!("{name}.gamma"), f.gamma, "-")?;
+    within(&format!("{name}.gamma"), f.gamma, limits::GAMMA, "-")?;
     positive(&format!("{name}.k_hertz"), f.k_hertz, "N/m^1.5")?;
+    within(
+        &format!("{name}.k_hertz"),
+        f.k_hertz,
+        limits::HERTZ_CONSTANT,
+        "N/m^1.5",
+    )?;
     non_negative(&format!("{name}.fit_residual"), f.fit_residual, "-")
 }
 
-fn validate_case(name: &str, c: &CaseResult) -> Check {
-    finite(
-        &format!("{name}.elastic_approach_m"),
-        c.elastic_approach_m,
+/// Check one case's results against their physical ranges for the wheel of `g`: a positive
+/// elastic approach below a tenth of the radius, the pressure centre and the patch within
+/// the wheel's radius (the rail crown's across), a positive cell size below the radius, a
+/// finite peak pressure. [`ContactTable::validate`] calls it for every case; contact-precompute
+/// for every record of a checkpoint or part file before it uses one (a record's patch sizes
+/// the next case's mesh).
+pub fn validate_case(name: &str, c: &CaseResult, g: &Geometry) -> Result<(), TableError> {
+    let r = g.wheel_radius_m;
+    let ry = r.max(g.rail_crown_radius_m);
+    let d = c.elastic_approach_m;
+    if !(d > 0.0 && d <= 0.1 * r) {
+        return Err(invalid(format!(
+            "{name}.elastic_approach_m = {d} must lie in (0, {}] (m: positive, at most a tenth \
+             of the wheel radius)",
+            0.1 * r
+        )));
+    }
+    within(
+        &format!("{name}.total_approach_m"),
+        c.total_approach_m,
+        (-2.0 * r, 2.0 * r),
         "m",
     )?;
-    finite(&format!("{name}.total_approach_m"), c.total_approach_m, "m")?;
-    finite(
+    within(
         &format!("{name}.pressure_centre_x_m"),
         c.pressure_centre_x_m,
-        "m",
+        (-r, r),
+        "m: within the wheel radius",
     )?;
-    finite(
+    within(
         &format!("{name}.pressure_centre_y_m"),
         c.pressure_centre_y_m,
+        (-ry, ry),
         "m",
     )?;
-    non_negative(&format!("{name}.contact_area_m2"), c.contact_area_m2, "m^2")?;
-    non_negative(&format!("{name}.max_pressure_pa"), c.max_pressure_pa, "Pa")?;
-    extent(&format!("{name}.patch_x_m"), c.patch_x_m)?;
-    extent(&format!("{name}.patch_y_m"), c.patch_y_m)?;
-    positive(&format!("{name}.cell_size_m[0]"), c.cell_size_m[0], "m")?;
-    positive(&format!("{name}.cell_size_m[1]"), c.cell_size_m[1], "m")?;
+    within(
+        &format!("{name}.contact_area_m2"),
+        c.contact_area_m2,
+        (0.0, 4.0 * r * ry),
+        "m^2",
+    )?;
+    within(
+        &format!("{name}.max_pressure_pa"),
+        c.max_pressure_pa,
+        (0.0, limits::MAX_PRESSURE_PA),
+        "Pa",
+    )?;
+    extent(&format!("{name}.patch_x_m"), c.patch_x_m, r)?;
+    extent(&format!("{name}.patch_y_m"), c.patch_y_m, ry)?;
+    for k in 0..2 {
+        let dx = c.cell_size_m[k];
+        if !(dx > 0.0 && dx <= r) {
+            return Err(invalid(format!(
+                "{name}.cell_size_m[{k}] = {dx} must lie in (0, {r}] (m)"
+            )));
+        }
+    }
     non_negative(
         &format!("{name}.complementarity_violation"),
         c.complementarity_violation,
@@ -318,10 +463,10 @@ fn validate_case(name: &str, c: &CaseResult) -> Check {
     )
 }
 
-/// A [min, max] extent: both finite, min <= max.
-fn extent(name: &str, [lo, hi]: [f64; 2]) -> Check {
-    finite(&format!("{name}[0]"), lo, "m")?;
-    finite(&format!("{name}[1]"), hi, "m")?;
+/// A [min, max] extent: both within [-bound, bound], min <= max.
+fn extent(name: &str, [lo, hi]: [f64; 2], bound: f64) -> Check {
+    within(&format!("{name}[0]"), lo, (-bound, bound), "m")?;
+    within(&format!("{name}[1]"), hi, (-bound, bound), "m")?;
     if lo <= hi {
         Ok(())
     } else {
@@ -331,7 +476,7 @@ fn extent(name: &str, [lo, hi]: [f64; 2]) -> Check {
     }
 }
 
-fn validate_rigid_drop(curve: &RigidDropCurve, angles: &[f64]) -> Check {
+fn validate_rigid_drop(curve: &RigidDropCurve, angles: &[f64], g: &Geometry) -> Check {
     same_length(
         "rigid_drop.angles_rad",
         curve.angles_rad.len(),
@@ -344,8 +489,15 @@ fn validate_rigid_drop(curve: &RigidDropCurve, angles: &[f64]) -> Check {
         ));
     }
     strictly_increasing("rigid_drop.angles_rad", &curve.angles_rad, "rad")?;
+    let range = rigid_drop_range(g);
     for (i, &eta) in curve.rigid_drop_m.iter().enumerate() {
         finite(&format!("rigid_drop.rigid_drop_m[{i}]"), eta, "m")?;
+        within(
+            &format!("rigid_drop.rigid_drop_m[{i}]"),
+            eta,
+            range,
+            "m: >= 0 and below the wheel radius",
+        )?;
     }
     let (lo, hi) = (angles[0], angles[angles.len() - 1]);
     let tol = COVER_TOL * (1.0 + lo.abs().max(hi.abs()));
@@ -503,7 +655,7 @@ mod tests {
             m.contains("cases[7] (angle 1, load 2).pressure_centre_x_m = inf"),
             "{m}"
         );
-        let m = broken(|t| t.cases[3].patch_x_m = [1.0, 0.0]);
+        let m = broken(|t| t.cases[3].patch_x_m = [0.001, 0.0]);
         assert!(m.contains("min <= max"), "{m}");
         let m = broken(|t| t.angle_fits[1].gamma = f64::NAN);
         assert!(m.contains("angle_fits[1].gamma = NaN"), "{m}");
@@ -511,5 +663,44 @@ mod tests {
         assert!(m.contains("round_wheel_hertz_constant = 0"), "{m}");
         let m = broken(|t| t.header.solver.max_aspect = 0.5);
         assert!(m.contains("solver.max_aspect"), "{m}");
+    }
+
+    #[test]
+    fn every_field_is_checked_against_its_physical_range() {
+        let m = broken(|t| t.angle_fits[2].rigid_drop_m = -4.2e274);
+        assert!(m.contains("angle_fits[2].rigid_drop_m"), "{m}");
+        let m = broken(|t| t.rigid_drop.rigid_drop_m[3] = -1e-3);
+        assert!(m.contains("rigid_drop.rigid_drop_m[3]"), "{m}");
+        let m = broken(|t| t.rigid_drop.rigid_drop_m[3] = 0.6);
+        assert!(m.contains("below the wheel radius"), "{m}");
+        let m = broken(|t| t.cases[4].patch_x_m = [0.034, 1e9]);
+        assert!(
+            m.contains("cases[4] (angle 0, load 4).patch_x_m[1] = 1000000000"),
+            "{m}"
+        );
+        let m = broken(|t| t.cases[1].elastic_approach_m = 0.0);
+        assert!(m.contains("elastic_approach_m = 0"), "{m}");
+        let m = broken(|t| t.cases[1].cell_size_m = [1e-4, 2.0]);
+        assert!(m.contains("cell_size_m[1]"), "{m}");
+        let m = broken(|t| t.header.geometry.wheel_radius_m = 1e274);
+        assert!(m.contains("wheel_radius_m"), "{m}");
+        let m = broken(|t| t.header.geometry.rail_material.young_pa = 1e30);
+        assert!(m.contains("rail_material.young_pa"), "{m}");
+        let m = broken(|t| t.angle_fits[0].gamma = 40.0);
+        assert!(m.contains("angle_fits[0].gamma"), "{m}");
+        let m = broken(|t| t.round_wheel_hertz_constant = 1e30);
+        assert!(m.contains("round_wheel_hertz_constant"), "{m}");
+        let m = broken(|t| *t.loads_n.last_mut().unwrap() = 1e300);
+        assert!(m.contains("loads_n[4]"), "{m}");
+        let m = broken(|t| t.cases[0].max_pressure_pa = 1e300);
+        assert!(m.contains("max_pressure_pa"), "{m}");
+        // A profile's radius excess lifts the wheel: eta may be negative by that much.
+        let mut t = profile_table();
+        t.validate().unwrap();
+        if let WheelSurface::Profile { deviation_m, .. } = &t.header.geometry.surface {
+            let lift = deviation_m.iter().fold(0.0f64, |m, &d| m.max(d));
+            t.rigid_drop.rigid_drop_m[0] = -lift;
+            t.validate().unwrap();
+        }
     }
 }
