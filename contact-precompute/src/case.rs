@@ -46,6 +46,18 @@ impl CaseSettings {
     /// Check every field before any work.
     pub fn validate(&self) -> Result<(), ContactError> {
         self.mesh.validate()?;
+        if self.max_enlargements > 64 {
+            return Err(ContactError::invalid(
+                "case.max_enlargements",
+                format!("{}; allowed 0 to 64 (default 8)", self.max_enlargements),
+            ));
+        }
+        if self.max_remesh > 64 {
+            return Err(ContactError::invalid(
+                "case.max_remesh",
+                format!("{}; allowed 0 to 64 (default 3)", self.max_remesh),
+            ));
+        }
         if !(self.contact_threshold > 0.0 && self.contact_threshold < 0.1) {
             return Err(ContactError::invalid(
                 "case.contact_threshold",
@@ -80,12 +92,20 @@ pub struct CaseSolution {
     pub solves: u32,
 }
 
+/// Largest Hertz semi-axis, as a fraction of the radius of curvature along it, for which a
+/// load is accepted: the half-space model (and Hertz's) assumes a patch small against the
+/// bodies' radii (Johnson, *Contact Mechanics*, §4.1).
+pub const MAX_PATCH_TO_RADIUS: f64 = 0.1;
+
 /// The wheel–rail pair, ready to solve cases: rigid geometry, Hertz data and contact modulus.
 #[derive(Clone, Debug)]
 pub struct ContactModel {
     geometry: ContactGeometry,
     hertz: HertzContact,
     effective_modulus: f64,
+    /// Radii of curvature along x (the wheel's) and across (the smaller of the rail crown's
+    /// and the wheel's transverse radius), m.
+    radii: (f64, f64),
 }
 
 /// Cells in contact and their extent, from a solution.
@@ -119,10 +139,44 @@ impl ContactModel {
                 ));
             }
         }
+        let contact_geometry = ContactGeometry::new(geometry)?;
+        // The ranges a table is checked against on reading: a sweep must not compute a table
+        // that cannot be read.
+        tables::validate::validate_geometry(geometry).map_err(|e| {
+            let detail = match e {
+                tables::TableError::Invalid(m) => m,
+                other => other.to_string(),
+            };
+            let flag = [
+                ("geometry.wheel_radius_m", "--wheel-radius-m"),
+                (
+                    "geometry.wheel_transverse_radius_m",
+                    "--wheel-transverse-radius-m",
+                ),
+                ("geometry.rail_crown_radius_m", "--rail-crown-radius-m"),
+                ("geometry.wheel_material.young_pa", "--young-pa"),
+                ("geometry.wheel_material.poisson", "--poisson"),
+                ("geometry.rail_material.young_pa", "--rail-young-pa"),
+                ("geometry.rail_material.poisson", "--rail-poisson"),
+                ("geometry.surface.Profile", "--profile-csv"),
+                ("geometry.surface.RoundedFlat.depth_m", "--flat-depth-m"),
+                ("geometry.surface", "--flat-length-m"),
+            ]
+            .iter()
+            .find(|(key, _)| detail.starts_with(key))
+            .map_or("geometry", |(_, flag)| flag);
+            ContactError::invalid(flag, detail)
+        })?;
         Ok(ContactModel {
-            geometry: ContactGeometry::new(geometry)?,
+            geometry: contact_geometry,
             hertz: HertzContact::for_round_wheel(geometry),
             effective_modulus: geometry.effective_modulus(),
+            radii: (
+                geometry.wheel_radius_m,
+                geometry
+                    .rail_crown_radius_m
+                    .min(geometry.wheel_transverse_radius_m),
+            ),
         })
     }
 
@@ -134,6 +188,49 @@ impl ContactModel {
     /// Hertz data of the round wheel.
     pub fn hertz(&self) -> &HertzContact {
         &self.hertz
+    }
+
+    /// Check that `load_n` is a load the half-space model can carry on this geometry: finite,
+    /// positive, and small enough that the round wheel's Hertz patch stays within
+    /// [`MAX_PATCH_TO_RADIUS`] of the radii of curvature (the wheel radius along x; the rail
+    /// crown and the wheel's transverse radius across).
+    pub fn check_load(&self, load_n: f64) -> Result<(), ContactError> {
+        if !(load_n > 0.0 && load_n.is_finite()) {
+            return Err(ContactError::invalid(
+                "--load-n",
+                format!("{load_n} N; the load must be > 0"),
+            ));
+        }
+        let h = self.hertz.solve(load_n)?;
+        let (along, across) = self.radii;
+        let (fx, fy) = (h.semi_axis_x_m / along, h.semi_axis_y_m / across);
+        if fx > MAX_PATCH_TO_RADIUS || fy > MAX_PATCH_TO_RADIUS {
+            let (axis, semi, radius, name) = if fx >= fy {
+                ("a", h.semi_axis_x_m, along, "the wheel radius")
+            } else {
+                (
+                    "b",
+                    h.semi_axis_y_m,
+                    across,
+                    "the rail crown (or transverse) radius",
+                )
+            };
+            // F scales as a^3: the largest load with semi / radius = MAX_PATCH_TO_RADIUS.
+            let largest = load_n * (MAX_PATCH_TO_RADIUS * radius / semi).powi(3);
+            return Err(ContactError::invalid(
+                "--load-n",
+                format!(
+                    "{load_n} N: the Hertz patch would have a semi-axis {axis} = {:.1} mm, {:.0} % \
+                     of {name} {radius} m; the half-space model holds only while the patch is \
+                     small against the radii (at most {:.0} %), i.e. up to about {largest:.3e} N \
+                     on this geometry",
+                    semi * 1e3,
+                    100.0 * semi / radius,
+                    100.0 * MAX_PATCH_TO_RADIUS
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// The contact problem on `grid` for the wheel at `touch` under `load_n`.
@@ -195,12 +292,7 @@ impl ContactModel {
         load_n: f64,
         prior: Option<&CasePrior>,
     ) -> Result<CaseSolution, ContactError> {
-        if !(load_n > 0.0 && load_n.is_finite()) {
-            return Err(ContactError::invalid(
-                "--load-n",
-                format!("{load_n} N; the load must be > 0"),
-            ));
-        }
+        self.check_load(load_n)?;
         if !alpha.is_finite() {
             return Err(ContactError::invalid(
                 "--angle-deg",
@@ -228,6 +320,7 @@ impl ContactModel {
         let mut warm = prior.is_some();
         let (mut enlargements, mut remeshes, mut solves) = (0, 0, 0);
         loop {
+            check_grid(&grid, solver, alpha, load_n)?;
             let problem = self.problem(&touch, grid, load_n, approach);
             let start = warm.then(|| start_pressure(&problem, approach));
             let solution = solver.solve(&problem, start.as_deref()).map_err(|f| {
@@ -294,6 +387,44 @@ impl ContactModel {
             });
         }
     }
+}
+
+/// Refuse a grid with more cells than the solver takes (or that is not a grid at all) before
+/// anything of its size is allocated.
+fn check_grid(
+    grid: &Grid,
+    solver: &dyn ContactSolver,
+    alpha: f64,
+    load_n: f64,
+) -> Result<(), ContactError> {
+    let limit = solver.max_cells();
+    let cells = grid.nx.checked_mul(grid.ny);
+    let sane = grid.dx > 0.0 && grid.dy > 0.0 && grid.x0.is_finite() && grid.y0.is_finite();
+    if sane && cells.is_some_and(|n| n <= limit) {
+        return Ok(());
+    }
+    let key = match solver.kind() {
+        tables::SolverKind::Cg => "cg.max_cells",
+        tables::SolverKind::Qp => "qp.max_cells",
+    };
+    let count = cells.map_or_else(|| format!("{} x {}", grid.nx, grid.ny), |n| n.to_string());
+    Err(ContactError::SolverFailed {
+        solver: solver.kind().name(),
+        status: format!(
+            "grid of {count} cells ({:.3e} x {:.3e} m cells) refused: the solver takes at most \
+             {key} = {limit}",
+            grid.dx, grid.dy
+        ),
+        angle_deg: alpha.to_degrees(),
+        load_n,
+        cells: cells.unwrap_or(usize::MAX),
+        hint: format!(
+            "; use a coarser mesh (a larger --cell-size-m, fewer --cells-across) or raise \
+             [solver.{}] max_cells if the memory allows (about 200 bytes a cell for cg, \
+             16 n^2 bytes for qp)",
+            solver.kind().name()
+        ),
+    })
 }
 
 /// A starting pressure for an approach `delta`: sqrt(max(0, delta/2 - h)), scaled by the

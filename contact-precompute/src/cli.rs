@@ -13,7 +13,13 @@ use std::path::PathBuf;
 
 /// Kalker-style normal contact for wheel flats, swept over wheel angle x load into tables.
 #[derive(Debug, Parser)]
-#[command(name = "contact-precompute", version, about, long_about = None)]
+#[command(
+    name = "contact-precompute",
+    version,
+    about,
+    long_about = None,
+    allow_negative_numbers = true
+)]
 pub struct Cli {
     #[command(flatten)]
     geometry: GeometryArgs,
@@ -58,7 +64,13 @@ struct GeometryArgs {
     #[arg(long, global = true, value_name = "FILE")]
     profile_csv: Option<PathBuf>,
     /// Cell size DX or DX,DY (m), instead of the automatic mesh rule
-    #[arg(long, global = true, value_name = "DX[,DY]", value_parser = parse_cell_size)]
+    #[arg(
+        long,
+        global = true,
+        value_name = "DX[,DY]",
+        allow_hyphen_values = true,
+        value_parser = parse_cell_size
+    )]
     cell_size_m: Option<[f64; 2]>,
     /// Cells across the narrowest patch dimension (automatic mesh rule) [default: 24]
     #[arg(long, global = true, value_name = "N")]
@@ -71,6 +83,7 @@ struct GeometryArgs {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Solve one contact case and print its results.
+    #[command(allow_negative_numbers = true)]
     Solve {
         /// Wheel angle alpha (deg): 0 = flat centred on the contact, > 0 once it has passed
         #[arg(long, allow_hyphen_values = true)]
@@ -83,6 +96,7 @@ enum Command {
         json: bool,
     },
     /// Closed-form Hertz contact of the round wheel on the rail.
+    #[command(allow_negative_numbers = true)]
     Hertz {
         /// Normal load (N)
         #[arg(long, allow_hyphen_values = true)]
@@ -92,6 +106,7 @@ enum Command {
         json: bool,
     },
     /// Sweep angles x loads and write a contact table (with --shard, a part of one).
+    #[command(allow_negative_numbers = true)]
     Sweep {
         /// TOML configuration (see `contact-precompute config`)
         #[arg(long, conflicts_with = "preset", value_name = "FILE.toml")]
@@ -103,7 +118,12 @@ enum Command {
         #[arg(long, allow_hyphen_values = true, value_name = "MIN:STEP:MAX")]
         angles_deg: Option<String>,
         /// Loads (N), comma-separated, increasing
-        #[arg(long, value_delimiter = ',', value_name = "F1,F2,...")]
+        #[arg(
+            long,
+            value_delimiter = ',',
+            allow_hyphen_values = true,
+            value_name = "F1,F2,..."
+        )]
         loads_n: Option<Vec<f64>>,
         /// The table file to write (with --shard: the part file)
         #[arg(long, value_name = "FILE")]
@@ -115,7 +135,7 @@ enum Command {
         /// for `merge`
         #[arg(long, value_name = "I/N", value_parser = parse_shard)]
         shard: Option<ShardSpec>,
-        /// Worker threads [default: all cores]
+        /// Worker threads; 0 or absent: all cores (at most 1024)
         #[arg(long)]
         threads: Option<usize>,
         /// No progress bar
@@ -126,6 +146,7 @@ enum Command {
         stop_after: Option<usize>,
     },
     /// Check that shard part files are all the shards of one sweep and write its table.
+    #[command(allow_negative_numbers = true)]
     Merge {
         /// The part files written by `sweep --shard I/N`, one per shard, in any order
         #[arg(required = true, value_name = "PART")]
@@ -135,6 +156,7 @@ enum Command {
         out: PathBuf,
     },
     /// Print a table's fits against Hertz, and plot them.
+    #[command(allow_negative_numbers = true)]
     Report {
         /// The table file
         file: PathBuf,
@@ -146,6 +168,7 @@ enum Command {
         json: bool,
     },
     /// Export a table to CSV or .npy files.
+    #[command(allow_negative_numbers = true)]
     Export {
         /// The table file
         file: PathBuf,
@@ -162,6 +185,7 @@ enum Command {
         npy: Option<PathBuf>,
     },
     /// Print the sweep configuration (the `paper` preset, or --config merged with the flags) as TOML.
+    #[command(allow_negative_numbers = true)]
     Config {
         /// Start from this file instead of the preset
         #[arg(long, value_name = "FILE.toml")]
@@ -224,11 +248,49 @@ impl GeometryArgs {
 }
 
 fn solver_spec(config: &SweepConfig) -> Result<SolverSpec, ContactError> {
-    Ok(SolverSpec {
+    let spec = SolverSpec {
         kind: parse_solver(config.solver.kind.as_deref().unwrap_or("cg"))?,
         qp: config.solver.qp.clone(),
         cg: config.solver.cg.clone(),
-    })
+    };
+    spec.validate()?;
+    Ok(spec)
+}
+
+/// The `contact-precompute` program: run the command line, print a user error to stderr and
+/// exit 1. Diagnostics never panic, even when stderr cannot be written (a full disk,
+/// `2>/dev/full`).
+pub fn main() -> std::process::ExitCode {
+    let mut stdout = std::io::stdout().lock();
+    match run(std::env::args_os(), &mut stdout) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            note(&format!("error: {e}"));
+            std::process::ExitCode::from(1)
+        }
+    }
+}
+
+/// Write one diagnostic line to stderr, ignoring a failure to write it.
+pub fn note(line: &str) {
+    let _ = writeln!(std::io::stderr().lock(), "{line}");
+}
+
+/// Ctrl-C, SIGTERM (what Slurm sends on preemption) and SIGHUP: finish the cases in flight,
+/// keep the checkpoint, say how to resume. A second signal stops at once (exit status 130);
+/// the checkpoint then loses at most the records being written, which `--resume` drops.
+fn install_interrupt_handler() {
+    use std::sync::atomic::Ordering;
+    let _ = ctrlc::set_handler(|| {
+        if crate::sweep::INTERRUPTED.swap(true, Ordering::Relaxed) {
+            note("second interrupt: stopping now; rerun the same command with --resume");
+            std::process::exit(130);
+        }
+        note(
+            "interrupted: finishing the cases in flight and keeping the checkpoint \
+             (interrupt again to stop at once)",
+        );
+    });
 }
 
 /// Parse `args` and run; output goes to `out`. Errors are user errors (exit status 1).
@@ -287,17 +349,20 @@ fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), ContactError> {
             }
             let plan = plan_of(&config)?;
             let started = std::time::Instant::now();
-            // Ctrl-C: finish the cases in flight, keep the checkpoint, say how to resume.
-            let _ = ctrlc::set_handler(|| {
-                crate::sweep::INTERRUPTED.store(true, std::sync::atomic::Ordering::Relaxed)
-            });
             let options = SweepOptions {
                 out: table.clone(),
                 resume: *resume,
-                threads: *threads,
+                threads: threads.filter(|&n| n > 0),
                 progress: !*quiet,
                 stop_after: *stop_after,
             };
+            // Everything is checked before the first case (and before the checkpoint exists).
+            plan.validate()?;
+            options.validate()?;
+            if let Some(shard) = shard {
+                shard.check_plan(&plan)?;
+            }
+            install_interrupt_handler();
             if let Some(shard) = shard {
                 let summary = run_shard_sweep(&plan, &options, *shard)?;
                 return w(
@@ -408,6 +473,10 @@ fn base_config(file: Option<&PathBuf>, preset: Option<&str>) -> Result<SweepConf
 }
 
 fn plan_of(config: &SweepConfig) -> Result<SweepPlan, ContactError> {
+    // The settings first: a config file's mistakes are reported whatever else is missing.
+    let solver = solver_spec(config)?;
+    config.case.validate()?;
+    let geometry = config.geometry.resolve()?;
     let angles = config.sweep.angles_deg.as_deref().ok_or_else(|| {
         ContactError::invalid(
             "--angles-deg",
@@ -418,11 +487,11 @@ fn plan_of(config: &SweepConfig) -> Result<SweepPlan, ContactError> {
         ContactError::invalid("--loads-n", "no loads given (flag or [sweep] loads_n)")
     })?;
     Ok(SweepPlan {
-        geometry: config.geometry.resolve()?,
+        geometry,
         angles_rad: parse_angles_deg(angles)?,
         loads_n: loads,
         case: config.case.clone(),
-        solver: solver_spec(config)?,
+        solver,
     })
 }
 
@@ -438,6 +507,12 @@ fn solve(
     settings.validate()?;
     let solver = solver_spec(&config)?.build()?;
     let model = ContactModel::new(&geometry)?;
+    if !angle_deg.is_finite() || angle_deg.abs() > 360.0 {
+        return Err(ContactError::invalid(
+            "--angle-deg",
+            format!("{angle_deg}; allowed -360 to 360 degrees"),
+        ));
+    }
     let case = model.solve_case(solver.as_ref(), &settings, angle_deg.to_radians(), load_n)?;
     let r = &case.result;
     let value = json!({
@@ -506,6 +581,7 @@ fn hertz(args: &GeometryArgs, load_n: f64, as_json: bool) -> Result<String, Cont
     input.profile_csv = None;
     let geometry = input.resolve()?;
     let model = ContactModel::new(&geometry)?;
+    model.check_load(load_n)?;
     let s = model.hertz().solve(load_n)?;
     if as_json {
         return Ok(serde_json::to_string(&s).expect("plain numbers serialise"));

@@ -276,7 +276,8 @@ pub fn render_toml(config: &SweepConfig) -> Result<String, ContactError> {
          # [geometry] flat = none | fresh | rounded, or profile_csv = \"FILE\" (angle_rad,radius_deviation_m);\n\
          #   wheel_transverse_radius_m = inf is a cylindrical tread.\n\
          # [sweep] angles_deg = \"MIN:STEP:MAX\", loads_n = [N, ...] increasing.\n\
-         # [solver] kind = qp (clarabel) | cg; [solver.qp] tolerance, max_iter, threads.\n\
+         # [solver] kind = qp (clarabel) | cg; [solver.qp] tolerance, max_iter, threads, max_cells;\n\
+         #   [solver.cg] tolerance, max_iter, max_cells (2^22 cells: about 1 GiB a case).\n\
          # [case] max_enlargements, max_remesh, contact_threshold;\n\
          # [case.mesh] cells_across (narrowest patch dimension), max_aspect, margin, cell_size_m = [dx, dy].\n\
          # Use: contact-precompute sweep --config THIS.toml --out table.rmct\n\n{body}"
@@ -311,8 +312,10 @@ pub fn parse_angles_deg(spec: &str) -> Result<Vec<f64>, ContactError> {
     if n > 1e6 {
         return Err(bad("more than a million angles"));
     }
-    if min < -180.0 || max > 180.0 {
-        return Err(bad("angles must lie within [-180, 180] degrees"));
+    if min <= -180.0 || max > 180.0 {
+        return Err(bad(
+            "angles must lie in (-180, 180] degrees (a table's angles are in (-pi, pi])",
+        ));
     }
     Ok((0..=n as usize)
         .map(|k| (min + k as f64 * step).to_radians())
@@ -331,6 +334,12 @@ pub fn check_loads(loads: &[f64]) -> Result<(), ContactError> {
         return Err(ContactError::invalid(
             "--loads-n",
             format!("load {l} N; every load must be > 0"),
+        ));
+    }
+    if loads.len() > 100_000 {
+        return Err(ContactError::invalid(
+            "--loads-n",
+            format!("{} loads; at most 100 000", loads.len()),
         ));
     }
     if loads.windows(2).any(|w| !(w[1] > w[0])) {
@@ -392,7 +401,18 @@ mod tests {
         assert_eq!(a.len(), 41);
         assert_eq!(a[20], 0.0);
         assert!((a[40] - 10f64.to_radians()).abs() < 1e-15);
-        for bad in ["-10:0.3:10", "1:0:2", "a:b:c", "5:1:1"] {
+        assert_eq!(
+            parse_angles_deg("0:90:180").unwrap()[2],
+            std::f64::consts::PI
+        );
+        for bad in [
+            "-10:0.3:10",
+            "1:0:2",
+            "a:b:c",
+            "5:1:1",
+            "-180:180:180",
+            "-180",
+        ] {
             let e = parse_angles_deg(bad).unwrap_err().to_string();
             assert!(e.contains("--angles-deg"), "{e}");
         }

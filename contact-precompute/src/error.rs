@@ -103,6 +103,33 @@ pub enum ContactError {
         checkpoint: PathBuf,
     },
 
+    /// A record of a checkpoint or part file has a valid checksum but values outside their
+    /// physical range: the file is damaged.
+    #[error(
+        "{path} is damaged: {detail}; delete it and compute its cases again (for a part file: \
+         rerun its shard)"
+    )]
+    DamagedRecord {
+        /// The checkpoint or part file.
+        path: PathBuf,
+        /// Which record and what is wrong.
+        detail: String,
+    },
+
+    /// A case failed in a way that resuming would repeat, so the sweep's checkpoint, which
+    /// could never finish, was removed.
+    #[error(
+        "{error}\n(the sweep cannot finish with these settings, so its checkpoint {} was \
+         removed; change the settings the message names and run it again)",
+        checkpoint.display()
+    )]
+    Abandoned {
+        /// What failed.
+        error: Box<ContactError>,
+        /// The checkpoint that was removed.
+        checkpoint: PathBuf,
+    },
+
     /// The part files given to `merge` are not all the shards of one finished sweep.
     #[error("cannot merge: {detail}")]
     Merge {

@@ -16,6 +16,7 @@
 //! | one case: adaptive box, mesh, solve, results | [`case`] |
 //! | the angle x load sweep, checkpoint, table assembly | [`sweep`] |
 //! | sharded sweeps for clusters: part files and `merge` | [`shard`] |
+//! | one writer per output file | [`lock`] |
 //! | the fit F = k delta_e^gamma | [`fit`] |
 //! | report and plots against Hertz (plots by `railmodal-plot`) | [`report`] |
 //! | inputs, presets, TOML | [`config`] |
@@ -38,6 +39,7 @@ pub mod fit;
 pub mod geometry;
 pub mod hertz;
 pub mod influence;
+pub mod lock;
 pub mod mesh;
 pub mod problem;
 pub mod report;

@@ -56,6 +56,11 @@ pub trait ContactSolver: Sync {
     fn kind(&self) -> SolverKind;
     /// Relative tolerance the solver runs to (recorded in table headers).
     fn tolerance(&self) -> f64;
+    /// Largest grid (cells) the solver accepts; the case solve refuses a larger grid before
+    /// building its problem. Default: no limit.
+    fn max_cells(&self) -> usize {
+        usize::MAX
+    }
     /// Solve `problem`, optionally starting from the cell pressures `start` (Pa), e.g. the
     /// solution at the previous load (a solver may ignore the start).
     fn solve(

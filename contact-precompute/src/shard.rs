@@ -32,9 +32,10 @@
 //! to the unsharded sweep's.
 
 use crate::error::ContactError;
+use crate::lock::OutputLock;
 use crate::sweep::{
-    assemble_table, checkpoint_path, solve_cases, CaseRecord, CheckpointHeader, SweepOptions,
-    SweepPlan, SOFTWARE_VERSION,
+    assemble_table, check_output_path, check_records, checkpoint_path, give_up, solve_cases,
+    CaseRecord, CheckpointHeader, SweepOptions, SweepPlan, SOFTWARE_VERSION,
 };
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -159,6 +160,8 @@ pub fn run_shard_sweep(
 ) -> Result<ShardSummary, ContactError> {
     plan.validate()?;
     shard.check_plan(plan)?;
+    options.validate()?;
+    let _lock = OutputLock::acquire(&options.out, "sweep --shard")?;
     let angles = shard.angle_indices(plan.angles_rad.len()).count();
     let cases = shard.case_count(plan);
     let header = CheckpointHeader {
@@ -178,7 +181,7 @@ pub fn run_shard_sweep(
             resumed: cases,
         });
     }
-    let done = solve_cases(plan, options, Some(shard))?;
+    let done = solve_cases(plan, options, Some(shard)).map_err(|e| give_up(e, &options.out))?;
     let records: Vec<CaseRecord> = done
         .results
         .iter()
@@ -223,6 +226,7 @@ fn is_finished_part(
         && records.len() == cases
         && records.windows(2).all(|w| w[0].index < w[1].index)
         && records.iter().all(owned)
+        && check_records(path, &header.plan, &records).is_ok()
 }
 
 /// What a merge did.
@@ -252,6 +256,19 @@ pub fn merge_parts(parts: &[PathBuf], out: &Path) -> Result<MergeSummary, Contac
             "no part files given; pass every PART written by `sweep --shard I/N --out PART`",
         ));
     }
+    check_output_path(out)?;
+    for part in parts {
+        if same_file(part, out) {
+            return Err(ContactError::invalid(
+                "--out",
+                format!(
+                    "{} is also one of the parts being merged; write the table to another file",
+                    out.display()
+                ),
+            ));
+        }
+    }
+    let _lock = OutputLock::acquire(out, "merge")?;
     let parts = parts
         .iter()
         .map(|p| read_part(p))
@@ -267,6 +284,22 @@ pub fn merge_parts(parts: &[PathBuf], out: &Path) -> Result<MergeSummary, Contac
         table,
         shards: parts[0].shard.count,
     })
+}
+
+/// Whether `a` and `b` name the same file (the same inode on Unix, or the same canonical
+/// path), also through links; a file that does not exist is the same as nothing.
+fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+            return x.dev() == y.dev() && x.ino() == y.ino();
+        }
+    }
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    }
 }
 
 fn merge_error(detail: impl Into<String>) -> ContactError {
@@ -307,6 +340,13 @@ fn read_part(path: &Path) -> Result<Part, ContactError> {
              that shard"
         )));
     }
+    header.plan.validate().map_err(|e| {
+        merge_error(format!(
+            "{file} holds a plan that is not valid ({e}): the file is damaged; recompute that \
+             shard"
+        ))
+    })?;
+    check_records(path, &header.plan, &records)?;
     Ok(Part {
         path: path.to_path_buf(),
         shard,

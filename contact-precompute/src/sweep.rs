@@ -17,6 +17,7 @@
 use crate::case::{CasePrior, CaseSettings, ContactModel};
 use crate::error::ContactError;
 use crate::fit::fit_power_law;
+use crate::lock::OutputLock;
 use crate::mesh::BoundingBox;
 use crate::problem::ContactSolver;
 use crate::shard::ShardSpec;
@@ -27,6 +28,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
+use std::time::Instant;
 use tables::codec::{RecordLog, TailStatus};
 use tables::{
     AngleFit, CaseResult, ContactTable, Geometry, RigidDropCurve, SolverKind, SolverRecord,
@@ -48,6 +50,12 @@ pub struct SolverSpec {
 }
 
 impl SolverSpec {
+    /// Check both solvers' settings (both are part of the plan) before any work.
+    pub fn validate(&self) -> Result<(), ContactError> {
+        self.qp.validate()?;
+        self.cg.validate()
+    }
+
     /// Build the solver.
     pub fn build(&self) -> Result<Box<dyn ContactSolver>, ContactError> {
         match self.kind {
@@ -82,9 +90,12 @@ impl SweepPlan {
         self.angles_rad.len() * self.loads_n.len()
     }
 
-    /// Check the plan before any work.
+    /// Check the plan before any work: every setting, the grid, the loads against the
+    /// geometry ([`ContactModel::check_load`]), so that nothing computed is lost to a check
+    /// that could have been made at the start.
     pub fn validate(&self) -> Result<ContactModel, ContactError> {
         self.case.validate()?;
+        self.solver.validate()?;
         crate::config::check_loads(&self.loads_n)?;
         if self.loads_n.len() < 2 {
             return Err(ContactError::invalid(
@@ -98,9 +109,128 @@ impl SweepPlan {
                 "angles must be given and strictly increasing",
             ));
         }
+        let (first, last) = (
+            self.angles_rad[0],
+            self.angles_rad[self.angles_rad.len() - 1],
+        );
+        if !(first > -std::f64::consts::PI && last <= std::f64::consts::PI) {
+            return Err(ContactError::invalid(
+                "--angles-deg",
+                format!(
+                    "angles span [{}, {}] deg; a table's angles must lie in (-180, 180] deg",
+                    first.to_degrees(),
+                    last.to_degrees()
+                ),
+            ));
+        }
+        let cases = self.angles_rad.len().saturating_mul(self.loads_n.len());
+        if cases > MAX_CASES {
+            return Err(ContactError::invalid(
+                "--angles-deg / --loads-n",
+                format!(
+                    "{} angles x {} loads = {cases} cases; a sweep has at most {MAX_CASES} (split \
+                     it into several tables)",
+                    self.angles_rad.len(),
+                    self.loads_n.len()
+                ),
+            ));
+        }
         self.solver.build()?;
-        ContactModel::new(&self.geometry)
+        let model = ContactModel::new(&self.geometry)?;
+        model.check_load(self.loads_n[self.loads_n.len() - 1])?;
+        Ok(model)
     }
+}
+
+/// Most cases of one sweep (each holds about 150 bytes in memory while the sweep runs).
+pub const MAX_CASES: usize = 4_000_000;
+
+/// Most worker threads (`--threads`).
+pub const MAX_THREADS: usize = 1024;
+
+/// At most this long between two fsyncs of the checkpoint: a power cut (or a crash of the
+/// machine) loses at most the cases of the last second. A killed process loses nothing that
+/// was appended: each record is handed to the operating system as it is written.
+pub const CHECKPOINT_SYNC_INTERVAL: std::time::Duration = std::time::Duration::from_secs(1);
+
+impl SweepOptions {
+    /// Check the output path and the thread count before any work: `out` must not be a
+    /// directory, its folder must exist, and `threads` may be 0 (all cores) to
+    /// [`MAX_THREADS`].
+    pub fn validate(&self) -> Result<(), ContactError> {
+        check_output_path(&self.out)?;
+        if let Some(n) = self.threads.filter(|&n| n > MAX_THREADS) {
+            return Err(ContactError::invalid(
+                "--threads",
+                format!("{n}; allowed 0 (all cores) to {MAX_THREADS}"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// `out` names a file that can be written: not a directory, in a folder that exists.
+pub fn check_output_path(out: &Path) -> Result<(), ContactError> {
+    if out.as_os_str().is_empty() {
+        return Err(ContactError::invalid("--out", "empty; give a file name"));
+    }
+    if out.is_dir() {
+        return Err(ContactError::invalid(
+            "--out",
+            format!(
+                "{} is a directory; give a file name, e.g. {}",
+                out.display(),
+                out.join("table.rmct").display()
+            ),
+        ));
+    }
+    let dir = match out.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        return Err(ContactError::invalid(
+            "--out",
+            format!(
+                "the folder {} of {} does not exist; create it first",
+                dir.display(),
+                out.display()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Whether a sweep stopped by `e` while solving its cases can be continued with `--resume`:
+/// an interruption, a failing file operation (disk full, a lost mount) or a checkpoint that
+/// does not fit can; a case that fails with these settings (the solver, or a box that does
+/// not settle) would fail again, since every case is deterministic.
+pub(crate) fn resumable(e: &ContactError) -> bool {
+    !matches!(
+        e,
+        ContactError::SolverFailed { .. } | ContactError::BoxDidNotSettle { .. }
+    )
+}
+
+/// After a case failure that resuming would repeat, remove the checkpoint of `out` (it can
+/// never finish) and say so in the error.
+pub(crate) fn give_up(e: ContactError, out: &Path) -> ContactError {
+    if resumable(&e) {
+        return e;
+    }
+    abandon(e, out)
+}
+
+/// Remove the checkpoint of `out`, which can never finish, and say so in the error.
+fn abandon(e: ContactError, out: &Path) -> ContactError {
+    let checkpoint = checkpoint_path(out);
+    if std::fs::remove_file(&checkpoint).is_ok() {
+        return ContactError::Abandoned {
+            error: Box::new(e),
+            checkpoint,
+        };
+    }
+    e
 }
 
 /// How to run a sweep.
@@ -110,7 +240,7 @@ pub struct SweepOptions {
     pub out: PathBuf,
     /// Continue from the checkpoint `OUT.partial` if there is one.
     pub resume: bool,
-    /// Worker threads; default: rayon's (all cores).
+    /// Worker threads; default (and 0): rayon's, all cores.
     pub threads: Option<usize>,
     /// Show a progress bar on stderr (hidden anyway when stderr is not a terminal).
     pub progress: bool,
@@ -135,19 +265,37 @@ pub struct SweepSummary {
 }
 
 /// The header record of a checkpoint, and of a shard part file.
-#[derive(Serialize, Deserialize, PartialEq)]
-pub(crate) struct CheckpointHeader {
-    pub(crate) software_version: String,
-    pub(crate) plan: SweepPlan,
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct CheckpointHeader {
+    /// The software that wrote it ([`SOFTWARE_VERSION`]).
+    pub software_version: String,
+    /// The sweep.
+    pub plan: SweepPlan,
     /// The shard this checkpoint or part belongs to; `None` for an unsharded sweep.
-    pub(crate) shard: Option<ShardSpec>,
+    pub shard: Option<ShardSpec>,
 }
 
 /// One finished case: its index in the plan (angle-major) and its results.
-#[derive(Serialize, Deserialize)]
-pub(crate) struct CaseRecord {
-    pub(crate) index: u64,
-    pub(crate) result: CaseResult,
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct CaseRecord {
+    /// The case's index, `angle index * loads + load index`.
+    pub index: u64,
+    /// Its results.
+    pub result: CaseResult,
+}
+
+/// Decode the bytes of a checkpoint or part file and check it as `--resume` and `merge` do
+/// before using it: a valid plan, and every record a case of the plan with results in their
+/// physical ranges. `path` names the file in errors. Never panics, whatever the bytes.
+pub fn decode_checkpoint(
+    bytes: &[u8],
+    path: &Path,
+) -> Result<(CheckpointHeader, Vec<CaseRecord>, TailStatus), ContactError> {
+    let (header, records, tail): (CheckpointHeader, Vec<CaseRecord>, TailStatus) =
+        RecordLog::decode(bytes)?;
+    header.plan.validate()?;
+    check_records(path, &header.plan, &records)?;
+    Ok((header, records, tail))
 }
 
 /// Path of the checkpoint that belongs to the table `out`.
@@ -158,14 +306,25 @@ pub fn checkpoint_path(out: &Path) -> PathBuf {
 }
 
 /// Run the sweep and write the table to `options.out`.
+///
+/// Everything is checked first ([`SweepPlan::validate`], [`SweepOptions::validate`]); then
+/// the output's lock is taken ([`OutputLock`]), so a second sweep or merge to the same file
+/// stops at once. A case that fails with these settings removes the checkpoint, which could
+/// never finish ([`ContactError::Abandoned`]).
 pub fn run_sweep(plan: &SweepPlan, options: &SweepOptions) -> Result<SweepSummary, ContactError> {
-    let done = solve_cases(plan, options, None)?;
+    plan.validate()?;
+    options.validate()?;
+    let _lock = OutputLock::acquire(&options.out, "sweep")?;
+    let out = &options.out;
+    let done = solve_cases(plan, options, None).map_err(|e| give_up(e, out))?;
     let results: Vec<CaseResult> = done
         .results
         .into_iter()
         .map(|r| r.expect("every case solved"))
         .collect();
-    let table = assemble_table(plan, &done.model, done.solver.as_ref(), results)?;
+    // Every case is solved: a failing fit would fail again on every resume.
+    let table = assemble_table(plan, &done.model, done.solver.as_ref(), results)
+        .map_err(|e| abandon(e, out))?;
     tables::write_file(&options.out, &table)?;
     let _ = std::fs::remove_file(checkpoint_path(&options.out));
     Ok(SweepSummary {
@@ -222,7 +381,7 @@ pub(crate) fn solve_cases(
         None => "sweep".to_string(),
     };
     let progress = progress_bar(todo as u64, resumed as u64, &label, options.progress);
-    let log_mutex = Mutex::new(&mut log);
+    let log_mutex = Mutex::new((&mut log, Instant::now()));
     let started = AtomicUsize::new(0);
     let finished = AtomicUsize::new(0);
     let interrupted = || {
@@ -266,10 +425,15 @@ pub(crate) fn solve_cases(
                         index: (i * nl + j) as u64,
                         result: case.result,
                     };
-                    log_mutex
-                        .lock()
-                        .unwrap_or_else(|p| p.into_inner())
-                        .append(&record)?;
+                    {
+                        let mut guard = log_mutex.lock().unwrap_or_else(|p| p.into_inner());
+                        let (log, synced) = &mut *guard;
+                        log.append(&record)?;
+                        if synced.elapsed() >= CHECKPOINT_SYNC_INTERVAL {
+                            log.sync()?;
+                            *synced = Instant::now();
+                        }
+                    }
                     finished.fetch_add(1, Ordering::Relaxed);
                     progress.inc(1);
                     row[j] = Some(case.result);
@@ -286,6 +450,8 @@ pub(crate) fn solve_cases(
         None => solve_all(&mut results),
     };
     progress.finish_and_clear();
+    // Whatever happened, what was appended goes to the disk now.
+    let _ = log.sync();
     match outcome {
         // Report the count after the cases in flight have finished.
         Err(ContactError::Interrupted { .. }) => return Err(stop()),
@@ -315,6 +481,16 @@ fn open_checkpoint(
     };
     if !path.exists() {
         return Ok((RecordLog::create(&path, &header)?, Vec::new()));
+    }
+    if path.is_dir() {
+        return Err(ContactError::invalid(
+            "--out",
+            format!(
+                "{} (the checkpoint of {}) is a directory; remove it or choose another --out",
+                path.display(),
+                options.out.display()
+            ),
+        ));
     }
     if !options.resume {
         return Err(ContactError::invalid(
@@ -356,12 +532,49 @@ fn open_checkpoint(
             ),
         });
     }
+    check_records(&path, plan, &records)?;
     if let TailStatus::DroppedIncomplete { bytes, .. } = tail {
-        eprintln!(
+        crate::cli::note(&format!(
             "checkpoint: dropped an incomplete last record ({bytes} bytes) from the interruption"
-        );
+        ));
     }
     Ok((RecordLog::open_append(&path)?, records))
+}
+
+/// Every record of a checkpoint or part file `path` is a case of `plan` whose results lie in
+/// their physical ranges ([`tables::validate::validate_case`]): a damaged record whose CRC
+/// happens to be valid must not size the next case's mesh (its patch does) nor go into a
+/// table.
+pub(crate) fn check_records(
+    path: &Path,
+    plan: &SweepPlan,
+    records: &[CaseRecord],
+) -> Result<(), ContactError> {
+    let n = plan.case_count() as u64;
+    for (k, record) in records.iter().enumerate() {
+        let detail = if record.index >= n {
+            Some(format!(
+                "record {} names case {} of a plan with {n} cases",
+                k + 1,
+                record.index
+            ))
+        } else {
+            let name = format!("record {} (case {})", k + 1, record.index);
+            tables::validate::validate_case(&name, &record.result, &plan.geometry)
+                .err()
+                .map(|e| match e {
+                    tables::TableError::Invalid(m) => m,
+                    other => other.to_string(),
+                })
+        };
+        if let Some(detail) = detail {
+            return Err(ContactError::DamagedRecord {
+                path: path.to_path_buf(),
+                detail,
+            });
+        }
+    }
+    Ok(())
 }
 
 fn progress_bar(len: u64, already: u64, label: &str, show: bool) -> ProgressBar {

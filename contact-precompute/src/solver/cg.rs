@@ -22,6 +22,7 @@
 //! The approach is recovered at the end as the mean of h + C f over the contact set.
 
 use crate::convolution::ConvolutionScratch;
+use crate::error::ContactError;
 use crate::problem::{ContactProblem, ContactSolution, ContactSolver, SolveFailure};
 use serde::{Deserialize, Serialize};
 use tables::SolverKind;
@@ -40,14 +41,55 @@ pub struct CgSettings {
     pub tolerance: f64,
     /// Iteration limit. Default 20000.
     pub max_iter: u32,
+    /// Largest grid a solve accepts. Default 4 194 304 cells (2^22), about 1 GiB: a case
+    /// holds about 200 bytes a cell, most of it the zero-padded FFT grid of 4x the cells
+    /// (the kernel's spectrum, the transform's work space) and eight cell arrays of the
+    /// iteration (measured: 2^20 cells peak at 230 MB). A larger grid is refused with a
+    /// hint instead of exhausting memory; the paper's table needs at most about 60 000.
+    pub max_cells: usize,
 }
+
+/// Default [`CgSettings::max_cells`].
+pub const CG_MAX_CELLS: usize = 1 << 22;
 
 impl Default for CgSettings {
     fn default() -> Self {
         CgSettings {
             tolerance: 1e-8,
             max_iter: 20_000,
+            max_cells: CG_MAX_CELLS,
         }
+    }
+}
+
+impl CgSettings {
+    /// Check every field before any work; errors name the `[solver.cg]` key.
+    pub fn validate(&self) -> Result<(), ContactError> {
+        if !(self.tolerance > 0.0 && self.tolerance < 0.1) {
+            return Err(ContactError::invalid(
+                "solver.cg.tolerance",
+                format!(
+                    "{}; allowed 0 < tolerance < 0.1 (default 1e-8)",
+                    self.tolerance
+                ),
+            ));
+        }
+        if !(1..=10_000_000).contains(&self.max_iter) {
+            return Err(ContactError::invalid(
+                "solver.cg.max_iter",
+                format!("{}; allowed 1 to 10 000 000 (default 20000)", self.max_iter),
+            ));
+        }
+        if !(1..=1 << 30).contains(&self.max_cells) {
+            return Err(ContactError::invalid(
+                "solver.cg.max_cells",
+                format!(
+                    "{}; allowed 1 to 2^30 (default 2^22 = {CG_MAX_CELLS}, about 1 GiB a case)",
+                    self.max_cells
+                ),
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -90,6 +132,10 @@ impl ContactSolver for CgSolver {
 
     fn tolerance(&self) -> f64 {
         self.settings.tolerance
+    }
+
+    fn max_cells(&self) -> usize {
+        self.settings.max_cells
     }
 
     fn solve(

@@ -12,6 +12,7 @@
 //! z_nonneg = P x + q + z_eq = (h + C f)/delta_s + z_eq, the scaled deformed gap, so the
 //! approach is delta = -z_eq delta_s.
 
+use crate::error::ContactError;
 use crate::problem::{ContactProblem, ContactSolution, ContactSolver, SolveFailure};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -33,6 +34,44 @@ pub struct QpSettings {
     /// Largest grid the dense solve accepts. Default 6000 cells (about 0.6 GB for the matrix
     /// and its factor); a larger grid is refused with a hint instead of exhausting memory.
     pub max_cells: usize,
+}
+
+impl QpSettings {
+    /// Check every field before any work; errors name the `[solver.qp]` key.
+    pub fn validate(&self) -> Result<(), ContactError> {
+        if !(self.tolerance > 0.0 && self.tolerance < 0.1) {
+            return Err(ContactError::invalid(
+                "solver.qp.tolerance",
+                format!(
+                    "{}; allowed 0 < tolerance < 0.1 (default 1e-10)",
+                    self.tolerance
+                ),
+            ));
+        }
+        if !(1..=100_000).contains(&self.max_iter) {
+            return Err(ContactError::invalid(
+                "solver.qp.max_iter",
+                format!("{}; allowed 1 to 100 000 (default 200)", self.max_iter),
+            ));
+        }
+        if !(1..=1024).contains(&self.threads) {
+            return Err(ContactError::invalid(
+                "solver.qp.threads",
+                format!("{}; allowed 1 to 1024 (default 1)", self.threads),
+            ));
+        }
+        if !(1..=100_000).contains(&self.max_cells) {
+            return Err(ContactError::invalid(
+                "solver.qp.max_cells",
+                format!(
+                    "{}; allowed 1 to 100 000 (default 6000: the dense matrix and its factor \
+                     take about 16 n^2 bytes, 0.6 GB at 6000 cells)",
+                    self.max_cells
+                ),
+            ));
+        }
+        Ok(())
+    }
 }
 
 impl Default for QpSettings {
@@ -109,6 +148,10 @@ impl ContactSolver for QpSolver {
 
     fn tolerance(&self) -> f64 {
         self.settings.tolerance
+    }
+
+    fn max_cells(&self) -> usize {
+        self.settings.max_cells
     }
 
     fn solve(
