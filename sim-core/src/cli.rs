@@ -189,6 +189,28 @@ struct ModesNeededArgs {
     quiet: bool,
 }
 
+/// The `railmodal` program: Ctrl-C, SIGTERM and SIGHUP stop a run at the next output sample
+/// (it still writes what it computed); a user error goes to stderr with exit status 1.
+/// Diagnostics never panic, even when stderr cannot be written.
+pub fn main() -> std::process::ExitCode {
+    let _ = ctrlc::set_handler(|| {
+        crate::simulate::INTERRUPTED.store(true, std::sync::atomic::Ordering::Relaxed);
+    });
+    let mut out = std::io::stdout();
+    match run(std::env::args_os(), &mut out) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            note(&format!("railmodal: {e}"));
+            std::process::ExitCode::from(1)
+        }
+    }
+}
+
+/// Write one diagnostic line to stderr, ignoring a failure to write it.
+pub fn note(line: &str) {
+    let _ = writeln!(std::io::stderr().lock(), "{line}");
+}
+
 /// Parse `args` and run; output goes to `out`. Errors are user errors (exit status 1).
 pub fn run<I, T>(args: I, out: &mut dyn Write) -> Result<(), SimError>
 where
@@ -466,7 +488,9 @@ fn scenario_with_flags(a: &SimulateArgs) -> Result<Scenario, SimError> {
         };
     }
     set(&mut s.run.speed_kmh, a.speed_kmh);
-    set(&mut s.contact.hertz_constant, a.hertz_constant);
+    if a.hertz_constant.is_some() {
+        s.contact.hertz_constant = a.hertz_constant;
+    }
     set(&mut s.run.output_rate_hz, a.output_rate_hz);
     set(&mut s.solver.step_s, a.step_s);
     if let Some(v) = &a.vehicle {
@@ -486,7 +510,7 @@ fn scenario_with_flags(a: &SimulateArgs) -> Result<Scenario, SimError> {
         s.contact.model = c.clone();
     }
     if let Some(f) = &a.flat {
-        s.irregularity.flat.kind = match f.as_str() {
+        let kind = match f.as_str() {
             "none" => FlatKind::None,
             "fresh" => FlatKind::Fresh,
             "rounded" => FlatKind::Rounded,
@@ -497,11 +521,13 @@ fn scenario_with_flags(a: &SimulateArgs) -> Result<Scenario, SimError> {
                 ))
             }
         };
-        if a.flat_length_m.is_none() && s.irregularity.flat.kind == FlatKind::Fresh {
-            // The scenario's length and depth were for its own flat kind.
+        if kind != s.irregularity.flat.kind {
+            // The scenario's length and depth were for its own flat kind; the flags below
+            // give this kind's, and the kind's defaults fill in the rest.
             s.irregularity.flat.length_m = None;
             s.irregularity.flat.depth_m = None;
         }
+        s.irregularity.flat.kind = kind;
     }
     if a.flat_length_m.is_some() {
         s.irregularity.flat.length_m = a.flat_length_m;

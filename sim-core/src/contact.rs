@@ -5,13 +5,15 @@
 //! when δ <= 0 (loss of contact). With a table, η(α), F(α, δₑ) and the pressure-centre offset
 //! e(α, F) come from the table; the force acts on the rail at x_c = x_wheel + e.
 
-use std::path::PathBuf;
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
-use tables::{ContactLaw, ForceModel};
+use tables::{ContactLaw, ContactTable, ForceModel, WheelSurface};
 
-use crate::irregularity::Irregularities;
+use crate::irregularity::{FlatKind, Irregularities};
+use crate::scenario::Scenario;
 use crate::SimError;
 
 /// The table angle queried for a wheel without a flat: half a revolution from any flat, so
@@ -57,37 +59,136 @@ pub fn flat_drop(
 }
 
 /// Contact settings (scenario table `[contact]`).
+///
+/// The rail crown radius, the wheel's transverse radius and the materials are optional: they
+/// set the closed-form Hertz constant when `hertz_constant` is not given, and when stated they
+/// must agree with a contact table's geometry.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ContactSettings {
     /// `hertz`, or the path of a contact table (`.rmct`) [default: hertz] (`--contact`).
     pub model: String,
-    /// Hertz constant k_H (N/m^1.5) [default: 90e9, Table 1] (`--hertz-constant`).
-    pub hertz_constant: f64,
+    /// Hertz constant k_H (N/m^1.5) [default: the closed form of Hertz for the wheel and rail
+    /// geometry, [`hertz_constant_of`]: 96.3e9 for R 0.5 m on a 0.3 m crown, steel on steel;
+    /// the built-in benchmark states the paper's Table 1 value, 90e9] (`--hertz-constant`).
+    pub hertz_constant: Option<f64>,
     /// With a table: `fit` (F = k(α) δₑ^γ(α), the paper's eq. (9)) or `raw` (monotone
     /// interpolation of the tabulated points) [default: fit].
     pub table_force: String,
+    /// Rail crown radius (m) [default: 0.3].
+    pub rail_crown_radius_m: Option<f64>,
+    /// Wheel transverse radius (m), `inf` for a cylindrical tread [default: inf].
+    pub wheel_transverse_radius_m: Option<f64>,
+    /// Young's modulus of the wheel, and of the rail unless `rail_young_pa` (Pa)
+    /// [default: 210e9].
+    pub young_pa: Option<f64>,
+    /// Poisson's ratio of the wheel, and of the rail unless `rail_poisson` [default: 0.3].
+    pub poisson: Option<f64>,
+    /// Young's modulus of the rail (Pa) [default: `young_pa`].
+    pub rail_young_pa: Option<f64>,
+    /// Poisson's ratio of the rail [default: `poisson`].
+    pub rail_poisson: Option<f64>,
 }
 
 impl Default for ContactSettings {
     fn default() -> Self {
         ContactSettings {
             model: "hertz".into(),
-            hertz_constant: 90e9,
+            hertz_constant: None,
             table_force: "fit".into(),
+            rail_crown_radius_m: None,
+            wheel_transverse_radius_m: None,
+            young_pa: None,
+            poisson: None,
+            rail_young_pa: None,
+            rail_poisson: None,
         }
     }
 }
 
+/// Steel (Table 1): E = 210 GPa, ν = 0.3.
+const STEEL: (f64, f64) = (210e9, 0.3);
+/// The default rail crown radius (m).
+const RAIL_CROWN_RADIUS_M: f64 = 0.3;
+
 impl ContactSettings {
+    /// Rail crown radius, wheel transverse radius (m) and the materials ((E, ν) of wheel and
+    /// rail), with the defaults filled in.
+    pub fn geometry(&self) -> (f64, f64, (f64, f64), (f64, f64)) {
+        let wheel = (
+            self.young_pa.unwrap_or(STEEL.0),
+            self.poisson.unwrap_or(STEEL.1),
+        );
+        let rail = (
+            self.rail_young_pa.unwrap_or(wheel.0),
+            self.rail_poisson.unwrap_or(wheel.1),
+        );
+        (
+            self.rail_crown_radius_m.unwrap_or(RAIL_CROWN_RADIUS_M),
+            self.wheel_transverse_radius_m.unwrap_or(f64::INFINITY),
+            wheel,
+            rail,
+        )
+    }
+
+    /// The Hertz constant of a run with Hertz contact (N/m^1.5): `hertz_constant` if given,
+    /// else the closed form [`hertz_constant_of`] for a wheel of radius `wheel_radius_m` and
+    /// this geometry.
+    pub fn resolved_hertz_constant(&self, wheel_radius_m: f64) -> f64 {
+        self.hertz_constant.unwrap_or_else(|| {
+            let (crown, transverse, wheel, rail) = self.geometry();
+            hertz_constant_of(wheel_radius_m, transverse, crown, wheel, rail)
+        })
+    }
+
     /// Check the settings (the table file is read by [`WheelRailContact::new`]).
     pub fn validate(&self) -> Result<(), SimError> {
-        let k = self.hertz_constant;
-        if !(k > 0.0 && k.is_finite()) {
-            return Err(SimError::invalid(
-                "contact.hertz_constant (--hertz-constant)",
-                format!("{k}; must be positive, in N/m^1.5 (Table 1: 90e9)"),
-            ));
+        if let Some(k) = self.hertz_constant {
+            if !(k > 0.0 && k.is_finite() && k < 1e17) {
+                return Err(SimError::invalid(
+                    "contact.hertz_constant (--hertz-constant)",
+                    format!("{k}; must be positive, in N/m^1.5 (Table 1: 90e9), or left out for the closed form of the geometry"),
+                ));
+            }
+        }
+        for (key, v) in [
+            ("contact.rail_crown_radius_m", self.rail_crown_radius_m),
+            (
+                "contact.wheel_transverse_radius_m",
+                self.wheel_transverse_radius_m,
+            ),
+        ] {
+            if let Some(r) = v {
+                let transverse_inf = key.ends_with("transverse_radius_m") && r == f64::INFINITY;
+                if !(transverse_inf || (1e-3..=1e3).contains(&r)) {
+                    return Err(SimError::invalid(
+                        key,
+                        format!("{r} m; allowed 1e-3 to 1e3 m (the transverse radius also inf)"),
+                    ));
+                }
+            }
+        }
+        for (key, v) in [
+            ("contact.young_pa", self.young_pa),
+            ("contact.rail_young_pa", self.rail_young_pa),
+        ] {
+            if let Some(e) = v.filter(|e| !(*e >= 1e6 && *e <= 1e13)) {
+                return Err(SimError::invalid(
+                    key,
+                    format!("{e} Pa; allowed 1e6 to 1e13 Pa (steel: 210e9)"),
+                ));
+            }
+        }
+        for (key, v) in [
+            ("contact.poisson", self.poisson),
+            ("contact.rail_poisson", self.rail_poisson),
+        ] {
+            if let Some(nu) = v.filter(|nu| !(*nu > -1.0 && *nu < 0.5)) {
+                return Err(SimError::invalid(
+                    key,
+                    format!("{nu}; allowed -1 < nu < 0.5 (steel: 0.3)"),
+                ));
+            }
         }
         if !matches!(self.table_force.as_str(), "fit" | "raw") {
             return Err(SimError::invalid(
@@ -138,19 +239,11 @@ impl WheelRailContact {
         settings.validate()?;
         if settings.model == "hertz" {
             return Ok(WheelRailContact::Hertz {
-                hertz_constant: settings.hertz_constant,
+                hertz_constant: settings.resolved_hertz_constant(wheel_radius_m),
             });
         }
         let path = PathBuf::from(&settings.model);
-        let table = tables::read_file(&path).map_err(|e| {
-            SimError::invalid(
-                "contact.model (--contact)",
-                format!(
-                    "{}: {e}; give hertz or a table written by contact-precompute sweep",
-                    path.display()
-                ),
-            )
-        })?;
+        let table = read_table(&path)?;
         let r = table.header.geometry.wheel_radius_m;
         if (r - wheel_radius_m).abs() > 1e-9 * r {
             return Err(SimError::invalid(
@@ -257,6 +350,424 @@ impl WheelRailContact {
     }
 }
 
+/// Read the contact table at `path`; the error names `--contact` and the file.
+pub fn read_table(path: &Path) -> Result<ContactTable, SimError> {
+    tables::read_file(path).map_err(|e| {
+        SimError::invalid(
+            "contact.model (--contact)",
+            format!(
+                "{}: {e}; give hertz or a table written by contact-precompute sweep",
+                path.display()
+            ),
+        )
+    })
+}
+
+/// What [`check_table_against_scenario`] found.
+#[derive(Clone, Debug, Default)]
+pub struct TableCheck {
+    /// Warnings for the console and `summary.json`: agreements that are close but not exact,
+    /// and a scenario Hertz constant that differs from the table's round-wheel constant.
+    pub warnings: Vec<String>,
+}
+
+/// Relative difference above which a flat dimension stated by the scenario is refused
+/// against the table's (below it, but above 1e-9, a warning says the table's is used).
+pub const FLAT_MISMATCH_TOLERANCE: f64 = 0.01;
+
+/// Relative difference of the scenario's Hertz constant from the table's round-wheel constant
+/// above which a warning is given.
+pub const HERTZ_MISMATCH_WARNING: f64 = 0.01;
+
+/// Check that the contact table `table` (read from `path`) describes the wheel and rail of
+/// `scenario`, so that no part of either is silently ignored:
+///
+/// * the wheel radius (always), and the rail crown radius, the wheel's transverse radius and
+///   the materials where the scenario's `[contact]` states them, agree with the table's;
+/// * the tread: a table describes one tread, flat included. The scenario's flat kind must be
+///   the table's (`none` for a round-wheel table; any flat for a profile table, whose shape
+///   then comes from the table), and a length or depth the scenario states must agree with the
+///   table's to [`FLAT_MISMATCH_TOLERANCE`] (the table's is used; a difference below it gives
+///   a warning). Unstated dimensions are the table's;
+/// * the table's angles cover the flat and the contact patch beyond it: ±(the flat's
+///   half-angle + the Hertz semi-axis along x at the table's largest load / R). Past its
+///   range the table falls back to the round wheel, with η = 0, which on a flat is nonsense.
+///
+/// A scenario Hertz constant that differs from the table's round-wheel constant by more than
+/// [`HERTZ_MISMATCH_WARNING`] gives a warning: a Hertz run of the same scenario would then use
+/// another stiffness than this table's round wheel.
+pub fn check_table_against_scenario(
+    table: &ContactTable,
+    path: &Path,
+    scenario: &Scenario,
+) -> Result<TableCheck, SimError> {
+    let key = "contact.model (--contact)";
+    let name = path.display();
+    let g = &table.header.geometry;
+    let c = &scenario.contact;
+    let mut check = TableCheck::default();
+    let differs = |a: f64, b: f64| {
+        if a == b {
+            false
+        } else {
+            (a - b).abs() > 1e-9 * a.abs().max(b.abs())
+        }
+    };
+    let r = scenario.irregularity.wheel_radius_m;
+    let stated: [(&str, Option<f64>, f64); 7] = [
+        ("irregularity.wheel_radius_m", Some(r), g.wheel_radius_m),
+        (
+            "contact.rail_crown_radius_m",
+            c.rail_crown_radius_m,
+            g.rail_crown_radius_m,
+        ),
+        (
+            "contact.wheel_transverse_radius_m",
+            c.wheel_transverse_radius_m,
+            g.wheel_transverse_radius_m,
+        ),
+        ("contact.young_pa", c.young_pa, g.wheel_material.young_pa),
+        ("contact.poisson", c.poisson, g.wheel_material.poisson),
+        (
+            "contact.rail_young_pa",
+            c.rail_young_pa.or(c.young_pa),
+            g.rail_material.young_pa,
+        ),
+        (
+            "contact.rail_poisson",
+            c.rail_poisson.or(c.poisson),
+            g.rail_material.poisson,
+        ),
+    ];
+    for (what, mine, theirs) in stated {
+        if let Some(mine) = mine.filter(|&m| differs(m, theirs)) {
+            let what = if what == "irregularity.wheel_radius_m" {
+                "a wheel of radius".to_string()
+            } else {
+                format!("{what} =")
+            };
+            return Err(SimError::invalid(
+                key,
+                format!(
+                    "{name} is for {what} {theirs} but the scenario has {mine} ({}); use a table \
+                     of this wheel and rail, or change the scenario",
+                    stated_key(what.as_str())
+                ),
+            ));
+        }
+    }
+    check_flat(table, path, scenario, &mut check)?;
+    check_coverage(table, path, scenario)?;
+    if let Some(k) = c.hertz_constant {
+        let kt = table.round_wheel_hertz_constant;
+        if (k / kt - 1.0).abs() > HERTZ_MISMATCH_WARNING {
+            check.warnings.push(format!(
+                "the scenario's Hertz constant {k:.4e} N/m^1.5 differs from the table's \
+                 round-wheel constant {kt:.4e} by {:+.1} %: this run uses the table's; a Hertz \
+                 run of this scenario would use another stiffness (leave contact.hertz_constant \
+                 out to get the closed form of the geometry, {:.4e})",
+                100.0 * (k / kt - 1.0),
+                c.resolved_hertz_constant_unstated(r)
+            ));
+        }
+    }
+    Ok(check)
+}
+
+/// The key a mismatch message names, from its description.
+fn stated_key(what: &str) -> &'static str {
+    if what.starts_with("a wheel") {
+        "irregularity.wheel_radius_m"
+    } else {
+        "[contact]"
+    }
+}
+
+impl ContactSettings {
+    /// The closed-form Hertz constant of this geometry, ignoring a stated `hertz_constant`.
+    fn resolved_hertz_constant_unstated(&self, wheel_radius_m: f64) -> f64 {
+        ContactSettings {
+            hertz_constant: None,
+            ..self.clone()
+        }
+        .resolved_hertz_constant(wheel_radius_m)
+    }
+}
+
+fn check_flat(
+    table: &ContactTable,
+    path: &Path,
+    scenario: &Scenario,
+    check: &mut TableCheck,
+) -> Result<(), SimError> {
+    let key = "irregularity.flat (--flat, --flat-length-m, --flat-depth-m)";
+    let name = path.display();
+    let flat = &scenario.irregularity.flat;
+    let surface = &table.header.geometry.surface;
+    let theirs = describe_surface(surface);
+    let mine = match flat.kind {
+        FlatKind::None => "no flat".to_string(),
+        FlatKind::Fresh => "a fresh flat".to_string(),
+        FlatKind::Rounded => "a rounded flat".to_string(),
+    };
+    let kind_ok = matches!(
+        (surface, flat.kind),
+        (WheelSurface::Round, FlatKind::None)
+            | (WheelSurface::FreshFlat { .. }, FlatKind::Fresh)
+            | (WheelSurface::RoundedFlat { .. }, FlatKind::Rounded)
+            | (
+                WheelSurface::Profile { .. },
+                FlatKind::Fresh | FlatKind::Rounded
+            )
+    );
+    if !kind_ok {
+        let fix = match surface {
+            WheelSurface::Round => "--flat none".to_string(),
+            WheelSurface::FreshFlat { .. } => "--flat fresh".to_string(),
+            WheelSurface::RoundedFlat { .. } => "--flat rounded".to_string(),
+            WheelSurface::Profile { .. } => {
+                "--flat fresh or rounded (the shape comes from the table)".to_string()
+            }
+        };
+        return Err(SimError::invalid(
+            key,
+            format!(
+                "{name} describes {theirs}, but the scenario has {mine}; a table describes one \
+                 tread, flat included: use {fix}, or a table of this tread"
+            ),
+        ));
+    }
+    let dims: Vec<(&str, Option<f64>, f64)> = match surface {
+        WheelSurface::FreshFlat { length_m } => vec![("length_m", flat.length_m, *length_m)],
+        WheelSurface::RoundedFlat { length_m, depth_m } => vec![
+            ("length_m", flat.length_m, *length_m),
+            ("depth_m", flat.depth_m, *depth_m),
+        ],
+        _ => Vec::new(),
+    };
+    for (what, mine, theirs) in dims {
+        let Some(mine) = mine else { continue };
+        let rel = (mine - theirs).abs() / theirs.abs();
+        if rel > FLAT_MISMATCH_TOLERANCE {
+            return Err(SimError::invalid(
+                key,
+                format!(
+                    "{name} describes {}, but the scenario has irregularity.flat.{what} = {mine} \
+                     m; a table describes one tread: leave {what} out (the table's is used) or \
+                     use a table of this flat",
+                    describe_surface(surface)
+                ),
+            ));
+        }
+        if rel > 1e-9 {
+            check.warnings.push(format!(
+                "irregularity.flat.{what} = {mine} m differs from the table's {theirs} m by \
+                 {:.2} %: the table's flat is used",
+                100.0 * rel
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// "a fresh flat of length 92.7 mm" and the like.
+fn describe_surface(surface: &WheelSurface) -> String {
+    match surface {
+        WheelSurface::Round => "a round wheel (no flat)".to_string(),
+        WheelSurface::FreshFlat { length_m } => {
+            format!("a fresh flat of length {:.1} mm", length_m * 1e3)
+        }
+        WheelSurface::RoundedFlat { length_m, depth_m } => format!(
+            "a rounded flat of length {:.1} mm and depth {:.3} mm",
+            length_m * 1e3,
+            depth_m * 1e3
+        ),
+        WheelSurface::Profile { source, .. } => format!("the measured profile {source}"),
+    }
+}
+
+/// The table's angles must cover the flat and the patch beyond it (see
+/// [`check_table_against_scenario`]).
+fn check_coverage(table: &ContactTable, path: &Path, scenario: &Scenario) -> Result<(), SimError> {
+    let g = &table.header.geometry;
+    let r = g.wheel_radius_m;
+    let half_angle = match &g.surface {
+        WheelSurface::FreshFlat { length_m } => (0.5 * length_m / r).clamp(-1.0, 1.0).asin(),
+        WheelSurface::RoundedFlat { length_m, .. } => 0.5 * length_m / r,
+        // A round wheel has no flat; a profile may be out of round everywhere.
+        WheelSurface::Round | WheelSurface::Profile { .. } => return Ok(()),
+    };
+    if scenario.irregularity.flat.kind == FlatKind::None {
+        return Ok(());
+    }
+    let top = table.loads_n[table.loads_n.len() - 1];
+    let hertz = HertzClosedForm::of_geometry(g);
+    let patch = hertz.semi_axes(top).0 / r;
+    let need = half_angle + patch;
+    let (lo, hi) = (
+        table.angles_rad[0],
+        table.angles_rad[table.angles_rad.len() - 1],
+    );
+    let tol = 1e-9;
+    if lo > -need + tol || hi < need - tol {
+        return Err(SimError::invalid(
+            "contact.model (--contact)",
+            format!(
+                "{} covers the wheel angles [{:.2}, {:.2}] deg, but the flat spans ±{:.2} deg and \
+                 the contact patch reaches {:.2} deg beyond it (Hertz semi-axis {:.1} mm at the \
+                 table's top load {:.0} kN): the table must cover at least [{:.2}, {:.2}] deg, or \
+                 past its range the force falls back to the round wheel's with eta = 0; sweep \
+                 --angles-deg wider",
+                path.display(),
+                lo.to_degrees(),
+                hi.to_degrees(),
+                half_angle.to_degrees(),
+                patch.to_degrees(),
+                patch * r * 1e3,
+                top / 1e3,
+                -need.to_degrees(),
+                need.to_degrees()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Closed-form Hertz contact of a wheel on a rail (Johnson, *Contact Mechanics* §4.2,
+/// eqs. (3.63)–(3.64), (4.39)): relative curvatures A = 1/(2R) along x and
+/// B = (1/R_transverse + 1/R_crown)/2 across, E* from both materials. The same closed form as
+/// contact-precompute's `hertz` (checked against it end to end), kept here because the
+/// simulator does not depend on the contact solver.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HertzClosedForm {
+    /// A (1/m).
+    pub curvature_x: f64,
+    /// B (1/m).
+    pub curvature_y: f64,
+    /// E* (Pa).
+    pub effective_modulus: f64,
+}
+
+impl HertzClosedForm {
+    /// The wheel (radius `wheel_radius_m`, transverse radius `transverse_m`) on a rail of crown
+    /// radius `crown_m`, materials (E, ν) `wheel` and `rail`.
+    pub fn new(
+        wheel_radius_m: f64,
+        transverse_m: f64,
+        crown_m: f64,
+        wheel: (f64, f64),
+        rail: (f64, f64),
+    ) -> Self {
+        let compliance = |(e, nu): (f64, f64)| (1.0 - nu * nu) / e;
+        HertzClosedForm {
+            curvature_x: 0.5 / wheel_radius_m,
+            curvature_y: 0.5 * (1.0 / transverse_m + 1.0 / crown_m),
+            effective_modulus: 1.0 / (compliance(wheel) + compliance(rail)),
+        }
+    }
+
+    /// The round wheel of a table's geometry.
+    pub fn of_geometry(g: &tables::Geometry) -> Self {
+        let m = |m: &tables::Material| (m.young_pa, m.poisson);
+        Self::new(
+            g.wheel_radius_m,
+            g.wheel_transverse_radius_m,
+            g.rail_crown_radius_m,
+            m(&g.wheel_material),
+            m(&g.rail_material),
+        )
+    }
+
+    /// Semi-axes (a along x, b along y) and approach δ (m) under the load `load_n` (N).
+    pub fn semi_axes(&self, load_n: f64) -> (f64, f64, f64) {
+        let (a_c, b_c) = (self.curvature_x, self.curvature_y);
+        let swapped = a_c > b_c;
+        let (small, large) = if swapped { (b_c, a_c) } else { (a_c, b_c) };
+        let e = eccentricity_for_ratio(large / small);
+        let (k, km_e) = elliptic_k_and_k_minus_e_over_e2(e);
+        let e_star = self.effective_modulus;
+        let major = (3.0 * load_n * km_e / (2.0 * PI * small * e_star)).cbrt();
+        let minor = major * (1.0 - e * e).sqrt();
+        let p0 = 3.0 * load_n / (2.0 * PI * major * minor);
+        let delta = p0 * minor * k / e_star;
+        if swapped {
+            (minor, major, delta)
+        } else {
+            (major, minor, delta)
+        }
+    }
+
+    /// k_H of F = k_H δ^1.5 (N/m^1.5).
+    pub fn constant(&self) -> f64 {
+        let (_, _, delta) = self.semi_axes(1.0);
+        1.0 / delta.powf(1.5)
+    }
+}
+
+/// The closed-form Hertz constant k_H (N/m^1.5) of a wheel of radius `wheel_radius_m` and
+/// transverse radius `transverse_m` on a rail of crown radius `crown_m`, materials (E, ν)
+/// `wheel` and `rail` ([`HertzClosedForm`]). 96.26e9 for the paper's wheel (0.5 m, 0.3 m
+/// crown, steel on steel), against Table 1's 90e9.
+pub fn hertz_constant_of(
+    wheel_radius_m: f64,
+    transverse_m: f64,
+    crown_m: f64,
+    wheel: (f64, f64),
+    rail: (f64, f64),
+) -> f64 {
+    HertzClosedForm::new(wheel_radius_m, transverse_m, crown_m, wheel, rail).constant()
+}
+
+/// K(e) and (K(e) − E(e))/e² by the arithmetic–geometric mean (Abramowitz & Stegun 17.6),
+/// e the modulus; exact at e = 0 (π/2, π/4).
+fn elliptic_k_and_k_minus_e_over_e2(e: f64) -> (f64, f64) {
+    let (mut a, mut b) = (1.0f64, (1.0 - e * e).max(0.0).sqrt());
+    // K − E = K Σ 2^(n−1) c_n² with c_0 = e; divided by e² term by term.
+    let mut sum_over_e2 = 0.5;
+    let mut weight = 1.0;
+    for _ in 0..60 {
+        if (a - b).abs() <= 1e-16 * a {
+            break;
+        }
+        let c = 0.5 * (a - b);
+        let (na, nb) = (0.5 * (a + b), (a * b).sqrt());
+        if e > 0.0 {
+            sum_over_e2 += weight * c * c / (e * e);
+        }
+        weight *= 2.0;
+        a = na;
+        b = nb;
+    }
+    let k = PI / (2.0 * a);
+    (k, k * sum_over_e2)
+}
+
+/// B/A as a function of e: (K − (K − E)/e²) / ((1 − e²)(K − E)/e²).
+fn curvature_ratio(e: f64) -> f64 {
+    let (k, km_e) = elliptic_k_and_k_minus_e_over_e2(e);
+    (k - km_e) / ((1.0 - e * e) * km_e)
+}
+
+/// Solve curvature_ratio(e) = ratio (>= 1) for e in [0, 1) by bisection.
+fn eccentricity_for_ratio(ratio: f64) -> f64 {
+    if ratio <= 1.0 + 1e-15 {
+        return 0.0;
+    }
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid == lo || mid == hi {
+            break;
+        }
+        if curvature_ratio(mid) < ratio {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 /// Newton iterations of [`WheelRailContact::force_in_series`] at most (it converges in a
 /// handful; the bound only guards against a law that is not monotone).
 const SERIES_ITERATIONS: usize = 60;
@@ -319,6 +830,32 @@ mod tests {
         assert!((f.stiffness_n_per_m / fd - 1.0).abs() < 1e-6);
         assert_eq!(hertz(k, -1e-6).force_n, 0.0);
         assert_eq!(hertz(k, 0.0).stiffness_n_per_m, 0.0);
+    }
+
+    #[test]
+    fn closed_form_hertz_constant_of_the_papers_wheel_and_a_sphere() {
+        // The paper's wheel: contact-precompute's table constant, 96.26e9 (README).
+        let k = hertz_constant_of(0.5, f64::INFINITY, 0.3, STEEL, STEEL);
+        assert!((k / 96.26e9 - 1.0).abs() < 1e-3, "{k}");
+        // Two equal spheres' worth of curvature: k = (4/3) E* sqrt(R) (Johnson eq. 3.38).
+        let h = HertzClosedForm::new(0.2, 0.2, f64::INFINITY, STEEL, STEEL);
+        let e_star = h.effective_modulus;
+        let sphere = 4.0 / 3.0 * e_star * 0.2f64.sqrt();
+        assert!(
+            (h.constant() / sphere - 1.0).abs() < 1e-12,
+            "{}",
+            h.constant()
+        );
+        let (a, b, d) = h.semi_axes(1e5);
+        assert!((a - b).abs() < 1e-12 * a && (a * a / 0.2 - d).abs() < 1e-9 * d);
+        // The default scenario's Hertz constant is that closed form; a stated one wins.
+        let s = ContactSettings::default();
+        assert_eq!(s.resolved_hertz_constant(0.5), k);
+        let s = ContactSettings {
+            hertz_constant: Some(90e9),
+            ..ContactSettings::default()
+        };
+        assert_eq!(s.resolved_hertz_constant(0.5), 90e9);
     }
 
     #[test]

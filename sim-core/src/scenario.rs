@@ -22,6 +22,10 @@ use crate::SimError;
 /// The built-in benchmark scenario, as commented TOML.
 pub const BENCHMARK_TOML: &str = include_str!("../scenarios/benchmark.toml");
 
+/// Largest output rate (`run.output_rate_hz`), Hz: each sample costs about one evaluation of
+/// the forces, so 1 MHz is already 20 times the integration's own work on the benchmark.
+pub const MAX_OUTPUT_RATE_HZ: f64 = 1e6;
+
 /// A whole scenario.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -157,10 +161,29 @@ impl Scenario {
                 format!("{}; allowed 0 < V <= 500 km/h", r.speed_kmh),
             ));
         }
-        if !(r.output_rate_hz >= 1.0 && r.output_rate_hz <= 1e7) {
+        if !(r.output_rate_hz >= 1.0 && r.output_rate_hz <= MAX_OUTPUT_RATE_HZ) {
             return Err(SimError::invalid(
                 "run.output_rate_hz (--output-rate-hz)",
-                format!("{}; allowed 1 Hz to 10 MHz", r.output_rate_hz),
+                format!(
+                    "{}; allowed 1 Hz to 1 MHz (each sample costs about one evaluation of the \
+                     forces)",
+                    r.output_rate_hz
+                ),
+            ));
+        }
+        if self.solver.method == crate::integrate::Method::Rk4
+            && r.output_rate_hz * self.solver.step_s > 1.0 + 1e-9
+        {
+            return Err(SimError::invalid(
+                "run.output_rate_hz (--output-rate-hz)",
+                format!(
+                    "{} Hz samples more often than the rk4 step solver.step_s (--step-s) = {} s \
+                     (at most {:.0} Hz): a sample between two steps adds nothing; lower the \
+                     rate or the step",
+                    r.output_rate_hz,
+                    self.solver.step_s,
+                    1.0 / self.solver.step_s
+                ),
             ));
         }
         if r.to_m.is_some() && r.duration_s.is_some() {

@@ -65,15 +65,61 @@ pub struct Summary {
     pub states: usize,
     /// The track model: "modal" or "fe".
     pub model: String,
+
+    /// How the contact forces compared with the contact table's range (table runs only).
+    pub out_of_range: Option<OutOfRange>,
+    /// Warnings (also printed by the CLI): a table that does not quite match the scenario,
+    /// forces beyond the table's load range.
+    pub warnings: Vec<String>,
 }
 
-/// The recorded history (also streamed to `history.csv`).
+/// Contact forces outside the contact table's load range, as counted over the output samples
+/// (per wheel) and, for the modal model, over every evaluation of the table's law
+/// ([`tables::ContactLaw::out_of_range`]; the integrator's stages and its rejected steps
+/// included). Past the table's top load the force is extrapolated by each angle's power law.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct OutOfRange {
+    /// The table's smallest and largest load (N).
+    pub table_load_range_n: [f64; 2],
+    /// The table's first and last angle (rad).
+    pub table_angle_range_rad: [f64; 2],
+    /// Output samples with the wheel in contact, per wheel.
+    pub samples_in_contact: Vec<u64>,
+    /// Output samples with a force above the table's largest load, per wheel.
+    pub samples_above_load_range: Vec<u64>,
+    /// Output samples with a positive force below the table's smallest load, per wheel.
+    pub samples_below_load_range: Vec<u64>,
+    /// Evaluations of the table's law below its load range (modal model).
+    pub evaluations_below_load_range: Option<u64>,
+    /// Evaluations above its load range (modal model).
+    pub evaluations_above_load_range: Option<u64>,
+    /// Evaluations outside its angle range, where the round wheel's law applies: normal away
+    /// from the flat (modal model).
+    pub evaluations_outside_angle_range: Option<u64>,
+}
+
+/// Share of the in-contact output samples below the table's smallest load above which a run
+/// warns (forces above its largest load warn from the first sample: they are the impact
+/// peaks).
+pub const BELOW_RANGE_WARNING_SHARE: f64 = 0.01;
+
+/// Most output samples a run may write (`history.csv` rows).
+pub const MAX_OUTPUT_SAMPLES: f64 = 1e8;
+
+/// Most rows of the history kept in memory ([`History`]); a longer run keeps every
+/// [`History::every`]-th sample (history.csv has them all).
+pub const MAX_KEPT_ROWS: usize = 100_000;
+
+/// The recorded history (streamed to `history.csv`; in memory at most [`MAX_KEPT_ROWS`] rows).
 #[derive(Clone, Debug, Default)]
 pub struct History {
     /// Column names.
     pub columns: Vec<String>,
-    /// Rows, one per output sample.
+    /// Rows, one per kept output sample: every sample of a run of up to [`MAX_KEPT_ROWS`]
+    /// samples, else every [`History::every`]-th.
     pub rows: Vec<Vec<f64>>,
+    /// Samples per kept row (1: every sample is kept); a power of 2.
+    pub every: usize,
 }
 
 impl History {
@@ -100,22 +146,151 @@ pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 /// model of [`crate::fe::dynamic`]), writing into `options.out`. A run that diverges still
 /// writes its history and summary and then returns the error.
 pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunResult, SimError> {
+    let provenance = Provenance::of(scenario)?;
+    check_output_dir(&options.out)?;
     match scenario.run.model {
-        TrackModel::Modal => run_modal(scenario, options),
-        TrackModel::Fe => run_fe(scenario, options),
+        TrackModel::Modal => run_modal(scenario, options, provenance),
+        TrackModel::Fe => run_fe(scenario, options, provenance),
+    }
+}
+
+/// The output folder must be a folder (or not exist yet).
+fn check_output_dir(out: &Path) -> Result<(), SimError> {
+    if out.exists() && !out.is_dir() {
+        return Err(SimError::invalid(
+            "--out",
+            format!(
+                "{} exists and is not a folder; give a folder",
+                out.display()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// What made a run's outputs, written into its folder before the run starts
+/// (`scenario.toml`, the resolved scenario; `provenance.json`, the rest), and the contact
+/// table's checks.
+struct Provenance {
+    /// The table's path, header and range, with Table runs.
+    table: Option<TableInfo>,
+    /// Warnings from the table's checks.
+    warnings: Vec<String>,
+    /// The Hertz constant of a Hertz run (N/m^1.5).
+    hertz_constant: Option<f64>,
+}
+
+struct TableInfo {
+    path: PathBuf,
+    crc32: u32,
+    software_version: String,
+    angles_rad: [f64; 2],
+    loads_n: [f64; 2],
+}
+
+impl Provenance {
+    /// Read and check the contact table of `scenario`, if it has one
+    /// ([`crate::contact::check_table_against_scenario`]).
+    fn of(scenario: &Scenario) -> Result<Self, SimError> {
+        scenario.validate()?;
+        let c = &scenario.contact;
+        if c.model == "hertz" {
+            return Ok(Provenance {
+                table: None,
+                warnings: Vec::new(),
+                hertz_constant: Some(
+                    c.resolved_hertz_constant(scenario.irregularity.wheel_radius_m),
+                ),
+            });
+        }
+        let path = PathBuf::from(&c.model);
+        let table = crate::contact::read_table(&path)?;
+        let check = crate::contact::check_table_against_scenario(&table, &path, scenario)?;
+        let last = |v: &[f64]| v[v.len() - 1];
+        Ok(Provenance {
+            table: Some(TableInfo {
+                crc32: tables::codec::payload_crc32(&table),
+                software_version: table.header.software_version.clone(),
+                angles_rad: [table.angles_rad[0], last(&table.angles_rad)],
+                loads_n: [table.loads_n[0], last(&table.loads_n)],
+                path,
+            }),
+            warnings: check.warnings,
+            hertz_constant: None,
+        })
+    }
+
+    /// Write `scenario.toml` and `provenance.json` into `dir`.
+    fn write(&self, scenario: &Scenario, dir: &Path) -> Result<(), SimError> {
+        let toml = toml::to_string_pretty(scenario).map_err(|e| {
+            SimError::invalid("scenario", format!("cannot be written as TOML: {e}"))
+        })?;
+        let path = dir.join("scenario.toml");
+        std::fs::write(
+            &path,
+            format!(
+                "# The resolved scenario of this run (file and flags); rerun it with\n\
+                 # railmodal simulate scenario.toml --out DIR\n{toml}"
+            ),
+        )
+        .map_err(|e| SimError::io("writing", &path, e))?;
+        let table = self.table.as_ref().map(|t| {
+            serde_json::json!({
+                "path": t.path.display().to_string(),
+                "absolute_path": std::fs::canonicalize(&t.path)
+                    .map(|p| p.display().to_string())
+                    .unwrap_or_default(),
+                "payload_crc32": format!("{:08x}", t.crc32),
+                "software_version": t.software_version,
+                "angle_range_rad": t.angles_rad,
+                "load_range_n": t.loads_n,
+            })
+        });
+        let started = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_secs());
+        let value = serde_json::json!({
+            "software": concat!("railmodal (sim-core) ", env!("CARGO_PKG_VERSION")),
+            "command_line": std::env::args_os()
+                .map(|a| a.to_string_lossy().into_owned())
+                .collect::<Vec<_>>(),
+            "working_directory": std::env::current_dir()
+                .map(|p| p.display().to_string())
+                .unwrap_or_default(),
+            "started_unix_s": started,
+            "scenario": "scenario.toml",
+            "contact_table": table,
+            "hertz_constant_n_per_m1_5": self.hertz_constant,
+        });
+        let path = dir.join("provenance.json");
+        let text = serde_json::to_string_pretty(&value).expect("plain values serialise");
+        std::fs::write(&path, text + "\n").map_err(|e| SimError::io("writing", &path, e))
     }
 }
 
 /// The modal run: [`Model`] integrated by [`integrate`].
-fn run_modal(scenario: &Scenario, options: &RunOptions) -> Result<RunResult, SimError> {
+fn run_modal(
+    scenario: &Scenario,
+    options: &RunOptions,
+    provenance: Provenance,
+) -> Result<RunResult, SimError> {
     let mut model = Model::new(scenario)?;
     let (t1, dt) = time_span(scenario, model.wheel_x(0, 0.0), model.speed_m_s())?;
     model.check_wheels_on_the_track(t1)?;
     std::fs::create_dir_all(&options.out).map_err(|e| SimError::io("creating", &options.out, e))?;
     let st = model.static_equilibrium()?;
+    // Count the table's out-of-range evaluations of the time integration only.
+    let law = match &model.contact {
+        crate::contact::WheelRailContact::Table { law, .. } => Some(law.clone()),
+        crate::contact::WheelRailContact::Hertz { .. } => None,
+    };
+    if let Some(law) = &law {
+        law.reset_counters();
+    }
     let mut rec = Recording::start(
         scenario,
         options,
+        provenance,
         &st.forces,
         Summary {
             speed_m_s: model.speed_m_s(),
@@ -152,11 +327,21 @@ fn run_modal(scenario: &Scenario, options: &RunOptions) -> Result<RunResult, Sim
         rhs_evaluations: stats.rhs_evals,
         wall_time_s: wall,
     };
+    if let (Some(law), Some(o)) = (&law, rec.summary.out_of_range.as_mut()) {
+        let c = law.out_of_range();
+        o.evaluations_below_load_range = Some(c.below_load_range);
+        o.evaluations_above_load_range = Some(c.above_load_range);
+        o.evaluations_outside_angle_range = Some(c.outside_angle_range);
+    }
     rec.finish(scenario, options, work, failure)
 }
 
 /// The FE run: [`FeSimulation`] stepped at its fixed step, sampled every output interval.
-fn run_fe(scenario: &Scenario, options: &RunOptions) -> Result<RunResult, SimError> {
+fn run_fe(
+    scenario: &Scenario,
+    options: &RunOptions,
+    provenance: Provenance,
+) -> Result<RunResult, SimError> {
     let mut sim = FeSimulation::new(scenario)?;
     let (t1, dt) = time_span(scenario, sim.wheel_x(0, 0.0), sim.speed_m_s())?;
     sim.check_wheels_on_the_track(t1)?;
@@ -165,6 +350,7 @@ fn run_fe(scenario: &Scenario, options: &RunOptions) -> Result<RunResult, SimErr
     let mut rec = Recording::start(
         scenario,
         options,
+        provenance,
         &st.forces,
         Summary {
             speed_m_s: sim.speed_m_s(),
@@ -225,6 +411,12 @@ struct Recording {
     sleepers: usize,
     dt: f64,
     write_error: Option<SimError>,
+    /// Output samples so far.
+    samples: usize,
+    /// Time of the last sample (s).
+    last_t: f64,
+    /// The table's load range (N), with a table.
+    load_range: Option<[f64; 2]>,
 }
 
 impl Recording {
@@ -233,20 +425,31 @@ impl Recording {
     fn start(
         scenario: &Scenario,
         options: &RunOptions,
+        provenance: Provenance,
         static_forces: &Forces,
         summary: Summary,
         t1: f64,
         dt: f64,
     ) -> Result<Self, SimError> {
+        provenance.write(scenario, &options.out)?;
         let seats = rail_seats(scenario);
         let nw = static_forces.contact_n.len();
         let columns = history_columns(nw, &seats);
         let csv = CsvStream::create(&options.out.join("history.csv"), &columns)?;
+        let out_of_range = provenance.table.as_ref().map(|t| OutOfRange {
+            table_load_range_n: t.loads_n,
+            table_angle_range_rad: t.angles_rad,
+            samples_in_contact: vec![0; nw],
+            samples_above_load_range: vec![0; nw],
+            samples_below_load_range: vec![0; nw],
+            ..OutOfRange::default()
+        });
         Ok(Recording {
             csv,
             history: History {
                 columns,
                 rows: Vec::new(),
+                every: 1,
             },
             summary: Summary {
                 static_contact_force_n: static_forces.contact_n.clone(),
@@ -254,6 +457,8 @@ impl Recording {
                 peak_contact_force_n: vec![f64::NEG_INFINITY; nw],
                 min_contact_force_n: vec![f64::INFINITY; nw],
                 loss_of_contact_s: vec![0.0; nw],
+                out_of_range,
+                warnings: provenance.warnings,
                 ..summary
             },
             bar: progress_bar(options.progress, t1),
@@ -261,6 +466,9 @@ impl Recording {
             sleepers: scenario.track.sleepers,
             dt,
             write_error: None,
+            samples: 0,
+            last_t: 0.0,
+            load_range: provenance.table.as_ref().map(|t| t.loads_n),
         })
     }
 
@@ -280,11 +488,36 @@ impl Recording {
             let f = forces.railpad_n[r * self.sleepers + sl].abs();
             s.peak_rail_seat_force_n = s.peak_rail_seat_force_n.max(f);
         }
+        if let (Some([lo, hi]), Some(o)) = (self.load_range, s.out_of_range.as_mut()) {
+            for (w, &f) in forces.contact_n.iter().enumerate() {
+                if f > 0.0 {
+                    o.samples_in_contact[w] += 1;
+                    if f > hi {
+                        o.samples_above_load_range[w] += 1;
+                    } else if f < lo {
+                        o.samples_below_load_range[w] += 1;
+                    }
+                }
+            }
+        }
         if let Err(e) = self.csv.write(&row) {
             self.write_error = Some(e);
             return ControlFlow::Break(());
         }
-        self.history.rows.push(row);
+        self.last_t = t;
+        if self.samples.is_multiple_of(self.history.every) {
+            self.history.rows.push(row);
+            if self.history.rows.len() > MAX_KEPT_ROWS {
+                // Keep every other row: the kept samples are then the multiples of 2 every.
+                let mut k = 0;
+                self.history.rows.retain(|_| {
+                    k += 1;
+                    k % 2 == 1
+                });
+                self.history.every *= 2;
+            }
+        }
+        self.samples += 1;
         if let Some(b) = &self.bar {
             b.set_position((t * 1e6) as u64);
         }
@@ -315,7 +548,36 @@ impl Recording {
         s.steps = work.steps;
         s.rejected_steps = work.rejected_steps;
         s.rhs_evaluations = work.rhs_evaluations;
-        s.simulated_s = self.history.rows.last().map_or(0.0, |r| r[0]);
+        s.simulated_s = self.last_t;
+        if let Some(o) = &s.out_of_range {
+            let [lo, hi] = o.table_load_range_n;
+            for w in 0..o.samples_in_contact.len() {
+                let (above, below) = (o.samples_above_load_range[w], o.samples_below_load_range[w]);
+                let contact = o.samples_in_contact[w].max(1) as f64;
+                if above > 0 {
+                    s.warnings.push(format!(
+                        "wheel {}: the contact force exceeded the table's largest load {:.1} kN \
+                         in {above} output samples (peak {:.1} kN), where it is extrapolated by \
+                         the power law of each angle; sweep the table to a higher load \
+                         (--loads-n) for these peaks",
+                        w + 1,
+                        hi / 1e3,
+                        s.peak_contact_force_n[w] / 1e3
+                    ));
+                }
+                if below as f64 > BELOW_RANGE_WARNING_SHARE * contact {
+                    s.warnings.push(format!(
+                        "wheel {}: the contact force was below the table's smallest load {:.1} \
+                         kN in {below} of {} samples in contact ({:.1} %), where it is \
+                         extrapolated; sweep the table from a lower load",
+                        w + 1,
+                        lo / 1e3,
+                        o.samples_in_contact[w],
+                        100.0 * below as f64 / contact
+                    ));
+                }
+            }
+        }
         let result = match failure {
             None => {
                 s.status = if INTERRUPTED.load(Ordering::Relaxed) {
@@ -365,6 +627,16 @@ fn time_span(scenario: &Scenario, x_front: f64, v: f64) -> Result<(f64, f64), Si
     let dt = 1.0 / scenario.run.output_rate_hz;
     // A whole number of output intervals.
     let n = (t1 / dt).round().max(1.0);
+    if n > MAX_OUTPUT_SAMPLES {
+        return Err(SimError::invalid(
+            "run.output_rate_hz (--output-rate-hz)",
+            format!(
+                "{} Hz over {t1:.4} s simulated is {n:.3e} output samples, more than the \
+                 {MAX_OUTPUT_SAMPLES:.0e} a run writes; lower the output rate or shorten the run",
+                scenario.run.output_rate_hz
+            ),
+        ));
+    }
     Ok((n * dt, dt))
 }
 

@@ -296,7 +296,7 @@ fn corrugated() -> Scenario {
 fn with_round_table(s: &Scenario, mid_run_x: f64) -> Scenario {
     let dir = scratch_dir("hertz-table");
     let path = dir.join("round-hertz.rmct");
-    tables::write_file(&path, &round_hertz_table(s.contact.hertz_constant)).unwrap();
+    tables::write_file(&path, &round_hertz_table(s.contact.hertz_constant.unwrap())).unwrap();
     let mut t = s.clone();
     t.contact.model = path.to_string_lossy().into_owned();
     t.irregularity.flat.kind = FlatKind::Rounded;
