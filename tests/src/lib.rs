@@ -1,5 +1,7 @@
 //! Shared helpers of the end-to-end tests in `tests/tests/`.
 
+pub mod fuzz;
+
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -48,4 +50,98 @@ pub fn scratch_dir(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("temp dir is writable");
     dir
+}
+
+/// A synthetic but valid contact table of the paper's wheel (R 0.5 m, crown 0.3 m, steel) with
+/// tread `surface`, `angles` (rad) and `loads_n`: Hertz's law at every angle (k = `k_hertz`,
+/// gamma = 1.5), the exact rigid drop of a fresh flat (0 otherwise), Hertz-sized patches. For
+/// tests of what reads tables (the simulator's checks, the decoders), not of contact physics.
+pub fn synthetic_table(
+    surface: WheelSurface,
+    angles: Vec<f64>,
+    loads_n: &[f64],
+    k_hertz: f64,
+) -> tables::ContactTable {
+    use tables::{AngleFit, CaseResult, ContactTable, RigidDropCurve, SolverRecord, TableHeader};
+    let mut geometry = Geometry::paper();
+    geometry.surface = surface.clone();
+    let r = geometry.wheel_radius_m;
+    let eta = |alpha: f64| match surface {
+        WheelSurface::FreshFlat { length_m } => {
+            let beta = (0.5 * length_m / r).asin();
+            let t = beta - alpha.abs();
+            if t > 0.0 {
+                r * (1.0 - t.cos())
+            } else {
+                0.0
+            }
+        }
+        _ => 0.0,
+    };
+    let angle_fits = angles
+        .iter()
+        .map(|&a| AngleFit {
+            rigid_drop_m: eta(a),
+            rigid_contact_x_m: 0.0,
+            k: k_hertz,
+            gamma: 1.5,
+            k_hertz,
+            fit_residual: 0.0,
+        })
+        .collect();
+    let mut cases = Vec::new();
+    for &a in &angles {
+        for &load in loads_n {
+            let delta = (load / k_hertz).powf(2.0 / 3.0);
+            let half = (r * delta).sqrt();
+            cases.push(CaseResult {
+                elastic_approach_m: delta,
+                total_approach_m: eta(a) + delta,
+                pressure_centre_x_m: 0.0,
+                pressure_centre_y_m: 0.0,
+                contact_area_m2: std::f64::consts::PI * half * half,
+                max_pressure_pa: 1.5 * load / (std::f64::consts::PI * half * half),
+                patch_x_m: [-half, half],
+                patch_y_m: [-half, half],
+                cells: 1024,
+                cell_size_m: [half / 16.0, half / 16.0],
+                iterations: 1,
+                complementarity_violation: 0.0,
+            });
+        }
+    }
+    let (lo, hi) = (angles[0], angles[angles.len() - 1]);
+    let n = ((hi - lo) / 0.01f64.to_radians()).ceil().max(1.0) as usize;
+    let fine: Vec<f64> = (0..=n)
+        .map(|k| lo + (hi - lo) * k as f64 / n as f64)
+        .collect();
+    ContactTable {
+        header: TableHeader {
+            software_version: "railmodal-e2e synthetic table".into(),
+            geometry,
+            solver: SolverRecord {
+                solver: SolverKind::Cg,
+                tolerance: 1e-8,
+                cells_across: 24,
+                max_aspect: 4.0,
+                cell_size_override_m: None,
+            },
+        },
+        rigid_drop: RigidDropCurve {
+            rigid_drop_m: fine.iter().map(|&a| eta(a)).collect(),
+            angles_rad: fine,
+        },
+        angles_rad: angles,
+        loads_n: loads_n.to_vec(),
+        angle_fits,
+        cases,
+        round_wheel_hertz_constant: k_hertz,
+    }
+}
+
+/// Angles from `lo_deg` to `hi_deg` (inclusive) in `n` steps, in radians.
+pub fn angles_deg(lo_deg: f64, hi_deg: f64, n: usize) -> Vec<f64> {
+    (0..=n)
+        .map(|k| (lo_deg + (hi_deg - lo_deg) * k as f64 / n as f64).to_radians())
+        .collect()
 }
