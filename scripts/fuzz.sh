@@ -7,4 +7,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export FUZZ_CASES="${1:-1000000}" FUZZ_SEED="${2:-24301}"
-cargo test --release -p railmodal-e2e --test fuzz -- --ignored --nocapture long_fuzz_run
+# The test profile is optimised in this workspace (Cargo.toml) and keeps debug assertions and
+# overflow checks on, which a fuzz run wants.
+cargo test -p railmodal-e2e --test fuzz -- --ignored --nocapture long_fuzz_run

@@ -277,7 +277,7 @@ pub fn render_toml(config: &SweepConfig) -> Result<String, ContactError> {
          #   wheel_transverse_radius_m = inf is a cylindrical tread.\n\
          # [sweep] angles_deg = \"MIN:STEP:MAX\", loads_n = [N, ...] increasing.\n\
          # [solver] kind = qp (clarabel) | cg; [solver.qp] tolerance, max_iter, threads, max_cells;\n\
-         #   [solver.cg] tolerance, max_iter, max_cells (2^22 cells: about 1 GiB a case).\n\
+         #   [solver.cg] tolerance, max_iter, max_cells (2^22 cells: about 0.8 GB a case).\n\
          # [case] max_enlargements, max_remesh, contact_threshold;\n\
          # [case.mesh] cells_across (narrowest patch dimension), max_aspect, margin, cell_size_m = [dx, dy].\n\
          # Use: contact-precompute sweep --config THIS.toml --out table.rmct\n\n{body}"

@@ -48,8 +48,17 @@ impl OutputLock {
             match file.try_lock() {
                 Ok(()) => {}
                 Err(TryLockError::WouldBlock) => {
+                    // The holder writes its note just after taking the lock: give it a moment.
                     let mut holder = String::new();
-                    let _ = file.read_to_string(&mut holder);
+                    for _ in 0..10 {
+                        holder.clear();
+                        let _ = file.rewind();
+                        let _ = file.read_to_string(&mut holder);
+                        if !holder.trim().is_empty() {
+                            break;
+                        }
+                        std::thread::sleep(std::time::Duration::from_millis(10));
+                    }
                     let holder = holder.trim();
                     let holder = if holder.is_empty() {
                         "another process".to_string()
@@ -60,8 +69,7 @@ impl OutputLock {
                         "--out",
                         format!(
                             "{} is being written by {holder}, which holds {}; wait for it to \
-                             finish (then --resume continues its checkpoint) or choose another \
-                             --out",
+                             finish, or choose another --out",
                             out.display(),
                             path.display()
                         ),

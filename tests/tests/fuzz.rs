@@ -4,7 +4,7 @@
 //!
 //! The default suite runs a short proptest of each target (`PROPTEST_CASES`, default 256
 //! each). `scripts/fuzz.sh` runs the long version, `long_fuzz_run` (`FUZZ_CASES`, default
-//! 1e6 over the four targets; `FUZZ_SEED` to vary or replay), in release mode.
+//! 1e6 over the four targets; `FUZZ_SEED` to vary or replay).
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::OnceLock;
@@ -57,7 +57,7 @@ proptest! {
 }
 
 #[test]
-#[ignore = "long: scripts/fuzz.sh runs it (1e6 cases in release mode)"]
+#[ignore = "long: scripts/fuzz.sh runs it (1e6 cases)"]
 fn long_fuzz_run() {
     let total: u64 = std::env::var("FUZZ_CASES")
         .ok()

@@ -41,11 +41,12 @@ pub struct CgSettings {
     pub tolerance: f64,
     /// Iteration limit. Default 20000.
     pub max_iter: u32,
-    /// Largest grid a solve accepts. Default 4 194 304 cells (2^22), about 1 GiB: a case
+    /// Largest grid a solve accepts. Default 4 194 304 cells (2^22), about 0.8 GB: a case
     /// holds about 200 bytes a cell, most of it the zero-padded FFT grid of 4x the cells
     /// (the kernel's spectrum, the transform's work space) and eight cell arrays of the
-    /// iteration (measured: 2^20 cells peak at 230 MB). A larger grid is refused with a
-    /// hint instead of exhausting memory; the paper's table needs at most about 60 000.
+    /// iteration (measured: a 708 156-cell Hertz solve peaks at 136 MB resident, 192 bytes a
+    /// cell). A larger grid is refused with a hint before it is allocated, instead of
+    /// exhausting memory; the paper's table needs at most about 60 000.
     pub max_cells: usize,
 }
 
@@ -84,7 +85,7 @@ impl CgSettings {
             return Err(ContactError::invalid(
                 "solver.cg.max_cells",
                 format!(
-                    "{}; allowed 1 to 2^30 (default 2^22 = {CG_MAX_CELLS}, about 1 GiB a case)",
+                    "{}; allowed 1 to 2^30 (default 2^22 = {CG_MAX_CELLS}, about 0.8 GB a case)",
                     self.max_cells
                 ),
             ));
