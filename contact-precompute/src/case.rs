@@ -403,27 +403,15 @@ fn check_grid(
     if sane && cells.is_some_and(|n| n <= limit) {
         return Ok(());
     }
-    let key = match solver.kind() {
-        tables::SolverKind::Cg => "cg.max_cells",
-        tables::SolverKind::Qp => "qp.max_cells",
-    };
     let count = cells.map_or_else(|| format!("{} x {}", grid.nx, grid.ny), |n| n.to_string());
-    Err(ContactError::SolverFailed {
+    Err(ContactError::GridTooLarge {
         solver: solver.kind().name(),
-        status: format!(
-            "grid of {count} cells ({:.3e} x {:.3e} m cells) refused: the solver takes at most \
-             {key} = {limit}",
-            grid.dx, grid.dy
-        ),
+        cells: count,
+        dx: grid.dx,
+        dy: grid.dy,
+        limit,
         angle_deg: alpha.to_degrees(),
         load_n,
-        cells: cells.unwrap_or(usize::MAX),
-        hint: format!(
-            "; use a coarser mesh (a larger --cell-size-m, fewer --cells-across) or raise \
-             [solver.{}] max_cells if the memory allows (about 200 bytes a cell for cg, \
-             16 n^2 bytes for qp)",
-            solver.kind().name()
-        ),
     })
 }
 

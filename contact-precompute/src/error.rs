@@ -39,6 +39,32 @@ pub enum ContactError {
         hint: String,
     },
 
+    /// A case's mesh has more cells than the solver's `max_cells` allows: refused before it
+    /// is allocated.
+    #[error(
+        "the mesh at angle {angle_deg:.4} deg, load {load_n} N would have {cells} cells \
+         ({dx:.3e} x {dy:.3e} m), more than [solver.{solver}] max_cells = {limit} allows \
+         ({solver}.max_cells bounds the memory a case needs: about 200 bytes a cell for cg, \
+         16 n^2 bytes for qp); use a coarser mesh (a larger --cell-size-m, fewer \
+         --cells-across) or raise max_cells if the memory allows"
+    )]
+    GridTooLarge {
+        /// Solver name.
+        solver: &'static str,
+        /// The grid's cell count (or `NX x NY` when the product overflows).
+        cells: String,
+        /// Cell size along x (m).
+        dx: f64,
+        /// Cell size along y (m).
+        dy: f64,
+        /// The solver's limit.
+        limit: usize,
+        /// Case angle (deg).
+        angle_deg: f64,
+        /// Case load (N).
+        load_n: f64,
+    },
+
     /// The adaptive potential-contact box did not settle.
     #[error(
         "the contact patch at angle {angle_deg:.4} deg, load {load_n} N still touched the \

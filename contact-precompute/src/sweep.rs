@@ -208,7 +208,9 @@ pub fn check_output_path(out: &Path) -> Result<(), ContactError> {
 pub(crate) fn resumable(e: &ContactError) -> bool {
     !matches!(
         e,
-        ContactError::SolverFailed { .. } | ContactError::BoxDidNotSettle { .. }
+        ContactError::SolverFailed { .. }
+            | ContactError::GridTooLarge { .. }
+            | ContactError::BoxDidNotSettle { .. }
     )
 }
 

@@ -12,6 +12,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
+use std::sync::mpsc::RecvTimeoutError;
 use std::time::{Duration, Instant};
 
 use contact_precompute::sweep::{CaseRecord, CheckpointHeader};
@@ -496,6 +497,27 @@ fn catalogue() -> Vec<Case> {
                 "half-space",
             ),
             "{dir}/big.rmct.partial",
+        ),
+        // A mesh too fine for cg.max_cells, found when the first case is meshed: the
+        // checkpoint, which could never finish, is removed.
+        leaves_no(
+            cp(
+                &[
+                    "--cell-size-m",
+                    "1e-7",
+                    "sweep",
+                    "--quiet",
+                    "--angles-deg",
+                    "0:1:2",
+                    "--loads-n",
+                    "1e4,2e4",
+                    "--out",
+                    "{dir}/fine.rmct",
+                ],
+                1,
+                "max_cells",
+            ),
+            "{dir}/fine.rmct.partial",
         ),
         cp(
             &[
@@ -1182,14 +1204,18 @@ fn run(case: &Case, dir: &Path) -> (Option<i32>, String, Duration) {
     let started = Instant::now();
     let child = command.spawn().unwrap();
     let id = child.id();
+    // The watchdog kills the case only while it runs: once it has been waited for, its id may
+    // name another process. Dropping `finished` wakes it at once.
+    let (finished, wake) = std::sync::mpsc::channel::<()>();
     let watchdog = std::thread::spawn(move || {
-        std::thread::sleep(Duration::from_secs(10));
-        // Best effort: the process may be long gone (and its id reused is unlikely here).
-        let _ = Command::new("kill").args(["-9", &id.to_string()]).status();
+        if let Err(RecvTimeoutError::Timeout) = wake.recv_timeout(Duration::from_secs(10)) {
+            let _ = Command::new("kill").args(["-9", &id.to_string()]).status();
+        }
     });
     let out = child.wait_with_output().unwrap();
     let wall = started.elapsed();
-    drop(watchdog);
+    drop(finished);
+    let _ = watchdog.join();
     let text = format!(
         "{}{}",
         String::from_utf8_lossy(&out.stdout),
