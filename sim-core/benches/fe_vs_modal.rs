@@ -1,14 +1,16 @@
 //! Modal against FE in the time domain at matched accuracy (SPEC §8: "far faster than the FE
 //! reference at the same accuracy").
 //!
-//! The case: the benchmark scenario's rounded flat (150 mm × 2.15 mm, Hertz, one wheelset) at
-//! 100 km/h (and 50 km/h), from 0.35 m before the flat's centre to 0.35 m after it (one
-//! impact), the contact force sampled at the default 20 kHz (the FE step divides the output
+//! The cases: the benchmark scenario's rounded flat (150 mm × 2.15 mm, Hertz, one wheelset) at
+//! 100 km/h and 50 km/h striking over a sleeper, and at 100 km/h mid-bay, from 0.35 m before
+//! the flat's centre to 0.35 m after it (one impact), the contact force sampled at the default 20 kHz (the FE step divides the output
 //! interval, so a finer output grid would cap the FE step and penalise it). Each model is run
 //! at a resolution converged to 1 % on the (sampled) peak contact force *in its own
 //! discretisation*:
 //!
-//! - modal: the default adaptive tolerance (Tsit5, rtol 1e-6), checked against rtol 1e-8;
+//! - modal: the defaults (rail and sleeper modes up to 6 kHz, the exponential integrator),
+//!   checked against a finer modal model (modes up to 9 kHz, exponential rtol 1e-8,
+//!   force_rtol 1e-5);
 //! - FE: starting from 8 rail elements per bay and one step per output sample (50 µs), the
 //!   step is halved and the mesh doubled until neither changes the peak by 1 % or more (the
 //!   refinement that changes it most is taken first); the converged pair is the coarsest one
@@ -25,7 +27,7 @@
 //!
 //! Run: `cargo bench -p sim-core --bench fe_vs_modal` (about a minute).
 //!
-//! # Measured (release build, 2 shared cores, AVX2 + FMA kernels; wall times are noisy, the
+//! # Measured before the exponential integrator and the bandwidth rule (release build, 2 shared cores, AVX2 + FMA kernels; wall times are noisy, the
 //! # ratios are what to read)
 //!
 //! | case | modal (90 modes, static correction, rtol 1e-6) | FE converged to 1 % | FE / modal, integration (total) |
@@ -55,10 +57,11 @@ use sim_core::fe::dynamic::FeSettings;
 use sim_core::scenario::{Scenario, TrackModel};
 use sim_core::simulate::{run, RunOptions};
 
-/// The impact case at `speed_kmh`.
-fn case(speed_kmh: f64) -> Scenario {
+/// The impact case at `speed_kmh`, the flat striking `phase` of a bay past sleeper 26.
+fn case(speed_kmh: f64, phase: f64) -> Scenario {
     let mut s = Scenario::benchmark();
-    let x = s.irregularity.flat.position_m;
+    let x = s.irregularity.flat.position_m + phase * s.track.sleeper_spacing_m;
+    s.irregularity.flat.position_m = x;
     s.run.speed_kmh = speed_kmh;
     s.run.start_m = Some(x - 0.35);
     s.run.to_m = Some(x + 0.35);
@@ -112,6 +115,17 @@ fn row(label: &str, t: &Timing, reference: Option<f64>) {
     );
 }
 
+/// The modal model refined: every mode up to 9 kHz, the exponential integrator at tight
+/// tolerances.
+fn finer_modal(base: &Scenario) -> Scenario {
+    let mut s = base.clone();
+    s.track.bandwidth_hz = 9000.0;
+    s.solver.exponential.rtol = 1e-8;
+    s.solver.exponential.atol = 1e-11;
+    s.solver.exponential.force_rtol = 1e-5;
+    s
+}
+
 fn fe(base: &Scenario, step_s: f64, elements_per_bay: usize) -> Scenario {
     let mut s = base.clone();
     s.run.model = TrackModel::Fe;
@@ -160,10 +174,11 @@ fn main() {
     if std::env::args().any(|a| a == "--list") {
         return;
     }
-    for speed in [100.0, 50.0] {
-        let base = case(speed);
+    for (speed, phase) in [(100.0, 0.0), (50.0, 0.0), (100.0, 0.5)] {
+        let base = case(speed, phase);
         println!(
-            "\nrounded flat at {speed} km/h, {:.2} m around the flat, 20 kHz output\n\
+            "\nrounded flat at {speed} km/h striking {phase} bay past a sleeper, {:.2} m around \
+             the flat, 20 kHz output\n\
              {:<34} {:>10} {:>10} {:>8} {:>12} {:>10}",
             base.run.to_m.unwrap() - base.run.start_m.unwrap(),
             "run",
@@ -174,10 +189,8 @@ fn main() {
             "total s"
         );
         let modal = time(&base);
-        row("modal, rtol 1e-6 (default)", &modal, None);
-        let mut tight = base.clone();
-        tight.solver.rtol = 1e-8;
-        row("modal, rtol 1e-8", &time(&tight), Some(modal.peak));
+        row("modal, defaults", &modal, None);
+        row("modal, 9 kHz, tight", &time(&finer_modal(&base)), Some(modal.peak));
         let ((h, e), fe) = converge_fe(&base);
         println!(
             "converged FE: h {:.2} us, {e} elements per bay: peak {:.2} kN; modal - FE {:+.2} %\n\
@@ -188,7 +201,7 @@ fn main() {
             fe.integration / modal.integration,
             fe.total / modal.total
         );
-        if speed == 100.0 {
+        if speed == 100.0 && phase == 0.0 {
             full_run(h, e);
         }
     }
@@ -204,7 +217,7 @@ fn full_run(h: f64, per_bay: usize) {
         "run", "peak kN", "vs modal", "steps", "integr. s", "total s"
     );
     let modal = time(&s);
-    row("modal, rtol 1e-6 (default)", &modal, None);
+    row("modal, defaults", &modal, None);
     let fe_run = time(&fe(&s, h, per_bay));
     row(
         &format!("FE h {:.2} us, {per_bay}/bay", h * 1e6),

@@ -1,7 +1,7 @@
 //! Wall time of a track receptance sweep (SPEC §8: "a 0–3 kHz FRF sweep in about a second"),
 //! modal (the paper's substructuring, [`sim_core::receptance`]) against the FE reference
 //! ([`sim_core::fe::harmonic`]), on the benchmark track at its defaults (51 sleepers, the rail and sleeper modes up to
-//! 7 kHz; FE 16 rail elements per bay, 4 530 DOFs) at the middle of the middle bay, one core
+//! 6 kHz; FE 16 rail elements per bay, 4 530 DOFs) at the middle of the middle bay, one core
 //! (faer's global parallelism set to sequential).
 //!
 //! The table (one run of each) gives, for the modal method, the assembly, the

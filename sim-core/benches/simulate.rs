@@ -8,10 +8,10 @@
 //!
 //! | case | track | rail modes |
 //! | --- | --- | --- |
-//! | `wheelset` | the benchmark at the defaults: 51 sleepers, 32.5 m | auto (7 kHz) |
+//! | `wheelset` | the benchmark at the defaults: 51 sleepers, 32.5 m | auto (6 kHz) |
 //! | `wheelset-90` | the same with the paper's 90 modes (2.1 kHz) | 90 |
 //! | `wheelset-plain` | 90 modes without the static correction (the paper's plain modal rail) | 90 |
-//! | `car` | 101 sleepers, 65 m (*), the defaults | auto (7 kHz) |
+//! | `car` | 101 sleepers, 65 m (*), the defaults | auto (6 kHz) |
 //!
 //! (*) The car's wheelsets span 20.5 m: with the rear wheelset starting mid third bay, 1 s at
 //! 100 km/h needs 1.6 + 20.5 + 27.8 m of rail, more than the benchmark's 32.5 m; 101 sleepers

@@ -102,7 +102,7 @@ struct SimulateArgs {
     /// Elastic modes per sleeper: a number, or auto (every mode up to --bandwidth-hz)
     #[arg(long, value_name = "N|auto")]
     sleeper_modes: Option<ModeCount>,
-    /// Bandwidth the auto mode counts keep (Hz) [default: 7000]
+    /// Bandwidth the auto mode counts keep (Hz) [default: 6000]
     #[arg(long)]
     bandwidth_hz: Option<f64>,
     /// Front wheelset's x at t = 0 (m)
@@ -152,7 +152,7 @@ struct FrfArgs {
     /// --bandwidth-hz) [default: the scenario's]
     #[arg(long, value_name = "N|auto")]
     rail_modes: Option<ModeCount>,
-    /// Bandwidth the auto mode counts keep (Hz) [default: the scenario's, 7000]
+    /// Bandwidth the auto mode counts keep (Hz) [default: the scenario's, 6000]
     #[arg(long)]
     bandwidth_hz: Option<f64>,
     /// modal (the paper's substructuring, eqs. 11-17) or fe (the FE reference, a direct

@@ -1334,7 +1334,7 @@ mod tests {
             assert!(e.contains("--x-m") && e.contains("32.5"), "{e}");
         }
         let s = ReceptanceSettings {
-            rail_modes: Some(500),
+            rail_modes: Some(5000),
             ..ReceptanceSettings::default()
         };
         let e = modal_receptance(&t, &s).unwrap_err().to_string();
@@ -1455,8 +1455,10 @@ mod tests {
 
     /// SPEC §7 "modal FRF vs FE FRF, 0–3 kHz: criterion (18) below 2 % with enough modes", on
     /// the benchmark track (51 sleepers, 32.5 m), mid-bay in the middle, with the static
-    /// correction: 240 rail modes (to 6.9 kHz, the second spectrum included) against the FE
-    /// with 64 elements per bay. Measured: 0.93 % on this 5 Hz grid; on 1 Hz against 128
+    /// correction, **at the defaults**: every rail and sleeper mode up to 6 kHz (266 rail modes,
+    /// the second spectrum included; 8 sleeper modes) against the FE with 64 elements per bay.
+    /// Measured: see the README's receptance table. Earlier, with 240 rail modes (to 5.5 kHz):
+    /// 0.93 % on this 5 Hz grid; on 1 Hz against 128
     /// elements per bay (converged: 64 differ by 0.37 %) 1.12 %, with 200 modes 2.11 %, 174
     /// 2.24 %, 90 37.9 % (their top mode is 2.13 kHz). The FE needs the fine mesh: the
     /// anti-resonance at 2.42 kHz moves with it (16 elements per bay differ from 64 by 7.8 %
@@ -1464,16 +1466,18 @@ mod tests {
     /// --ignored` for the study).
     #[test]
     fn spec_modal_vs_fe_below_2_pct_over_3_khz() {
-        let t = benchmark();
+        let t = TrackSettings::default();
         let s = ReceptanceSettings {
-            rail_modes: Some(240),
             grid: grid(3000.0, 5.0),
             ..ReceptanceSettings::default()
         };
         let fe = fe_receptance(&t, &s, 64, || {}).unwrap();
         let modal = modal_receptance(&t, &s).unwrap();
         let c = criterion_to(&modal, &fe, 3000.0);
-        println!("240 rail modes vs FE 64 elements per bay, 0-3 kHz, 5 Hz grid: {c:.3} %");
+        println!(
+            "defaults ({}) vs FE 64 elements per bay, 0-3 kHz, 5 Hz grid: {c:.3} %",
+            t.describe_modes().unwrap()
+        );
         assert!(c < 2.0, "{c} %");
     }
 

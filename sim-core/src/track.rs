@@ -20,7 +20,7 @@ use crate::SimError;
 /// Default `track.bandwidth_hz` (Hz): the rail and sleeper modes kept by `"auto"`. The
 /// convergence study of impact peaks (README, "Rail modes from a bandwidth";
 /// `scripts/mode_convergence.py`) puts every peak within 1 % of the converged value from here on.
-pub const DEFAULT_BANDWIDTH_HZ: f64 = 7000.0;
+pub const DEFAULT_BANDWIDTH_HZ: f64 = 6000.0;
 
 /// Most elastic rail modes per rail a scenario may ask for (explicitly or through the
 /// bandwidth).
@@ -233,8 +233,8 @@ impl TrackSettings {
     }
 
     /// The chosen mode counts and their top natural frequencies, for the console and the
-    /// summaries, e.g. "240 rail modes per rail (auto: up to 7000 Hz; top 6985 Hz), 9 sleeper
-    /// modes (auto; top 6120 Hz)".
+    /// summaries, e.g. "266 rail modes per rail (auto: up to 6000 Hz; top 5993 Hz), 8 sleeper
+    /// modes (auto: up to 6000 Hz; top 5431 Hz)" on the benchmark track.
     pub fn describe_modes(&self) -> Result<String, SimError> {
         let nr = self.rail_mode_count()?;
         let rail = RailModes::new(&self.rail, self.rail_length_m(), nr)?;

@@ -42,7 +42,7 @@ fn bad_values_and_unknown_keys_exit_1_naming_the_flag_or_key() {
     let (code, _, err) = railmodal(&["simulate", file.to_str().unwrap(), "--out", out]);
     assert_eq!(code, 1);
     assert!(err.contains("sleeper_count"), "{err}");
-    let (code, _, err) = railmodal(&["simulate", "--out", out, "--rail-modes", "500"]);
+    let (code, _, err) = railmodal(&["simulate", "--out", out, "--rail-modes", "5000"]);
     assert_eq!(code, 1);
     assert!(err.contains("--rail-modes"), "{err}");
 }

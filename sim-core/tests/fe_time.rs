@@ -232,7 +232,7 @@ fn strike(phase: f64, speed_kmh: f64, kind: FlatKind) -> Scenario {
     s
 }
 
-/// Modal at the defaults (rail and sleeper modes up to 7 kHz, the exponential integrator)
+/// Modal at the defaults (rail and sleeper modes up to 6 kHz, the exponential integrator)
 /// against FE over the cases; returns the largest |modal/FE − 1|.
 fn defaults_against_fe(cases: &[(f64, f64, FlatKind)]) -> f64 {
     let mut worst = 0.0f64;

@@ -974,9 +974,24 @@ fn catalogue() -> Vec<Case> {
             "--hertz-constant",
         ),
         rm(
-            &["simulate", "--out", "{dir}/o", "--rail-modes", "500"],
+            &["simulate", "--out", "{dir}/o", "--rail-modes", "5000"],
             1,
             "--rail-modes",
+        ),
+        rm(
+            &["simulate", "--out", "{dir}/o", "--rail-modes", "lots"],
+            1,
+            "auto",
+        ),
+        rm(
+            &["simulate", "--out", "{dir}/o", "--bandwidth-hz", "50"],
+            1,
+            "--bandwidth-hz",
+        ),
+        rm(
+            &["simulate", "--out", "{dir}/o", "--bandwidth-hz", "1e6"],
+            1,
+            "--bandwidth-hz",
         ),
         rm(
             &["simulate", "--out", "{dir}/o", "--duration-s", "-1"],

@@ -185,12 +185,17 @@ fn exponential_follows_a_corrugated_rail_as_tight_tsit5_does() {
     assert!(worst < 5e-3 * p0, "largest difference {worst} N");
 }
 
-/// The exponential integrator needs linear couplings: with tension-less railpads `auto` runs
+/// The exponential integrator needs linear couplings: with a pad curve `auto` runs
 /// Tsit5, and an explicit `exponential` is refused naming the key.
 #[test]
 fn nonlinear_pads_run_with_tsit5_under_auto_and_are_refused_by_exponential() {
     let mut s = short_track(21, 40);
-    s.track.railpad.law = RailpadLaw::TensionLess;
+    // A piecewise-linear pad curve (here through the linear pad's own line): not "linear".
+    let k = s.track.railpad.stiffness_n_per_m;
+    s.track.railpad.law = RailpadLaw::Curve {
+        points: vec![[-0.01, -0.01 * k], [0.0, 0.0], [0.01, 0.01 * k]],
+        tension_less: false,
+    };
     s.track.rail_static_correction = false;
     s.irregularity.flat.kind = FlatKind::None;
     s.run.start_m = Some(5.0);
@@ -220,7 +225,7 @@ fn nonlinear_pads_run_with_tsit5_under_auto_and_are_refused_by_exponential() {
     assert!(e.contains("track.railpad.law"), "{e}");
 }
 
-/// A long run at the defaults (the benchmark track's rail and sleeper modes up to 7 kHz, the
+/// A long run at the defaults (the benchmark track's rail and sleeper modes up to 6 kHz, the
 /// exponential integrator): 10 s over a corrugated rail (50 mm, 30 µm, the whole track) at
 /// 10 km/h. Stable and bounded: it finishes, and the contact force stays within P0 ± 50 %
 /// with its mean within 1 % of P0 (the corrugation's forced ripple, no drift).

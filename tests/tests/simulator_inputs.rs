@@ -20,7 +20,7 @@ use tables::{Geometry, Material, WheelSurface};
 fn small() -> Scenario {
     let mut s = Scenario::benchmark();
     s.track.sleepers = 11;
-    s.track.rail_modes = 20;
+    s.track.rail_modes = 20.into();
     s.output.rail_seat_sleepers = vec![6];
     s.output.plots = false;
     s
