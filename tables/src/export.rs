@@ -240,18 +240,36 @@ struct HeaderJson<'a> {
     header: &'a TableHeader,
 }
 
+impl<'a> HeaderJson<'a> {
+    /// The header of `table`, which must have non-empty axes (a validated table has).
+    fn of(table: &'a ContactTable) -> Self {
+        let (a, l) = (&table.angles_rad, &table.loads_n);
+        HeaderJson {
+            format_version: FORMAT_VERSION,
+            n_angles: a.len(),
+            n_loads: l.len(),
+            angle_range_rad: [a[0], a[a.len() - 1]],
+            load_range_n: [l[0], l[l.len() - 1]],
+            round_wheel_hertz_constant: table.round_wheel_hertz_constant,
+            header: &table.header,
+        }
+    }
+}
+
+/// What the exports write to `header.json` (module docs), as a JSON value: infinite values
+/// are `null`, as in the file. For front ends that hand the header over as a dictionary (the
+/// Python package). The table is validated first.
+pub fn header_json(table: &ContactTable) -> Result<serde_json::Value, TableError> {
+    table.validate()?;
+    serde_json::to_value(HeaderJson::of(table)).map_err(|error| TableError::Json {
+        path: "header.json".into(),
+        error,
+    })
+}
+
 fn write_header_json(table: &ContactTable, path: &Path) -> Result<(), TableError> {
-    let (a, l) = (&table.angles_rad, &table.loads_n);
-    // Validated: both axes are non-empty.
-    let json = HeaderJson {
-        format_version: FORMAT_VERSION,
-        n_angles: a.len(),
-        n_loads: l.len(),
-        angle_range_rad: [a[0], a[a.len() - 1]],
-        load_range_n: [l[0], l[l.len() - 1]],
-        round_wheel_hertz_constant: table.round_wheel_hertz_constant,
-        header: &table.header,
-    };
+    // Validated by the callers: both axes are non-empty.
+    let json = HeaderJson::of(table);
     let mut text = serde_json::to_string_pretty(&json).map_err(|error| TableError::Json {
         path: path.to_path_buf(),
         error,

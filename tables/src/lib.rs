@@ -130,7 +130,7 @@ mod test_support;
 
 pub use codec::{decode, encode, read_file, write_file, FORMAT_VERSION};
 pub use error::TableError;
-pub use export::{export_csv, export_npy};
+pub use export::{export_csv, export_npy, header_json};
 pub use interp::{ContactLaw, ForceEval, ForceModel, OutOfRangeCounts};
 pub use model::{
     AngleFit, CaseResult, ContactTable, Geometry, Material, RigidDropCurve, SolverKind,
