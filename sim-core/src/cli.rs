@@ -447,7 +447,31 @@ fn simulate(args: &SimulateArgs, out: &mut dyn Write) -> Result<(), SimError> {
 
 /// The scenario file (or the benchmark) with every flag applied.
 fn scenario_with_flags(a: &SimulateArgs) -> Result<Scenario, SimError> {
-    let mut s = load_scenario(a.scenario.as_deref())?;
+    apply_flags(load_scenario(a.scenario.as_deref())?, a)
+}
+
+/// `scenario` with `railmodal simulate`'s flags applied, the flags given as command-line
+/// words without the scenario file and `--out`, e.g. `["--speed-kmh", "50", "--flat",
+/// "fresh"]`: for front ends (the Python package) that accept exactly the simulate flags and
+/// must give exactly the command line's messages. `--quiet` is accepted and has no effect.
+pub fn apply_simulate_flags<I, T>(scenario: Scenario, flags: I) -> Result<Scenario, SimError>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let words = ["railmodal", "simulate", "--out", "."].map(std::ffi::OsString::from);
+    let words = words.into_iter().chain(flags.into_iter().map(Into::into));
+    match Cli::try_parse_from(words) {
+        Ok(Cli {
+            command: Command::Simulate(args),
+        }) => apply_flags(scenario, &args),
+        Ok(_) => Err(SimError::Usage("expected the flags of simulate".into())),
+        Err(e) => Err(SimError::Usage(e.to_string())),
+    }
+}
+
+/// `s` with every flag of `a` applied (the scenario file of `a` is not read).
+fn apply_flags(mut s: Scenario, a: &SimulateArgs) -> Result<Scenario, SimError> {
     let set = |target: &mut f64, v: Option<f64>| {
         if let Some(v) = v {
             *target = v;

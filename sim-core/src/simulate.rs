@@ -100,22 +100,47 @@ pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 /// model of [`crate::fe::dynamic`]), writing into `options.out`. A run that diverges still
 /// writes its history and summary and then returns the error.
 pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunResult, SimError> {
+    let out = Some(options.out.as_path());
     match scenario.run.model {
-        TrackModel::Modal => run_modal(scenario, options),
-        TrackModel::Fe => run_fe(scenario, options),
+        TrackModel::Modal => run_modal(scenario, out, options.progress),
+        TrackModel::Fe => run_fe(scenario, out, options.progress),
+    }
+}
+
+/// Run `scenario` as [`run`] does, computing exactly the same history and summary, but write
+/// no files (for front ends that keep the results in memory, such as the Python package).
+/// A run that diverges or is interrupted is not an error here: it returns what was computed,
+/// with `summary.status` "diverged" (and `summary.message`) or "interrupted".
+pub fn run_in_memory(scenario: &Scenario, progress: bool) -> Result<RunResult, SimError> {
+    match scenario.run.model {
+        TrackModel::Modal => run_modal(scenario, None, progress),
+        TrackModel::Fe => run_fe(scenario, None, progress),
+    }
+}
+
+/// Create the output directory, if there is one.
+fn create_out(out: Option<&Path>) -> Result<(), SimError> {
+    match out {
+        Some(dir) => std::fs::create_dir_all(dir).map_err(|e| SimError::io("creating", dir, e)),
+        None => Ok(()),
     }
 }
 
 /// The modal run: [`Model`] integrated by [`integrate`].
-fn run_modal(scenario: &Scenario, options: &RunOptions) -> Result<RunResult, SimError> {
+fn run_modal(
+    scenario: &Scenario,
+    out: Option<&Path>,
+    progress: bool,
+) -> Result<RunResult, SimError> {
     let mut model = Model::new(scenario)?;
     let (t1, dt) = time_span(scenario, model.wheel_x(0, 0.0), model.speed_m_s())?;
     model.check_wheels_on_the_track(t1)?;
-    std::fs::create_dir_all(&options.out).map_err(|e| SimError::io("creating", &options.out, e))?;
+    create_out(out)?;
     let st = model.static_equilibrium()?;
     let mut rec = Recording::start(
         scenario,
-        options,
+        out,
+        progress,
         &st.forces,
         Summary {
             speed_m_s: model.speed_m_s(),
@@ -152,19 +177,20 @@ fn run_modal(scenario: &Scenario, options: &RunOptions) -> Result<RunResult, Sim
         rhs_evaluations: stats.rhs_evals,
         wall_time_s: wall,
     };
-    rec.finish(scenario, options, work, failure)
+    rec.finish(scenario, out, work, failure)
 }
 
 /// The FE run: [`FeSimulation`] stepped at its fixed step, sampled every output interval.
-fn run_fe(scenario: &Scenario, options: &RunOptions) -> Result<RunResult, SimError> {
+fn run_fe(scenario: &Scenario, out: Option<&Path>, progress: bool) -> Result<RunResult, SimError> {
     let mut sim = FeSimulation::new(scenario)?;
     let (t1, dt) = time_span(scenario, sim.wheel_x(0, 0.0), sim.speed_m_s())?;
     sim.check_wheels_on_the_track(t1)?;
-    std::fs::create_dir_all(&options.out).map_err(|e| SimError::io("creating", &options.out, e))?;
+    create_out(out)?;
     let st = sim.static_equilibrium()?;
     let mut rec = Recording::start(
         scenario,
-        options,
+        out,
+        progress,
         &st.forces,
         Summary {
             speed_m_s: sim.speed_m_s(),
@@ -203,7 +229,7 @@ fn run_fe(scenario: &Scenario, options: &RunOptions) -> Result<RunResult, SimErr
         rhs_evaluations: sim.stats().back_substitutions,
         wall_time_s: started.elapsed().as_secs_f64(),
     };
-    rec.finish(scenario, options, work, failure)
+    rec.finish(scenario, out, work, failure)
 }
 
 /// Work counters of a run for the summary.
@@ -217,7 +243,8 @@ struct Work {
 /// The outputs of a run while it runs: history.csv streamed, the history kept, the summary's
 /// extremes, the progress bar; shared by the modal and the FE runs.
 struct Recording {
-    csv: CsvStream,
+    /// history.csv; `None` for a run in memory.
+    csv: Option<CsvStream>,
     history: History,
     summary: Summary,
     bar: Option<indicatif::ProgressBar>,
@@ -228,11 +255,12 @@ struct Recording {
 }
 
 impl Recording {
-    /// Open history.csv in `options.out` (which must exist) and start the summary `summary`
-    /// with the static forces.
+    /// Open history.csv in `out` (which must exist; `None`: no files) and start the summary
+    /// `summary` with the static forces.
     fn start(
         scenario: &Scenario,
-        options: &RunOptions,
+        out: Option<&Path>,
+        progress: bool,
         static_forces: &Forces,
         summary: Summary,
         t1: f64,
@@ -241,7 +269,10 @@ impl Recording {
         let seats = rail_seats(scenario);
         let nw = static_forces.contact_n.len();
         let columns = history_columns(nw, &seats);
-        let csv = CsvStream::create(&options.out.join("history.csv"), &columns)?;
+        let csv = match out {
+            Some(dir) => Some(CsvStream::create(&dir.join("history.csv"), &columns)?),
+            None => None,
+        };
         Ok(Recording {
             csv,
             history: History {
@@ -256,7 +287,7 @@ impl Recording {
                 loss_of_contact_s: vec![0.0; nw],
                 ..summary
             },
-            bar: progress_bar(options.progress, t1),
+            bar: progress_bar(progress, t1),
             seats,
             sleepers: scenario.track.sleepers,
             dt,
@@ -280,7 +311,7 @@ impl Recording {
             let f = forces.railpad_n[r * self.sleepers + sl].abs();
             s.peak_rail_seat_force_n = s.peak_rail_seat_force_n.max(f);
         }
-        if let Err(e) = self.csv.write(&row) {
+        if let Some(Err(e)) = self.csv.as_mut().map(|csv| csv.write(&row)) {
             self.write_error = Some(e);
             return ControlFlow::Break(());
         }
@@ -295,18 +326,21 @@ impl Recording {
     }
 
     /// Flush history.csv, write summary.json (status from `failure` and the interruption
-    /// flag) and the plots.
+    /// flag) and the plots into `out`; with no `out`, write nothing and return a diverged run
+    /// as a result.
     fn finish(
         mut self,
         scenario: &Scenario,
-        options: &RunOptions,
+        out: Option<&Path>,
         work: Work,
         failure: Option<String>,
     ) -> Result<RunResult, SimError> {
         if let Some(b) = &self.bar {
             b.finish_and_clear();
         }
-        self.csv.flush()?;
+        if let Some(csv) = &mut self.csv {
+            csv.flush()?;
+        }
         if let Some(e) = self.write_error {
             return Err(e);
         }
@@ -328,16 +362,21 @@ impl Recording {
             Some(message) => {
                 s.status = "diverged".into();
                 s.message = Some(message.clone());
-                Err(SimError::Diverged {
-                    message,
-                    out: options.out.clone(),
-                })
+                match out {
+                    Some(dir) => Err(SimError::Diverged {
+                        message,
+                        out: dir.to_path_buf(),
+                    }),
+                    None => Ok(()),
+                }
             }
         };
-        write_summary(&options.out.join("summary.json"), &self.summary)?;
-        let nw = self.summary.peak_contact_force_n.len();
-        if scenario.output.plots && !self.history.rows.is_empty() {
-            crate::plots::write_plots(&self.history, nw, &options.out)?;
+        if let Some(dir) = out {
+            write_summary(&dir.join("summary.json"), &self.summary)?;
+            let nw = self.summary.peak_contact_force_n.len();
+            if scenario.output.plots && !self.history.rows.is_empty() {
+                crate::plots::write_plots(&self.history, nw, dir)?;
+            }
         }
         result.map(|()| RunResult {
             summary: self.summary,
