@@ -521,10 +521,13 @@ fn apply_flags(mut s: Scenario, a: &SimulateArgs) -> Result<Scenario, SimError> 
                 ))
             }
         };
-        if a.flat_length_m.is_none() && s.irregularity.flat.kind == FlatKind::Fresh {
-            // The scenario's length and depth were for its own flat kind.
-            s.irregularity.flat.length_m = None;
+        if s.irregularity.flat.kind == FlatKind::Fresh {
+            // The scenario's length and depth were for its own flat kind; a fresh flat's
+            // depth follows from its length.
             s.irregularity.flat.depth_m = None;
+            if a.flat_length_m.is_none() {
+                s.irregularity.flat.length_m = None;
+            }
         }
     }
     if a.flat_length_m.is_some() {
