@@ -1,0 +1,225 @@
+//! Contact solves and sweeps (`contact-precompute`), as its command line runs them: the
+//! geometry and configuration are the CLI's `GeometryInput` and `SweepConfig` (the keys of
+//! `contact-precompute config`), resolved and checked by the same library functions.
+
+use std::path::PathBuf;
+
+use contact_precompute::case::ContactModel;
+use contact_precompute::config::{parse_angles_deg, parse_solver, GeometryInput, SweepConfig};
+use contact_precompute::sweep::{checkpoint_path, run_sweep, SolverSpec, SweepOptions, SweepPlan};
+use contact_precompute::ContactError;
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert::{detached, from_python, keyboard_interrupt, to_python};
+use crate::errors;
+use crate::table::Table;
+
+/// The geometry dict (keys of `[geometry]`, every one optional) or the defaults.
+fn geometry_input(geometry: Option<&Bound<'_, PyAny>>) -> PyResult<GeometryInput> {
+    match geometry {
+        Some(g) if !g.is_none() => from_python(g, "geometry"),
+        _ => Ok(GeometryInput::default()),
+    }
+}
+
+/// The solver of a configuration, as the CLI builds it.
+fn solver_spec(config: &SweepConfig) -> Result<SolverSpec, ContactError> {
+    Ok(SolverSpec {
+        kind: parse_solver(config.solver.kind.as_deref().unwrap_or("cg"))?,
+        qp: config.solver.qp.clone(),
+        cg: config.solver.cg.clone(),
+    })
+}
+
+/// Closed-form Hertz of the round tread (`contact-precompute hertz --json`): the geometry's
+/// flat keys are ignored, as the CLI ignores the flat flags.
+#[pyfunction]
+#[pyo3(signature = (load_n, geometry=None))]
+pub fn hertz<'py>(
+    py: Python<'py>,
+    load_n: f64,
+    geometry: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let mut input = geometry_input(geometry)?;
+    input.flat = Some(contact_precompute::config::FlatKind::None);
+    input.flat_length_m = None;
+    input.flat_depth_m = None;
+    input.profile_csv = None;
+    let geometry = input.resolve().map_err(errors::contact)?;
+    let model = ContactModel::new(&geometry).map_err(errors::contact)?;
+    let s = model.hertz().solve(load_n).map_err(errors::contact)?;
+    to_python(py, &s)
+}
+
+/// One contact case (`contact-precompute solve --json`), plus the pressure field.
+#[pyfunction]
+#[pyo3(signature = (angle_rad, load_n, geometry=None, solver=None, cell_size_m=None, cells_across=None))]
+pub fn solve_contact<'py>(
+    py: Python<'py>,
+    angle_rad: f64,
+    load_n: f64,
+    geometry: Option<&Bound<'py, PyAny>>,
+    solver: Option<String>,
+    cell_size_m: Option<[f64; 2]>,
+    cells_across: Option<u32>,
+) -> PyResult<Bound<'py, PyDict>> {
+    // As the CLI's flags apply to the default configuration.
+    let mut config = SweepConfig::default();
+    config.geometry = config.geometry.overridden_by(&geometry_input(geometry)?);
+    if solver.is_some() {
+        config.solver.kind = solver;
+    }
+    config.use_the_solvers_mesh_rule();
+    if cell_size_m.is_some() {
+        config.case.mesh.cell_size_m = cell_size_m;
+    }
+    if let Some(n) = cells_across {
+        config.case.mesh.cells_across = n;
+    }
+    let geometry = config.geometry.resolve().map_err(errors::contact)?;
+    let settings = config.case.clone();
+    settings.validate().map_err(errors::contact)?;
+    let solver = solver_spec(&config)
+        .and_then(|s| s.build())
+        .map_err(errors::contact)?;
+    let model = ContactModel::new(&geometry).map_err(errors::contact)?;
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let run = detached(py, &never, || {
+        model.solve_case(solver.as_ref(), &settings, angle_rad, load_n)
+    })?;
+    let case = run.value.map_err(errors::contact)?;
+    let r = &case.result;
+    let d = PyDict::new(py);
+    d.set_item("angle_rad", angle_rad)?;
+    d.set_item("load_n", load_n)?;
+    d.set_item("rigid_drop_m", case.touch.rigid_drop)?;
+    d.set_item("rigid_contact_x_m", case.touch.x)?;
+    d.set_item("elastic_approach_m", r.elastic_approach_m)?;
+    d.set_item("total_approach_m", r.total_approach_m)?;
+    d.set_item("pressure_centre_x_m", r.pressure_centre_x_m)?;
+    d.set_item("pressure_centre_y_m", r.pressure_centre_y_m)?;
+    d.set_item("contact_area_m2", r.contact_area_m2)?;
+    d.set_item("max_pressure_pa", r.max_pressure_pa)?;
+    d.set_item("patch_x_m", r.patch_x_m.to_vec())?;
+    d.set_item("patch_y_m", r.patch_y_m.to_vec())?;
+    d.set_item("cells", r.cells)?;
+    d.set_item("cell_size_m", r.cell_size_m.to_vec())?;
+    d.set_item("solver", solver.kind().name())?;
+    d.set_item("iterations", r.iterations)?;
+    d.set_item("complementarity_violation", r.complementarity_violation)?;
+    d.set_item("solves", case.solves)?;
+    let g = &case.problem.grid;
+    let x: Vec<f64> = (0..g.nx).map(|i| g.x(i)).collect();
+    let y: Vec<f64> = (0..g.ny).map(|j| g.y(j)).collect();
+    let p = PyArray1::from_vec(py, case.solution.pressure_pa.clone()).reshape([g.ny, g.nx])?;
+    d.set_item("pressure_pa", p)?;
+    d.set_item("x_m", PyArray1::from_vec(py, x))?;
+    d.set_item("y_m", PyArray1::from_vec(py, y))?;
+    Ok(d)
+}
+
+/// The `paper` preset as a dict (`contact-precompute config`'s keys; unset geometry keys are
+/// `None`, meaning the defaults).
+#[pyfunction]
+pub fn default_sweep_config(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
+    to_python(py, &SweepConfig::paper())
+}
+
+/// The configuration (dict, TOML path or `None` for the preset) as the commented TOML of
+/// `contact-precompute config`, every default filled in.
+#[pyfunction]
+#[pyo3(signature = (config=None))]
+pub fn sweep_config_toml(config: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
+    let config = sweep_config(config)?;
+    plan_of(&config).map_err(errors::contact)?;
+    contact_precompute::config::render_toml(&config).map_err(errors::contact)
+}
+
+/// A configuration from a dict, a TOML file or the `paper` preset, with the solver's mesh
+/// rule applied as the CLI applies it.
+fn sweep_config(config: Option<&Bound<'_, PyAny>>) -> PyResult<SweepConfig> {
+    let mut c = match config {
+        None => SweepConfig::paper(),
+        Some(c) if c.is_none() => SweepConfig::paper(),
+        Some(c) if c.is_instance_of::<PyDict>() => from_python(c, "sweep config")?,
+        Some(c) => {
+            let path: PathBuf = c.extract()?;
+            SweepConfig::from_file(&path).map_err(errors::contact)?
+        }
+    };
+    c.use_the_solvers_mesh_rule();
+    Ok(c)
+}
+
+/// The plan of a configuration, as the CLI makes it.
+fn plan_of(config: &SweepConfig) -> Result<SweepPlan, ContactError> {
+    let angles = config.sweep.angles_deg.as_deref().ok_or_else(|| {
+        ContactError::invalid(
+            "--angles-deg",
+            "no angles given (flag or [sweep] angles_deg)",
+        )
+    })?;
+    let loads = config.sweep.loads_n.clone().ok_or_else(|| {
+        ContactError::invalid("--loads-n", "no loads given (flag or [sweep] loads_n)")
+    })?;
+    Ok(SweepPlan {
+        geometry: config.geometry.resolve()?,
+        angles_rad: parse_angles_deg(angles)?,
+        loads_n: loads,
+        case: config.case.clone(),
+        solver: solver_spec(config)?,
+    })
+}
+
+/// Sweep angles x loads into a table (`contact-precompute sweep`); returns the table and the
+/// cases solved and resumed. Ctrl-C stops it with the checkpoint kept (`KeyboardInterrupt`).
+#[pyfunction]
+#[pyo3(signature = (config, out, angles_deg=None, loads_n=None, resume=false, threads=None, progress=true))]
+#[allow(clippy::too_many_arguments)]
+pub fn sweep(
+    py: Python<'_>,
+    config: Option<&Bound<'_, PyAny>>,
+    out: PathBuf,
+    angles_deg: Option<String>,
+    loads_n: Option<Vec<f64>>,
+    resume: bool,
+    threads: Option<usize>,
+    progress: bool,
+) -> PyResult<(Table, usize, usize)> {
+    let mut config = sweep_config(config)?;
+    if angles_deg.is_some() {
+        config.sweep.angles_deg = angles_deg;
+    }
+    if loads_n.is_some() {
+        config.sweep.loads_n = loads_n;
+    }
+    let plan = plan_of(&config).map_err(errors::contact)?;
+    let options = SweepOptions {
+        out: out.clone(),
+        resume,
+        threads,
+        progress,
+        stop_after: None,
+    };
+    let flag = &contact_precompute::sweep::INTERRUPTED;
+    let run = detached(py, flag, || run_sweep(&plan, &options))?;
+    match (run.value, run.interrupted) {
+        (Ok(summary), _) => Ok((
+            Table {
+                table: std::sync::Arc::new(summary.table),
+            },
+            summary.solved,
+            summary.resumed,
+        )),
+        (Err(ContactError::Interrupted { done, total, .. }), Some(_)) => {
+            Err(keyboard_interrupt(format!(
+                "sweep interrupted after {done} of {total} cases; the finished ones are kept in \
+                 {}: call sweep again with the same arguments and resume=True to finish",
+                checkpoint_path(&out).display()
+            )))
+        }
+        (Err(e), _) => Err(errors::contact(e)),
+    }
+}

@@ -1,0 +1,42 @@
+"""Bad inputs raise ValueError with the command line's message, which names the flag or key
+(and says what is allowed); never a Rust panic."""
+
+import pytest
+
+import railmodal
+
+
+@pytest.mark.parametrize("call, key", [
+    (lambda: railmodal.simulate(speed_kmh=-5), "--speed-kmh"),
+    (lambda: railmodal.simulate(vehicle="lorry"), "--vehicle"),
+    (lambda: railmodal.simulate(speedkmh=50), "--speedkmh"),
+    (lambda: railmodal.simulate(rail_modes=2.5), "--rail-modes"),
+    (lambda: railmodal.simulate(contact="no-such-table.rmct"), "--contact"),
+    (lambda: railmodal.simulate({"track": {"sleeperz": 3}}), "sleeperz"),
+    (lambda: railmodal.simulate({"run": {"speed_kmh": "fast"}}), "run.speed_kmh"),
+    (lambda: railmodal.simulate(duration_s=0.1, output_rate_hz=0), "--output-rate-hz"),
+    (lambda: railmodal.solve_contact(angle_rad=0.0, load_n=-1.0), "--load-n"),
+    (lambda: railmodal.solve_contact(angle_rad=float("nan"), load_n=1e4), "--angle-deg"),
+    (lambda: railmodal.solve_contact({"wheel_radius": 0.5}, angle_rad=0, load_n=1e4),
+     "wheel_radius"),
+    (lambda: railmodal.solve_contact({"poisson": 0.7}, angle_rad=0, load_n=1e4), "--poisson"),
+    (lambda: railmodal.solve_contact({"flat": "square"}, angle_rad=0, load_n=1e4), "flat"),
+    (lambda: railmodal.solve_contact(angle_rad=0, load_n=1e4, solver="lp"), "--solver"),
+    (lambda: railmodal.hertz(0.0), "load"),
+    (lambda: railmodal.sweep(out="x.rmct", angles_deg="1:0:2"), "--angles-deg"),
+    (lambda: railmodal.sweep(out="x.rmct", loads_n=[2e4]), "--loads-n"),
+    (lambda: railmodal.sweep({"sweep": {"angle": "1"}}, out="x.rmct"), "angle"),
+    (lambda: railmodal.frf(x_m=100.0, fmax_hz=10), "--x-m"),
+    (lambda: railmodal.frf(method="bem", fmax_hz=10), "--method"),
+    (lambda: railmodal.frf(fmin_hz=10, fmax_hz=5), "--fmax-hz"),
+    (lambda: railmodal.frf(f_hz=[-1.0, 10.0]), "f_hz"),
+])
+def test_bad_inputs_raise_value_error_naming_the_key(call, key):
+    with pytest.raises(ValueError) as info:
+        call()
+    assert key in str(info.value)
+
+
+def test_a_bad_force_model_names_the_argument(small_table_path):
+    with pytest.raises(ValueError, match="model"):
+        railmodal.read_table(small_table_path).law("spline")

@@ -1,0 +1,77 @@
+"""Sweeps from Python: Ctrl-C keeps the checkpoint, the resumed table is byte-identical to the
+CLI's uninterrupted sweep of the same configuration."""
+
+import os
+import signal
+import threading
+import time
+
+import pytest
+
+import railmodal
+
+# 13 angles x 6 loads = 78 cases on one thread: about a second, long enough to interrupt.
+ANGLES = "-3:0.5:3"
+LOADS = [10e3, 30e3, 60e3, 100e3, 150e3, 220e3]
+
+
+def config():
+    c = railmodal.default_sweep_config()
+    c["geometry"]["flat_length_m"] = 0.06
+    c["sweep"] = {"angles_deg": ANGLES, "loads_n": LOADS}
+    return c
+
+
+def _interrupt_once_checkpointed(checkpoint, finished, min_bytes):
+    """Send SIGINT to this process once the checkpoint holds a few cases (unless the sweep
+    has finished already)."""
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not finished.is_set():
+        if checkpoint.exists() and checkpoint.stat().st_size >= min_bytes:
+            os.kill(os.getpid(), signal.SIGINT)
+            return
+        time.sleep(0.002)
+
+
+def test_interrupting_a_sweep_keeps_its_checkpoint_and_resuming_matches_the_cli(
+        tmp_path, run_tool):
+    out = tmp_path / "py.rmct"
+    checkpoint = tmp_path / "py.rmct.partial"
+    finished = threading.Event()
+    # The header record holds the plan (~1 kB); each case record ~130 bytes.
+    watcher = threading.Thread(target=_interrupt_once_checkpointed,
+                               args=(checkpoint, finished, 2500), daemon=True)
+    watcher.start()
+    with pytest.raises(KeyboardInterrupt, match="resume=True") as info:
+        try:
+            railmodal.sweep(config(), out=out, threads=1, progress=False)
+        finally:
+            finished.set()
+    watcher.join()
+    assert "kept in" in str(info.value)
+    assert checkpoint.exists() and not out.exists()
+
+    # Without resume the checkpoint is refused, naming the way out.
+    with pytest.raises(ValueError, match="resume"):
+        railmodal.sweep(config(), out=out, threads=1, progress=False)
+
+    table = railmodal.sweep(config(), out=out, resume=True, threads=2, progress=False)
+    assert table.sweep_summary["resumed"] > 0
+    assert sum(table.sweep_summary.values()) == 13 * 6
+    assert not checkpoint.exists()
+
+    # The CLI, uninterrupted, from the same configuration as a TOML file.
+    toml = tmp_path / "sweep.toml"
+    toml.write_text(railmodal.sweep_config_toml(config()))
+    cli = tmp_path / "cli.rmct"
+    run_tool("contact-precompute", "sweep", "--config", toml, "--out", cli, "--quiet")
+    assert out.read_bytes() == cli.read_bytes()
+    assert railmodal.read_table(cli).header == table.header
+
+
+def test_sweep_flags_override_the_configuration(tmp_path):
+    table = railmodal.sweep(config(), out=tmp_path / "t.rmct", angles_deg="-1:1:1",
+                            loads_n=[20e3, 80e3], progress=False)
+    assert table.shape == (3, 2)
+    assert table.sweep_summary == {"solved": 6, "resumed": 0}
+    assert table.path == str(tmp_path / "t.rmct")
