@@ -21,10 +21,9 @@ SMALL_TABLE_SWEEP = ["--angles-deg", "-4:1:4", "--loads-n", "20000,60000,120000"
 
 
 def _cargo_executables():
-    """{name: path} of the bins of contact-precompute and sim-core and of the tables crate's
-    examples, from cargo (a no-op build after `cargo test --workspace`)."""
-    cmd = ["cargo", "build", "--message-format=json-render-diagnostics", "--bins",
-           "--examples", "-p", "contact-precompute", "-p", "sim-core", "-p", "tables"]
+    """{name: path} of the workspace's bins and examples, from cargo: the units of
+    `cargo test --workspace`, so a no-op after it (scripts/test.sh runs it first)."""
+    cmd = ["cargo", "test", "--workspace", "--no-run", "--message-format=json-render-diagnostics"]
     done = subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True, text=True)
     found = {}
     for line in done.stdout.splitlines():
