@@ -89,7 +89,7 @@ pub fn solve_contact<'py>(
     let run = detached(py, &never, || {
         model.solve_case(solver.as_ref(), &settings, angle_rad, load_n)
     })?;
-    let case = run.value.map_err(errors::contact)?;
+    let case = run.value_unless_interrupted()?.map_err(errors::contact)?;
     let r = &case.result;
     let d = PyDict::new(py);
     d.set_item("angle_rad", angle_rad)?;
@@ -206,7 +206,7 @@ pub fn sweep(
     let flag = &contact_precompute::sweep::INTERRUPTED;
     let run = detached(py, flag, || run_sweep(&plan, &options))?;
     match (run.value, run.interrupted) {
-        (Ok(summary), _) => Ok((
+        (Ok(summary), None) => Ok((
             Table {
                 table: std::sync::Arc::new(summary.table),
             },
@@ -220,6 +220,8 @@ pub fn sweep(
                 checkpoint_path(&out).display()
             )))
         }
-        (Err(e), _) => Err(errors::contact(e)),
+        (Err(e), None) => Err(errors::contact(e)),
+        // Ctrl-C is never swallowed, even if the sweep failed or finished meanwhile.
+        (_, Some(interrupt)) => Err(interrupt),
     }
 }

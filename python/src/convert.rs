@@ -27,6 +27,17 @@ pub struct Detached<T> {
     pub interrupted: Option<PyErr>,
 }
 
+impl<T> Detached<T> {
+    /// The value, or the pending `KeyboardInterrupt` if Ctrl-C came while the work ran (a
+    /// Ctrl-C is never swallowed, even when the work finished anyway).
+    pub fn value_unless_interrupted(self) -> PyResult<T> {
+        match self.interrupted {
+            Some(e) => Err(e),
+            None => Ok(self.value),
+        }
+    }
+}
+
 /// Run `work` on a worker thread with the GIL released; meanwhile this thread wakes every
 /// 50 ms to run Python's signal handlers. On Ctrl-C (a `KeyboardInterrupt` from them) it sets
 /// `interrupt` — the flag the library polls to stop cleanly, e.g. a sweep keeping its

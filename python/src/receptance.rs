@@ -96,14 +96,16 @@ pub fn frf<'py>(
         }
     };
     let ran = detached(py, &INTERRUPTED, work)?;
-    let h = ran.value.map_err(errors::sim)?;
-    if ran.interrupted.is_some() {
-        return Err(keyboard_interrupt(format!(
-            "receptance interrupted after {} of {} frequencies",
-            h.len(),
-            frequencies.len()
-        )));
-    }
+    let h = match ran.interrupted {
+        Some(_) => {
+            let done = ran.value.map_or(0, |h| h.len());
+            return Err(keyboard_interrupt(format!(
+                "receptance interrupted after {done} of {} frequencies",
+                frequencies.len()
+            )));
+        }
+        None => ran.value.map_err(errors::sim)?,
+    };
     Ok((
         PyArray1::from_vec(py, frequencies),
         PyArray1::from_vec(py, h),

@@ -85,17 +85,21 @@ pub fn simulate<'py>(
         ),
         None => run_in_memory(&s, progress),
     })?;
-    let result: RunResult = ran.value.map_err(errors::sim)?;
-    if ran.interrupted.is_some() {
-        let at = result.summary.simulated_s;
-        let kept = match &out {
-            Some(dir) => format!("history.csv and summary.json in {} hold it", dir.display()),
-            None => "pass out=DIR to keep partial runs".to_string(),
-        };
-        return Err(keyboard_interrupt(format!(
-            "simulation interrupted at t = {at} s; {kept}"
-        )));
-    }
+    let result: RunResult = match (ran.value, ran.interrupted) {
+        (Ok(result), None) => result,
+        (Err(e), None) => return Err(errors::sim(e)),
+        (Err(_), Some(interrupt)) => return Err(interrupt),
+        (Ok(result), Some(_)) => {
+            let at = result.summary.simulated_s;
+            let kept = match &out {
+                Some(dir) => format!("history.csv and summary.json in {} hold it", dir.display()),
+                None => "pass out=DIR to keep partial runs".to_string(),
+            };
+            return Err(keyboard_interrupt(format!(
+                "simulation interrupted at t = {at} s; {kept}"
+            )));
+        }
+    };
     let columns = result.history.columns.clone();
     let (rows, cols) = (result.history.rows.len(), columns.len());
     let flat: Vec<f64> = result.history.rows.into_iter().flatten().collect();
