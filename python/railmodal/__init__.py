@@ -192,6 +192,19 @@ def _f64(x: ArrayLike) -> np.ndarray:
     return np.asarray(x, dtype=np.float64)
 
 
+def _count(name: str, value: Any, flag: Optional[str] = None) -> Optional[int]:
+    """A count argument (``None`` passes): an int >= 0, else ``ValueError`` naming it (a
+    negative or huge value would otherwise be an ``OverflowError`` of the conversion)."""
+    if value is None:
+        return None
+    what = f"{name} ({flag})" if flag else name
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"invalid {what}: {value!r}; allowed an integer >= 0")
+    if not 0 <= int(value) < 2**32:
+        raise ValueError(f"invalid {what}: {value}; allowed an integer from 0 to 2^32 - 1")
+    return int(value)
+
+
 def _out(values: np.ndarray, shape: Tuple[int, ...]) -> Union[float, np.ndarray]:
     values = values.reshape(shape)
     return float(values) if values.ndim == 0 else values
@@ -320,7 +333,7 @@ def solve_contact(geometry: Optional[Dict[str, Any]] = None, *, angle_rad: float
         cell = ((float(cell_size_m),) * 2 if np.ndim(cell_size_m) == 0
                 else tuple(float(c) for c in cell_size_m))  # type: ignore[union-attr]
     return _native.solve_contact(float(angle_rad), float(load_n), geometry, solver, cell,
-                                 cells_across)
+                                 _count("cells_across", cells_across))
 
 
 def default_sweep_config() -> Dict[str, Any]:
@@ -364,7 +377,8 @@ def sweep(config: Union[None, PathLike, Dict[str, Any]] = None, *, out: PathLike
     """
     native, solved, resumed = _native.sweep(
         _config_arg(config), os.fspath(out), angles_deg,
-        None if loads_n is None else [float(f) for f in loads_n], resume, threads, progress)
+        None if loads_n is None else [float(f) for f in loads_n], resume,
+        _count("threads", threads, "--threads"), progress)
     return ContactTable(native, out, {"solved": solved, "resumed": resumed})
 
 
@@ -406,18 +420,24 @@ def _flags(overrides: Dict[str, Any]) -> List[str]:
             if value:
                 words.append(flag)
             continue
-        if isinstance(value, ContactTable):
-            if value.path is None:
-                raise ValueError(f"invalid {key}: the table has no file; pass its path")
-            value = value.path
-        elif isinstance(value, (float, np.floating)):
-            value = repr(float(value))
-        elif isinstance(value, (int, np.integer)):
-            value = str(int(value))
-        elif isinstance(value, os.PathLike):
-            value = os.fspath(value)
-        words.append(f"{flag}={value}")
+        words.append(f"{flag}={_word(key, value)}")
     return words
+
+
+def _word(key: str, value: Any) -> str:
+    """A flag's value as the command-line word the CLI's parser reads (strings, such as
+    ``"auto"``, pass through unchanged: the Rust side decides what is allowed)."""
+    if isinstance(value, ContactTable):
+        if value.path is None:
+            raise ValueError(f"invalid {key}: the table has no file; pass its path")
+        return value.path
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    if isinstance(value, (int, np.integer)) and not isinstance(value, bool):
+        return str(int(value))
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
+    return str(value)
 
 
 def resolve_scenario(scenario: Union[None, PathLike, Dict[str, Any]] = None,
@@ -499,6 +519,9 @@ def simulate(scenario: Union[None, PathLike, Dict[str, Any]] = None, *,
     to peak), ``corrugation_from_m``, ``corrugation_to_m``, ``rail_modes``,
     ``sleeper_modes``, ``start_m``, ``to_m`` or ``duration_s`` (s), ``output_rate_hz`` (Hz),
     ``integrator`` (``"tsit5"``/``"rk4"``), ``step_s`` (s). ``None`` leaves a key as it is.
+    The values go to the CLI's parser as command-line words (``rail_modes=60`` is
+    ``--rail-modes=60``, a string passes through unchanged), so whatever value a flag of
+    ``railmodal simulate`` accepts is accepted here, and a bad one gets its message.
 
     Writes no files unless ``out`` is given (then ``history.csv``, ``summary.json`` and the
     plots go there, as the CLI writes them). Releases the GIL; Ctrl-C stops the run at the
@@ -542,7 +565,7 @@ class Receptance(NamedTuple):
 def frf(scenario: Union[None, PathLike, Dict[str, Any]] = None, *,
         x_m: Optional[float] = None, f_hz: Optional[ArrayLike] = None,
         fmin_hz: float = 0.0, fmax_hz: float = 3000.0, df_hz: float = 1.0,
-        method: str = "modal", rail_modes: Optional[int] = None,
+        method: str = "modal", rail_modes: Union[None, int, str] = None,
         elements_per_bay: int = 16, rail: int = 0) -> Receptance:
     """The track's point receptance H(f) at rail point ``x_m`` (``railmodal frf``).
 
@@ -551,13 +574,16 @@ def frf(scenario: Union[None, PathLike, Dict[str, Any]] = None, *,
     ``f_hz`` (Hz), or the CLI's grid ``fmin_hz`` + i ``df_hz`` up to ``fmax_hz``.
     ``method``: ``"modal"`` (the paper's substructuring, eqs. 11-17) or ``"fe"`` (the FE
     reference, ``elements_per_bay`` Timoshenko elements per bay). ``rail_modes`` overrides
-    the scenario's. ``rail``: 0 (right) or 1 (left). Releases the GIL; Ctrl-C stops an FE
+    the scenario's elastic modes per rail: any value the CLI's ``--rail-modes`` accepts (a
+    count, as an int or a string), checked by the CLI's own parser. ``rail``: 0 (right) or 1 (left). Releases the GIL; Ctrl-C stops an FE
     sweep at the next frequency.
     """
     f = None if f_hz is None else np.ascontiguousarray(_f64(f_hz)).ravel()
+    modes = None if rail_modes is None else _word("rail_modes", rail_modes)
     freqs, h = _native.frf(_scenario_arg(scenario), None if x_m is None else float(x_m), f,
-                           float(fmin_hz), float(fmax_hz), float(df_hz), method, rail_modes,
-                           int(elements_per_bay), int(rail))
+                           float(fmin_hz), float(fmax_hz), float(df_hz), method, modes,
+                           _count("elements_per_bay", elements_per_bay, "--elements-per-bay"),
+                           _count("rail", rail))
     if f_hz is not None:
         shape = np.shape(f_hz)
         freqs, h = freqs.reshape(shape), h.reshape(shape)

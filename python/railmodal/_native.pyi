@@ -80,6 +80,8 @@ def simulate(
     """(history columns, history (samples x columns), summary)."""
 def _library_run_seconds(scenario: Any, flags: List[str]) -> float:
     """Wall seconds of the library call ``sim_core::simulate::run_in_memory`` alone."""
+def _panic_in_library_code(message: str) -> None:
+    """For the tests: a panic in library code; raises ``RuntimeError``."""
 def frf(
     scenario: Any = None,
     x_m: Optional[float] = None,
@@ -88,7 +90,7 @@ def frf(
     fmax_hz: float = 3000.0,
     df_hz: float = 1.0,
     method: str = "modal",
-    rail_modes: Optional[int] = None,
+    rail_modes: Optional[str] = None,
     elements_per_bay: int = 16,
     rail: int = 0,
 ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.complex128]]:

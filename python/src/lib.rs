@@ -47,5 +47,17 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulation::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(simulation::library_run_seconds, m)?)?;
     m.add_function(wrap_pyfunction!(receptance::frf, m)?)?;
+    m.add_function(wrap_pyfunction!(panic_in_library_code, m)?)?;
+    Ok(())
+}
+
+/// For the tests: library code that panics, run as every binding runs library code
+/// ([`convert::detached`]). Raises `RuntimeError` with the panic's message.
+#[pyfunction]
+#[pyo3(name = "_panic_in_library_code")]
+fn panic_in_library_code(py: Python<'_>, message: String) -> PyResult<()> {
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let work = || -> u8 { panic!("{message}") };
+    convert::detached(py, &never, work)?;
     Ok(())
 }

@@ -31,13 +31,17 @@ pub fn frf<'py>(
     fmax_hz: f64,
     df_hz: f64,
     method: &str,
-    rail_modes: Option<usize>,
+    rail_modes: Option<String>,
     elements_per_bay: usize,
     rail: usize,
 ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<Complex64>>)> {
     let mut scenario = load_scenario(scenario)?;
     if let Some(n) = rail_modes {
-        scenario.track.rail_modes = n;
+        // Parsed and applied by the CLI's own code (`--rail-modes` of `railmodal simulate`,
+        // which `railmodal frf` shares), so every value it accepts works here, with its
+        // messages.
+        scenario = sim_core::cli::apply_simulate_flags(scenario, [format!("--rail-modes={n}")])
+            .map_err(errors::sim)?;
     }
     let track = &scenario.track;
     track.validate().map_err(errors::sim)?;
@@ -73,7 +77,7 @@ pub fn frf<'py>(
         match method {
             "modal" if on_grid => Ok(modal_receptance(track, &settings)?.h_m_per_n),
             "modal" => {
-                let modes = ModalTrack::new(track, track.rail_modes)?.decompose()?;
+                let modes = ModalTrack::new(track, settings.rail_modes_on(track))?.decompose()?;
                 let h = modes.point_receptance(rail, x)?;
                 Ok(frequencies.iter().map(|&f| h.at_hz(f)).collect())
             }

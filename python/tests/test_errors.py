@@ -30,6 +30,12 @@ import railmodal
     (lambda: railmodal.frf(method="bem", fmax_hz=10), "--method"),
     (lambda: railmodal.frf(fmin_hz=10, fmax_hz=5), "--fmax-hz"),
     (lambda: railmodal.frf(f_hz=[-1.0, 10.0]), "f_hz"),
+    (lambda: railmodal.frf(fmax_hz=10, rail=2), "rail"),
+    (lambda: railmodal.frf(fmax_hz=10, rail=-1), "rail"),
+    (lambda: railmodal.frf(fmax_hz=10, method="fe", elements_per_bay=-4), "--elements-per-bay"),
+    (lambda: railmodal.sweep(out="x.rmct", threads=-1), "--threads"),
+    (lambda: railmodal.sweep(out="x.rmct", threads=1.5), "--threads"),
+    (lambda: railmodal.solve_contact(angle_rad=0, load_n=1e4, cells_across=-3), "cells_across"),
 ])
 def test_bad_inputs_raise_value_error_naming_the_key(call, key):
     with pytest.raises(ValueError) as info:
@@ -40,3 +46,20 @@ def test_bad_inputs_raise_value_error_naming_the_key(call, key):
 def test_a_bad_force_model_names_the_argument(small_table_path):
     with pytest.raises(ValueError, match="model"):
         railmodal.read_table(small_table_path).law("spline")
+
+
+def test_a_panic_in_library_code_is_a_runtime_error_not_a_crash():
+    with pytest.raises(RuntimeError, match="internal error in railmodal.*boom"):
+        railmodal._native._panic_in_library_code("boom")
+    # The package still works afterwards.
+    assert railmodal.hertz(1e4)["max_pressure_pa"] > 0
+
+
+def test_frf_rail_modes_go_through_the_cli_parser():
+    with pytest.raises(ValueError, match="--rail-modes"):
+        railmodal.frf(fmax_hz=10, rail_modes=2.5)
+    with pytest.raises(ValueError, match="--rail-modes"):
+        railmodal.frf(fmax_hz=10, rail_modes="many")
+    a = railmodal.frf(x_m=16.5, f_hz=[50.0, 400.0], rail_modes=20)
+    b = railmodal.frf(x_m=16.5, f_hz=[50.0, 400.0], rail_modes="20")
+    assert (a.h_m_per_n == b.h_m_per_n).all()

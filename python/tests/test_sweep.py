@@ -75,3 +75,32 @@ def test_sweep_flags_override_the_configuration(tmp_path):
     assert table.shape == (3, 2)
     assert table.sweep_summary == {"solved": 6, "resumed": 0}
     assert table.path == str(tmp_path / "t.rmct")
+
+
+def test_a_sweep_releases_the_gil(tmp_path):
+    """Another Python thread keeps running while the sweep computes."""
+    ticks = []
+    running = threading.Event()
+    stop = threading.Event()
+
+    def count():
+        running.set()
+        while not stop.is_set():
+            ticks.append(time.monotonic())
+            time.sleep(0.001)
+
+    counter = threading.Thread(target=count, daemon=True)
+    counter.start()
+    running.wait()
+    start = time.monotonic()
+    try:
+        railmodal.sweep(config(), out=tmp_path / "gil.rmct", angles_deg="-3:1:3",
+                        loads_n=[20e3, 60e3, 120e3], threads=1, progress=False)
+    finally:
+        end = time.monotonic()
+        stop.set()
+        counter.join()
+    during = [t for t in ticks if start < t < end]
+    assert end - start > 0.05, "the sweep is long enough to tell"
+    # With the GIL held the counter would not tick at all during the call.
+    assert len(during) > 10, f"{len(during)} ticks in {end - start:.3f} s"
