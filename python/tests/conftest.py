@@ -2,7 +2,9 @@
 and a small contact table written by ``contact-precompute``.
 
 The tools are the ones ``cargo test --workspace`` builds (scripts/test.sh runs it first), so
-finding them costs no build; ``RAILMODAL_BIN_DIR`` names a folder holding them instead.
+finding them costs no build; ``RAILMODAL_BIN_DIR`` names a folder holding them instead (a
+cargo profile folder such as ``target/debug``: the examples are looked for in its
+``examples/`` too).
 """
 
 import json
@@ -44,7 +46,11 @@ def exe():
     found = {} if bin_dir else _cargo_executables()
 
     def path(name):
-        p = os.path.join(bin_dir, name) if bin_dir else found.get(name)
+        if bin_dir:
+            candidates = [os.path.join(bin_dir, name), os.path.join(bin_dir, "examples", name)]
+            p = next((c for c in candidates if os.path.exists(c)), None)
+        else:
+            p = found.get(name)
         if not p or not os.path.exists(p):
             pytest.fail(f"{name} not found (built by `cargo test --workspace`)")
         return p
