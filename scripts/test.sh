@@ -1,13 +1,32 @@
 #!/usr/bin/env bash
-# The project's test command (README, CI): every Rust test, then the Python package built once
-# and its tests. numpy checks the .npy export; maturin, pytest and matplotlib serve the package.
+# The project's test command (README, CI): every Rust test, then the Python package's tests.
+# numpy checks the .npy export; maturin (for `pip install ./python`), pytest and matplotlib
+# serve the package.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 pip=(python3 -m pip install --quiet --disable-pip-version-check --root-user-action=ignore)
 "${pip[@]}" numpy "maturin>=1.9.4,<2" pytest matplotlib
-cargo test --workspace
-# `pip install ./python` builds the extension in release; here it is built in cargo's dev
-# profile (optimised, see Cargo.toml), which reuses what `cargo test` just compiled: only the
-# bindings and pyo3 are new. The tests compare with the CLI tools that `cargo test` built.
-MATURIN_PEP517_ARGS="--profile dev" "${pip[@]}" --no-build-isolation --force-reinstall --no-deps ./python
-python3 -m pytest python/tests -q
+
+# One cargo feature set for the whole run: the workspace's, with the bindings on. Cargo picks
+# the dependencies' features from the packages it builds, so `pip install ./python` (maturin:
+# `cargo rustc -p railmodal-python`, no dev-dependencies) would compile the whole dependency
+# stack a second time (syn, zerocopy, approx, ... differ). Instead the extension is built by
+# cargo here with the features of `cargo test`, which then reuses every dependency: only pyo3,
+# numpy and the bindings are new. (The feature only turns on optional dependencies of
+# railmodal-python, which no test target builds, so `cargo test` needs no Python.)
+# PYO3_BUILD_EXTENSION_MODULE=1 is what maturin sets: an extension does not link libpython.
+export PYO3_BUILD_EXTENSION_MODULE=1 PYO3_PYTHON="${PYO3_PYTHON:-$(command -v python3)}"
+ws=(--workspace --features railmodal-python/python)
+cargo test "${ws[@]}"
+# The same unit graph as `cargo test` (--tests/--examples keep the dev-dependencies' features);
+# all of it is built already but the cdylib.
+cargo build "${ws[@]}" --lib --bins --tests --examples
+
+# The package as maturin lays it out (a mixed project: python/railmodal + _native), in place.
+target=$(cargo metadata --format-version 1 --no-deps \
+    | python3 -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')
+cp "$target/debug/lib_native.so" python/railmodal/_native.abi3.so
+# The tests compare with the command-line tools that `cargo test` built (RAILMODAL_BIN_DIR:
+# python/tests/conftest.py).
+PYTHONPATH="$PWD/python${PYTHONPATH:+:$PYTHONPATH}" RAILMODAL_BIN_DIR="$target/debug" \
+    python3 -m pytest python/tests -q

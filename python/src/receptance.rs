@@ -15,6 +15,9 @@ use crate::convert::{detached, keyboard_interrupt};
 use crate::errors;
 use crate::simulation::load_scenario;
 
+/// The frequencies (Hz) and the complex receptance (m/N) at them.
+type Receptance<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<Complex64>>);
+
 /// Set on Ctrl-C: the FE sweep stops at the next frequency.
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
@@ -34,7 +37,7 @@ pub fn frf<'py>(
     rail_modes: Option<String>,
     elements_per_bay: usize,
     rail: usize,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<Complex64>>)> {
+) -> PyResult<Receptance<'py>> {
     let mut scenario = load_scenario(scenario)?;
     if let Some(n) = rail_modes {
         // Parsed and applied by the CLI's own code (`--rail-modes` of `railmodal simulate`,

@@ -12,6 +12,12 @@ use tables::{CaseResult, ContactLaw, ContactTable, ForceModel};
 
 use crate::errors;
 
+/// A named column of a table: its key in the dict and how to read it from one record.
+type Column<R, T> = (&'static str, fn(&R) -> T);
+
+/// Two numpy arrays of f64 (a pair of results of the same shape).
+type ArrayPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
 /// A contact table read from a file (opaque; `railmodal.ContactTable` wraps it).
 #[pyclass(module = "railmodal._native", frozen)]
 pub struct Table {
@@ -54,7 +60,7 @@ impl Table {
             "rigid_drop_fine_m",
             PyArray1::from_slice(py, &t.rigid_drop.rigid_drop_m),
         )?;
-        let per_angle: [(&str, fn(&tables::AngleFit) -> f64); 6] = [
+        let per_angle: [Column<tables::AngleFit, f64>; 6] = [
             ("rigid_drop_m", |f| f.rigid_drop_m),
             ("rigid_contact_x_m", |f| f.rigid_contact_x_m),
             ("k", |f| f.k),
@@ -66,7 +72,7 @@ impl Table {
             let v: Vec<f64> = t.angle_fits.iter().map(field).collect();
             d.set_item(name, PyArray1::from_vec(py, v))?;
         }
-        let per_case: [(&str, fn(&CaseResult) -> f64); 7] = [
+        let per_case: [Column<CaseResult, f64>; 7] = [
             ("elastic_approach_m", |c| c.elastic_approach_m),
             ("total_approach_m", |c| c.total_approach_m),
             ("pressure_centre_x_m", |c| c.pressure_centre_x_m),
@@ -79,7 +85,7 @@ impl Table {
             let v: Vec<f64> = t.cases.iter().map(field).collect();
             d.set_item(name, array(py, v, &[n, m])?)?;
         }
-        let per_case_int: [(&str, fn(&CaseResult) -> i64); 2] = [
+        let per_case_int: [Column<CaseResult, i64>; 2] = [
             ("iterations", |c| i64::from(c.iterations)),
             ("cells", |c| i64::from(c.cells)),
         ];
@@ -87,7 +93,7 @@ impl Table {
             let v: Vec<i64> = t.cases.iter().map(field).collect();
             d.set_item(name, PyArray1::from_vec(py, v).reshape([n, m])?)?;
         }
-        let pairs: [(&str, fn(&CaseResult) -> [f64; 2]); 3] = [
+        let pairs: [Column<CaseResult, [f64; 2]>; 3] = [
             ("patch_x_m", |c| c.patch_x_m),
             ("patch_y_m", |c| c.patch_y_m),
             ("cell_size_m", |c| c.cell_size_m),
@@ -157,7 +163,7 @@ impl Law {
         py: Python<'py>,
         alpha_rad: PyReadonlyArray1<'py, f64>,
         delta_m: PyReadonlyArray1<'py, f64>,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    ) -> PyResult<ArrayPair<'py>> {
         let (alpha, delta) = pair(&alpha_rad, &delta_m)?;
         let law = &self.law;
         // Evaluated with the GIL held (50 ns a point): the arrays stay numpy's.

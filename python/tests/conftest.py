@@ -24,8 +24,10 @@ SMALL_TABLE_SWEEP = ["--angles-deg", "-4:1:4", "--loads-n", "20000,60000,120000"
 
 def _cargo_executables():
     """{name: path} of the workspace's bins and examples, from cargo: the units of
-    `cargo test --workspace`, so a no-op after it (scripts/test.sh runs it first)."""
-    cmd = ["cargo", "test", "--workspace", "--no-run", "--message-format=json-render-diagnostics"]
+    scripts/test.sh's `cargo test`, so a no-op after it."""
+    # The features of scripts/test.sh's `cargo test`, so that it has nothing to rebuild.
+    cmd = ["cargo", "test", "--workspace", "--features", "railmodal-python/python", "--no-run",
+           "--message-format=json-render-diagnostics"]
     done = subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True, text=True)
     found = {}
     for line in done.stdout.splitlines():
