@@ -15,18 +15,24 @@ pip=(python3 -m pip install --quiet --disable-pip-version-check --root-user-acti
 # numpy and the bindings are new. (The feature only turns on optional dependencies of
 # railmodal-python, which no test target builds, so `cargo test` needs no Python.)
 # PYO3_BUILD_EXTENSION_MODULE=1 is what maturin sets: an extension does not link libpython.
-export PYO3_BUILD_EXTENSION_MODULE=1 PYO3_PYTHON="${PYO3_PYTHON:-$(command -v python3)}"
+export PYO3_BUILD_EXTENSION_MODULE=1
+PYO3_PYTHON="${PYO3_PYTHON:-$(python3 -c 'import sys; print(sys.executable)')}"
+export PYO3_PYTHON
 ws=(--workspace --features railmodal-python/python)
 cargo test "${ws[@]}"
 # The same unit graph as `cargo test` (--tests/--examples keep the dev-dependencies' features);
 # all of it is built already but the cdylib.
 cargo build "${ws[@]}" --lib --bins --tests --examples
 
-# The package as maturin lays it out (a mixed project: python/railmodal + _native), in place.
+# The package as maturin lays it out (python/railmodal + the extension _native), assembled in
+# the target folder so that the source tree stays clean.
 target=$(cargo metadata --format-version 1 --no-deps \
     | python3 -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')
-cp "$target/debug/lib_native.so" python/railmodal/_native.abi3.so
+pkg="$target/python-package"
+rm -rf "$pkg" && mkdir -p "$pkg"
+cp -R python/railmodal "$pkg/"
+cp "$target/debug/lib_native.so" "$pkg/railmodal/_native.abi3.so"
 # The tests compare with the command-line tools that `cargo test` built (RAILMODAL_BIN_DIR:
 # python/tests/conftest.py).
-PYTHONPATH="$PWD/python${PYTHONPATH:+:$PYTHONPATH}" RAILMODAL_BIN_DIR="$target/debug" \
+PYTHONPATH="$pkg${PYTHONPATH:+:$PYTHONPATH}" RAILMODAL_BIN_DIR="$target/debug" \
     python3 -m pytest python/tests -q
