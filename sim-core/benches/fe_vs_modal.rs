@@ -190,7 +190,11 @@ fn main() {
         );
         let modal = time(&base);
         row("modal, defaults", &modal, None);
-        row("modal, 9 kHz, tight", &time(&finer_modal(&base)), Some(modal.peak));
+        row(
+            "modal, 9 kHz, tight",
+            &time(&finer_modal(&base)),
+            Some(modal.peak),
+        );
         let ((h, e), fe) = converge_fe(&base);
         println!(
             "converged FE: h {:.2} us, {e} elements per bay: peak {:.2} kN; modal - FE {:+.2} %\n\

@@ -40,7 +40,8 @@ fn seconds(start: Instant) -> f64 {
 
 fn table(track: &TrackSettings, x: f64) {
     let t = Instant::now();
-    let mt = ModalTrack::new(track, track.rail_mode_count().expect("benchmark track")).expect("benchmark track");
+    let mt = ModalTrack::new(track, track.rail_mode_count().expect("benchmark track"))
+        .expect("benchmark track");
     let assembly = seconds(t);
     let t = Instant::now();
     let modes = mt.decompose().expect("decomposition");

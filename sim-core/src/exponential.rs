@@ -481,7 +481,12 @@ impl Exponential {
             c.total = f.compression_m[w] + c.c_eff * c.force;
             let r = model.wheel_rail[w];
             let o = model.rail_offset(r);
-            let vm: f64 = c.phi.iter().zip(&y[o..o + self.nr]).map(|(p, q)| p * q).sum();
+            let vm: f64 = c
+                .phi
+                .iter()
+                .zip(&y[o..o + self.nr])
+                .map(|(p, q)| p * q)
+                .sum();
             c.explicit = c.rail_z + c.c_eff * c.force - vm;
             self.contact[w][0] = c;
         }
@@ -553,8 +558,7 @@ impl Exponential {
     fn build_tables(&self, model: &Model, h: f64) -> Result<StepTables, SimError> {
         let (s, nr, ns, n_s) = (self.s, self.nr, self.ns, self.n_s);
         let rail = ModalPropagator::new(&model.rail_c, &model.rail_omega2, &self.nodes, h);
-        let sleeper =
-            ModalPropagator::new(&model.sleeper_c, &model.sleeper_omega2, &self.nodes, h);
+        let sleeper = ModalPropagator::new(&model.sleeper_c, &model.sleeper_omega2, &self.nodes, h);
         let vehicle = PolynomialResponse::new(&self.veh_a, &self.veh_b, &self.nodes, h);
         // Pad influences: G^q_ji = T diag(W^q) Tᵀ, G^q̇_ji = T diag(W^p − c W^q) Tᵀ.
         let t_mat = DMatrix::from_row_slice(n_s, nr, &model.seat_phi);
@@ -572,7 +576,9 @@ impl Exponential {
                     out.push(g.transpose().as_slice().to_vec());
                 }
                 let [sq, sp] = &sleeper.weights[j][i];
-                let sqd: Vec<f64> = (0..ns).map(|n| sp[n] - model.sleeper_c[n] * sq[n]).collect();
+                let sqd: Vec<f64> = (0..ns)
+                    .map(|n| sp[n] - model.sleeper_c[n] * sq[n])
+                    .collect();
                 let pair = |w: &[f64]| -> Result<[f64; 2], SimError> {
                     let (p0, p1) = self.psi.split_at(ns);
                     let same: f64 = (0..ns).map(|n| p0[n] * p0[n] * w[n]).sum();
@@ -649,8 +655,20 @@ impl Exponential {
             .collect();
         let vehicle_node_polynomial =
             polynomial_input_response(&self.veh_a, &self.veh_b, &self.nodes.node_polynomial(), h);
-        let dense_rail = DenseModal::new(&model.rail_c, &model.rail_omega2, &self.nodes, h, DENSE_SUB_STEPS);
-        let dense_vehicle = PolynomialResponse::at_sub_points(&self.veh_a, &self.veh_b, &self.nodes, h, DENSE_SUB_STEPS);
+        let dense_rail = DenseModal::new(
+            &model.rail_c,
+            &model.rail_omega2,
+            &self.nodes,
+            h,
+            DENSE_SUB_STEPS,
+        );
+        let dense_vehicle = PolynomialResponse::at_sub_points(
+            &self.veh_a,
+            &self.veh_b,
+            &self.nodes,
+            h,
+            DENSE_SUB_STEPS,
+        );
         Ok(StepTables {
             dense_rail,
             dense_vehicle,
@@ -774,7 +792,9 @@ impl Exponential {
                 let x = model.wheel_x(w, tj);
                 let f = self.predicted_force(w, tj);
                 let xc = match &model.contact {
-                    WheelRailContact::Table { .. } if self.contact[w][0].alpha != ROUND_WHEEL_ANGLE => {
+                    WheelRailContact::Table { .. }
+                        if self.contact[w][0].alpha != ROUND_WHEEL_ANGLE =>
+                    {
                         let (alpha, _) =
                             wheel_angle_and_drop(&model.contact, &model.irregularities, w, x);
                         x + model.contact.offset(alpha, f)
@@ -870,7 +890,10 @@ impl Exponential {
             for r in 0..2 {
                 let o = model.rail_offset(r);
                 let (q, p) = (&self.y[o..o + nr], &self.y[o + nr..o + 2 * nr]);
-                let (t0, c0) = (&self.tr[0][r * nr..(r + 1) * nr], &self.cuse[0][r * nr..(r + 1) * nr]);
+                let (t0, c0) = (
+                    &self.tr[0][r * nr..(r + 1) * nr],
+                    &self.cuse[0][r * nr..(r + 1) * nr],
+                );
                 let qb = &mut self.qb[j][r * nr..(r + 1) * nr];
                 let pb = &mut self.pb[j][r * nr..(r + 1) * nr];
                 for m in 0..nr {
@@ -965,7 +988,10 @@ impl Exponential {
                         apply(ks, &sc.chi, &mut sc.tmp, &mut sc.rows[..n_s]);
                         b.iter_mut().zip(&sc.tmp).for_each(|(bv, k)| *bv += k);
                     }
-                    None => b.iter_mut().zip(&sc.chi).for_each(|(bv, c)| *bv += self.kp * c),
+                    None => b
+                        .iter_mut()
+                        .zip(&sc.chi)
+                        .for_each(|(bv, c)| *bv += self.kp * c),
                 }
             }
             if self.ks.is_some() {
@@ -973,7 +999,9 @@ impl Exponential {
                     let r = model.wheel_rail[w];
                     let c = &self.contact[w][j + 1];
                     let b = &mut sc.b[r * n_s..(r + 1) * n_s];
-                    b.iter_mut().zip(&c.r1).for_each(|(bv, r1)| *bv += r1 * c.force);
+                    b.iter_mut()
+                        .zip(&c.r1)
+                        .for_each(|(bv, r1)| *bv += r1 * c.force);
                 }
             }
             for sl in 0..n_s {
@@ -1058,7 +1086,8 @@ impl Exponential {
                 let wq = &tb.rail.weights[j][i][0];
                 for r in 0..2 {
                     for m in 0..nr {
-                        q[r * nr + m] += wq[m] * (self.tr[i][r * nr + m] + self.cuse[i][r * nr + m]);
+                        q[r * nr + m] +=
+                            wq[m] * (self.tr[i][r * nr + m] + self.cuse[i][r * nr + m]);
                     }
                 }
             }
@@ -1076,7 +1105,12 @@ impl Exponential {
                 let (w, j) = (k / s, k % s);
                 let r = model.wheel_rail[w];
                 let c = &self.contact[w][j + 1];
-                let vm: f64 = c.phi.iter().zip(&qnc[j][r * nr..(r + 1) * nr]).map(|(p, q)| p * q).sum();
+                let vm: f64 = c
+                    .phi
+                    .iter()
+                    .zip(&qnc[j][r * nr..(r + 1) * nr])
+                    .map(|(p, q)| p * q)
+                    .sum();
                 let explicit = if self.ks.is_some() {
                     let chi = &self.chi[j][r * self.n_s..(r + 1) * self.n_s];
                     c.r1.iter().zip(chi).map(|(a, b)| a * b).sum()
@@ -1179,7 +1213,8 @@ impl Exponential {
                 c.wheel_z = wheel_a[k] + wheel_dyn;
                 c.explicit = explicit_v[k];
                 if model.contact.is_table() && c.alpha != ROUND_WHEEL_ANGLE && forces[k] > 0.0 {
-                    let xc = (c.x + model.contact.offset(c.alpha, forces[k])).clamp(0.0, model.rail_length);
+                    let xc = (c.x + model.contact.offset(c.alpha, forces[k]))
+                        .clamp(0.0, model.rail_length);
                     moved = moved.max((xc - c.xc).abs());
                 }
             }
@@ -1324,7 +1359,10 @@ impl Exponential {
                     for a in seats.clone() {
                         let ra = c.r1[a];
                         let grow = &g[a * n_s..(a + 1) * n_s];
-                        same_rail.iter_mut().zip(grow).for_each(|(v, gv)| *v += ra * gv);
+                        same_rail
+                            .iter_mut()
+                            .zip(grow)
+                            .for_each(|(v, gv)| *v += ra * gv);
                         same_rail[a] += same * ra;
                     }
                     let mut other_rail = vec![0.0; n_s];
@@ -1346,7 +1384,10 @@ impl Exponential {
                 }
                 // The force moves the rail seats near the wheel, and with them r₁ᵀχ directly.
                 if self.ks.is_some() && model.wheel_rail[l / s] == r {
-                    v += seats.clone().map(|a| c.r1[a] * chi_cols[l][j][a]).sum::<f64>();
+                    v += seats
+                        .clone()
+                        .map(|a| c.r1[a] * chi_cols[l][j][a])
+                        .sum::<f64>();
                 }
                 e[(k, l)] = v;
             }
@@ -1381,7 +1422,10 @@ impl Exponential {
             return;
         }
         for j in 0..s {
-            let (d0, d1) = (&dr[(j * 2) * n_s..(j * 2 + 1) * n_s], &dr[(j * 2 + 1) * n_s..(j * 2 + 2) * n_s]);
+            let (d0, d1) = (
+                &dr[(j * 2) * n_s..(j * 2 + 1) * n_s],
+                &dr[(j * 2 + 1) * n_s..(j * 2 + 2) * n_s],
+            );
             let pads = &mut self.pads[j + 1];
             pads[..n_s].iter_mut().zip(d0).for_each(|(p, d)| *p += d);
             pads[n_s..].iter_mut().zip(d1).for_each(|(p, d)| *p += d);
@@ -1492,9 +1536,7 @@ impl Exponential {
                 bisect(g, 0.0, 1.0)
             } else {
                 let g = |th: f64| {
-                    if model.wheel_regime_bits(w, self.t + th * h, nodes[0].force) & 2
-                        == b0 & 2
-                    {
+                    if model.wheel_regime_bits(w, self.t + th * h, nodes[0].force) & 2 == b0 & 2 {
                         -1.0
                     } else {
                         1.0
@@ -1556,7 +1598,14 @@ impl Exponential {
     }
 
     /// The modal forces at node i: rails ΦᵀR − Σ φ F, sleepers −ψR, the wheels' F.
-    fn node_modal_forces(&self, model: &Model, i: usize, rail: &mut [f64], sleeper: &mut [f64], wheel: &mut [f64]) {
+    fn node_modal_forces(
+        &self,
+        model: &Model,
+        i: usize,
+        rail: &mut [f64],
+        sleeper: &mut [f64],
+        wheel: &mut [f64],
+    ) {
         let (nr, ns, n_s) = (self.nr, self.ns, self.n_s);
         rail.copy_from_slice(&self.tr[i]);
         for w in 0..self.nw {
@@ -1613,7 +1662,9 @@ impl Exponential {
             for sl in 0..n_s {
                 let o = model.sleeper_offset(sl);
                 for n in 0..ns {
-                    let k = kappa(self.last.sleeper_force[sl * ns + n], &|i| sleeper[i][sl * ns + n]);
+                    let k = kappa(self.last.sleeper_force[sl * ns + n], &|i| {
+                        sleeper[i][sl * ns + n]
+                    });
                     self.err[o + n] = k * zq[n];
                     self.err[o + ns + n] = k * zp[n];
                 }
@@ -1662,7 +1713,8 @@ impl Exponential {
         self.error_estimate(model, tb, h);
         let mut sum = 0.0;
         for k in 0..self.err.len() {
-            let sc = self.atol * self.weights[k] + self.rtol * self.y[k].abs().max(self.y_new[k].abs());
+            let sc =
+                self.atol * self.weights[k] + self.rtol * self.y[k].abs().max(self.y_new[k].abs());
             let e = self.err[k] / sc;
             sum += e * e;
         }
@@ -1786,9 +1838,11 @@ impl Exponential {
                 };
                 let r = model.wheel_rail[w];
                 let x = model.wheel_x(w, t);
-                let (alpha, eta) = wheel_angle_and_drop(&model.contact, &model.irregularities, w, x);
+                let (alpha, eta) =
+                    wheel_angle_and_drop(&model.contact, &model.irregularities, w, x);
                 let f_guess = interp(&|n| n.force).max(0.0);
-                let xc = if model.contact.is_table() && alpha != ROUND_WHEEL_ANGLE && f_guess > 0.0 {
+                let xc = if model.contact.is_table() && alpha != ROUND_WHEEL_ANGLE && f_guess > 0.0
+                {
                     (x + model.contact.offset(alpha, f_guess)).clamp(0.0, model.rail_length)
                 } else {
                     x.clamp(0.0, model.rail_length)
@@ -1832,7 +1886,11 @@ impl Exponential {
         let l = &mut l[..self.nodes.len()];
         self.nodes.lagrange(theta, l);
         // Cubic interpolation on the dense-output sub-points, when the step has them.
-        let count = self.last.sub.first().map_or(0, |v| v.len().saturating_sub(1));
+        let count = self
+            .last
+            .sub
+            .first()
+            .map_or(0, |v| v.len().saturating_sub(1));
         let (base, cubic) = if count >= 3 {
             let u = theta * count as f64;
             let i0 = (u.floor() as usize).saturating_sub(1).min(count - 3);
@@ -1865,7 +1923,13 @@ impl Exponential {
             forces.contact_x_m[w] = v(4);
         }
         for (k, f) in forces.railpad_n.iter_mut().enumerate() {
-            *f = self.last.pads.iter().zip(l.iter()).map(|(p, a)| a * p[k]).sum();
+            *f = self
+                .last
+                .pads
+                .iter()
+                .zip(l.iter())
+                .map(|(p, a)| a * p[k])
+                .sum();
         }
         let _ = model;
     }
@@ -1880,7 +1944,9 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// out = M v for the row-major square matrix M (SIMD row kernel).
 fn apply(m: &[f64], v: &[f64], out: &mut [f64], scratch: &mut [[f64; 1]]) {
     kernels::row_dots(m, v.len(), [v], scratch);
-    out.iter_mut().zip(scratch.iter()).for_each(|(o, s)| *o = s[0]);
+    out.iter_mut()
+        .zip(scratch.iter())
+        .for_each(|(o, s)| *o = s[0]);
 }
 
 /// Solve the small dense system A x = b in place (A row-major n × n, overwritten; b becomes
@@ -1929,8 +1995,10 @@ fn vehicle_first_order(model: &Model) -> (DMatrix<f64>, DMatrix<f64>) {
     let minv = DMatrix::from_diagonal(&v.mass_matrix().diagonal().map(|m| 1.0 / m));
     let mut a = DMatrix::zeros(2 * nv, 2 * nv);
     a.view_mut((0, nv), (nv, nv)).fill_with_identity();
-    a.view_mut((nv, 0), (nv, nv)).copy_from(&(-(&minv * v.stiffness_matrix())));
-    a.view_mut((nv, nv), (nv, nv)).copy_from(&(-(&minv * v.damping_matrix())));
+    a.view_mut((nv, 0), (nv, nv))
+        .copy_from(&(-(&minv * v.stiffness_matrix())));
+    a.view_mut((nv, nv), (nv, nv))
+        .copy_from(&(-(&minv * v.damping_matrix())));
     let mut b = DMatrix::zeros(2 * nv, nw + 1);
     let map = v.wheel_map();
     let mb = &minv * map.transpose();
@@ -1990,7 +2058,12 @@ where
             SimError::Invalid { what, detail } => (what, detail),
             other => ("settings".into(), other.to_string()),
         };
-        fail(Failure::Invalid { what, detail }, span.t0, Vec::new(), Stats::default())
+        fail(
+            Failure::Invalid { what, detail },
+            span.t0,
+            Vec::new(),
+            Stats::default(),
+        )
     };
     settings.validate().map_err(invalid)?;
     span.validate().map_err(invalid)?;

@@ -378,7 +378,10 @@ impl ResidualFlexibility {
     /// The relieved pad stiffness K_s = k_p A⁻¹ (n_seats × n_seats, row-major, symmetric): the
     /// corrected spring forces of one rail are R⁰ = K_s χ_m.
     pub fn relieved_stiffness(&self) -> Vec<f64> {
-        self.a_inverse.iter().map(|a| a * self.pad_stiffness).collect()
+        self.a_inverse
+            .iter()
+            .map(|a| a * self.pad_stiffness)
+            .collect()
     }
 
     /// Number of rail seats.

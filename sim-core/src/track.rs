@@ -12,8 +12,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::ballast::BallastSettings;
 use crate::beam::BeamSection;
-use crate::railpad::RailpadSettings;
 use crate::rail_modes::{RailModes, MAX_ELASTIC_MODES};
+use crate::railpad::RailpadSettings;
 use crate::sleeper_modes::SleeperModes;
 use crate::SimError;
 

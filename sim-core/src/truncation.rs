@@ -203,7 +203,7 @@ pub struct ModesNeeded {
 }
 
 /// The header of `modes_needed.csv`.
-pub const MODES_NEEDED_CSV_HEADER: &str = "bays,rail_length_m,x_m,fmax_hz,rail_modes,criterion_pct,top_mode_hz";
+pub const MODES_NEEDED_CSV_HEADER: &str = "bays,rail_length_m,x_m,fmax_hz,rail_modes,criterion_pct";
 
 /// Write `rows` to `path` as CSV with the header [`MODES_NEEDED_CSV_HEADER`].
 pub fn write_csv(rows: &[ModesNeeded], path: &std::path::Path) -> Result<(), SimError> {
@@ -214,8 +214,8 @@ pub fn write_csv(rows: &[ModesNeeded], path: &std::path::Path) -> Result<(), Sim
     for r in rows {
         writeln!(
             w,
-            "{},{},{},{},{},{},{}",
-            r.bays, r.rail_length_m, r.x_m, r.fmax_hz, r.modes, r.criterion_pct, r.top_mode_hz
+            "{},{},{},{},{},{}",
+            r.bays, r.rail_length_m, r.x_m, r.fmax_hz, r.modes, r.criterion_pct
         )
         .map_err(io)?;
     }

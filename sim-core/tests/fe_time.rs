@@ -271,7 +271,11 @@ fn defaults_match_fe_over_a_sleeper_and_mid_bay() {
         (0.5, 150.0, FlatKind::Rounded),
     ];
     let worst = defaults_against_fe(&cases);
-    assert!(worst < 0.02, "worst modal/FE deviation {:.2} %", 100.0 * worst);
+    assert!(
+        worst < 0.02,
+        "worst modal/FE deviation {:.2} %",
+        100.0 * worst
+    );
 }
 
 /// The whole sweep: strikes over a sleeper, a quarter bay and mid-bay; 30 to 150 km/h; rounded
@@ -289,7 +293,11 @@ fn defaults_match_fe_over_the_strike_speed_flat_sweep() {
         }
     }
     let worst = defaults_against_fe(&cases);
-    assert!(worst < 0.02, "worst modal/FE deviation {:.2} %", 100.0 * worst);
+    assert!(
+        worst < 0.02,
+        "worst modal/FE deviation {:.2} %",
+        100.0 * worst
+    );
 }
 
 /// `railmodal simulate --model fe` writes the contract's history columns and summary keys.

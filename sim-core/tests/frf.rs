@@ -31,7 +31,7 @@ fn assert_plot(dir: &Path, stem: &str) {
 
 const FRF_HEADER: &str = "f_hz,re_m_per_n,im_m_per_n,abs_m_per_n,phase_rad";
 
-/// The default sweep (0–3 kHz by 1 Hz, modal, 90 rail modes): 3001 rows, consistent
+/// The default sweep (0–3 kHz by 1 Hz, modal, the rail modes up to 6 kHz): 3001 rows, consistent
 /// columns, a positive static receptance, the plot.
 #[test]
 fn modal_frf_writes_the_contract_csv_and_a_plot() {
@@ -41,7 +41,8 @@ fn modal_frf_writes_the_contract_csv_and_a_plot() {
         railmodal(&["frf", "--x-m", "16.575", "--out", out.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     assert!(
-        stdout.contains("modal, 90 rail modes") && stdout.contains("3001 frequencies"),
+        stdout.contains("modal, 266 rail modes per rail (auto: up to 6000 Hz; top 5993 Hz)")
+            && stdout.contains("3001 frequencies"),
         "{stdout}"
     );
     let r = rows(&out.join("frf.csv"), FRF_HEADER);
@@ -107,7 +108,7 @@ fn bad_frf_input_exits_1_naming_the_flag() {
             vec!["--method", "modal or fe"],
         ),
         (
-            vec!["--x-m", "1", "--rail-modes", "500"],
+            vec!["--x-m", "1", "--rail-modes", "5000"],
             vec!["--rail-modes", "400"],
         ),
         (vec![], vec!["--x-m"]),

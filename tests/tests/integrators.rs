@@ -76,14 +76,24 @@ fn run_with(s: &Scenario, method: Method, name: &str) -> RunResult {
 /// relative to the largest peak) of `a` against the reference `b`.
 fn compare(a: &RunResult, b: &RunResult) -> (f64, f64) {
     let nw = b.summary.peak_contact_force_n.len();
-    let top = b.summary.peak_contact_force_n.iter().fold(0.0f64, |m, &p| m.max(p));
+    let top = b
+        .summary
+        .peak_contact_force_n
+        .iter()
+        .fold(0.0f64, |m, &p| m.max(p));
     let mut peak = 0.0f64;
     let mut history = 0.0f64;
     for w in 0..nw {
-        let (pa, pb) = (a.summary.peak_contact_force_n[w], b.summary.peak_contact_force_n[w]);
+        let (pa, pb) = (
+            a.summary.peak_contact_force_n[w],
+            b.summary.peak_contact_force_n[w],
+        );
         peak = peak.max((pa / pb - 1.0).abs());
         let col = format!("force_n_{}", w + 1);
-        let (fa, fb) = (a.history.column(&col).unwrap(), b.history.column(&col).unwrap());
+        let (fa, fb) = (
+            a.history.column(&col).unwrap(),
+            b.history.column(&col).unwrap(),
+        );
         assert_eq!(fa.len(), fb.len(), "the same samples");
         for (x, y) in fa.iter().zip(&fb) {
             history = history.max((x - y).abs() / top);
@@ -127,10 +137,16 @@ fn exponential_matches_tight_tsit5_across_strikes_speeds_and_flats() {
         let mut s = short_track(21, 40);
         strike(&mut s, 8, phase, speed, kind);
         s.irregularity.flat.wheels = wheels.clone();
-        let (peak, history) =
-            exponential_vs_tsit5(&s, &format!("{kind:?} flat, {phase} bay, {speed} km/h, {wheels:?}"));
+        let (peak, history) = exponential_vs_tsit5(
+            &s,
+            &format!("{kind:?} flat, {phase} bay, {speed} km/h, {wheels:?}"),
+        );
         assert!(peak < 1e-3, "peak differs by {:.4} %", 100.0 * peak);
-        assert!(history < 5e-3, "history differs by {:.4} % of the peak", 100.0 * history);
+        assert!(
+            history < 5e-3,
+            "history differs by {:.4} % of the peak",
+            100.0 * history
+        );
     }
 }
 
@@ -143,7 +159,11 @@ fn exponential_matches_tight_tsit5_for_the_car() {
     strike(&mut s, 37, 0.25, 100.0, FlatKind::Rounded);
     let (peak, history) = exponential_vs_tsit5(&s, "car, rounded flat, 0.25 bay, 100 km/h");
     assert!(peak < 1e-3, "peak differs by {:.4} %", 100.0 * peak);
-    assert!(history < 5e-3, "history differs by {:.4} % of the peak", 100.0 * history);
+    assert!(
+        history < 5e-3,
+        "history differs by {:.4} % of the peak",
+        100.0 * history
+    );
 }
 
 /// A corrugated rail (40 mm, 20 µm) at 50 km/h, no flat: a forced steady ripple at
@@ -171,7 +191,10 @@ fn exponential_follows_a_corrugated_rail_as_tight_tsit5_does() {
         exp.history.column("force_n_1").unwrap(),
         reference.history.column("force_n_1").unwrap(),
     );
-    let worst = fa.iter().zip(&fb).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    let worst = fa
+        .iter()
+        .zip(&fb)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
     let swing = fb.iter().fold(0.0f64, |m, f| m.max((f - p0).abs()));
     println!(
         "corrugation at 50 km/h over 5 m: ripple ±{:.1} % of P0; largest |dF| {:.4} % of P0; \
@@ -181,7 +204,10 @@ fn exponential_follows_a_corrugated_rail_as_tight_tsit5_does() {
         exp.summary.steps,
         reference.summary.steps
     );
-    assert!(swing > 0.05 * p0, "the corrugation excites the contact: {swing} N");
+    assert!(
+        swing > 0.05 * p0,
+        "the corrugation excites the contact: {swing} N"
+    );
     assert!(worst < 5e-3 * p0, "largest difference {worst} N");
 }
 
@@ -260,7 +286,9 @@ fn long_run_on_a_corrugated_rail_is_stable_and_bounded() {
     let p0 = s.vehicle.static_wheel_load_n;
     let f = r.history.column("force_n_1").unwrap();
     let mean = f.iter().sum::<f64>() / f.len() as f64;
-    let (lo, hi) = f.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+    let (lo, hi) = f
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
     println!(
         "10 s at 10 km/h on corrugation: {} steps in {:.1} s wall ({}); F in [{:.3}, {:.3}] P0, \
          mean {:+.3} %",

@@ -400,7 +400,13 @@ impl DenseModal {
         }
     }
 
-    fn build<const N: usize>(c: &[f64], omega2: &[f64], nodes: &Nodes, h: f64, count: usize) -> Self {
+    fn build<const N: usize>(
+        c: &[f64],
+        omega2: &[f64],
+        nodes: &Nodes,
+        h: f64,
+        count: usize,
+    ) -> Self {
         let modes = c.len();
         let s = nodes.degree();
         let degree = N - 3;
@@ -586,7 +592,10 @@ mod tests {
                 let values: Vec<f64> = nodes.c().iter().map(|c| c.powi(k as i32)).collect();
                 for &theta in &[0.0, 0.13, 0.5, 0.77, 1.0, 1.4] {
                     let v = nodes.interpolate(theta, &values);
-                    assert!((v - theta.powi(k as i32)).abs() < 1e-13, "{count} {k} {theta}");
+                    assert!(
+                        (v - theta.powi(k as i32)).abs() < 1e-13,
+                        "{count} {k} {theta}"
+                    );
                 }
             }
         }
@@ -613,9 +622,15 @@ mod tests {
     fn modal_weights_integrate_polynomial_inputs_exactly() {
         let nodes = Nodes::lobatto(4);
         let h = 3e-4;
-        let u = |tau: f64| 1.0 - 2.0 * (tau / h) + 0.7 * (tau / h).powi(2) + 3.0 * (tau / h).powi(3);
+        let u =
+            |tau: f64| 1.0 - 2.0 * (tau / h) + 0.7 * (tau / h).powi(2) + 3.0 * (tau / h).powi(3);
         let values: Vec<f64> = nodes.c().iter().map(|&c| u(c * h)).collect();
-        for &(c, w2) in &[(0.0, 0.0), (0.0, 4.3e4f64.powi(2)), (800.0, 2.0e3f64.powi(2)), (3.0e4, 1e6)] {
+        for &(c, w2) in &[
+            (0.0, 0.0),
+            (0.0, 4.3e4f64.powi(2)),
+            (800.0, 2.0e3f64.powi(2)),
+            (3.0e4, 1e6),
+        ] {
             let prop = ModalPropagator::new(&[c], &[w2], &nodes, h);
             let (q0, p0) = (1e-3, -0.2);
             for j in 0..nodes.degree() {
@@ -635,8 +650,14 @@ mod tests {
                 let mut t = 0.0;
                 for _ in 0..n {
                     let k1 = f(t, y);
-                    let k2 = f(t + dt / 2.0, [y[0] + dt / 2.0 * k1[0], y[1] + dt / 2.0 * k1[1]]);
-                    let k3 = f(t + dt / 2.0, [y[0] + dt / 2.0 * k2[0], y[1] + dt / 2.0 * k2[1]]);
+                    let k2 = f(
+                        t + dt / 2.0,
+                        [y[0] + dt / 2.0 * k1[0], y[1] + dt / 2.0 * k1[1]],
+                    );
+                    let k3 = f(
+                        t + dt / 2.0,
+                        [y[0] + dt / 2.0 * k2[0], y[1] + dt / 2.0 * k2[1]],
+                    );
                     let k4 = f(t + dt, [y[0] + dt * k3[0], y[1] + dt * k3[1]]);
                     for d in 0..2 {
                         y[d] += dt / 6.0 * (k1[d] + 2.0 * k2[d] + 2.0 * k3[d] + k4[d]);
@@ -671,7 +692,10 @@ mod tests {
                 .map(|i| finer.weights[2][i][k][0] * poly(fine.c()[i]))
                 .sum();
             let z = prop.node_polynomial[k][0];
-            assert!((z - via_fine).abs() < 1e-12 * via_fine.abs().max(1e-30), "{z} {via_fine}");
+            assert!(
+                (z - via_fine).abs() < 1e-12 * via_fine.abs().max(1e-30),
+                "{z} {via_fine}"
+            );
         }
     }
 
@@ -687,7 +711,10 @@ mod tests {
             assert!((dense.transition[0][1][m] - prop.transition[0][1][m]).abs() < 1e-16);
             for i in 0..3 {
                 let (a, b) = (dense.weights[0][i][m], prop.weights[0][i][0][m]);
-                assert!((a - b).abs() < 1e-12 * b.abs().max(1e-18), "{m} {i}: {a} {b}");
+                assert!(
+                    (a - b).abs() < 1e-12 * b.abs().max(1e-18),
+                    "{m} {i}: {a} {b}"
+                );
             }
         }
     }
@@ -717,7 +744,9 @@ mod tests {
         let a = DMatrix::from_row_slice(
             4,
             4,
-            &[0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, -2e4, 1e4, -5.0, 2.0, 1e4, -1e4, 2.0, -3.0],
+            &[
+                0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, -2e4, 1e4, -5.0, 2.0, 1e4, -1e4, 2.0, -3.0,
+            ],
         );
         let b = DMatrix::from_row_slice(4, 2, &[0.0, 0.0, 0.0, 0.0, 1.0, 0.5, 0.0, 2.0]);
         let nodes = Nodes::lobatto(3);

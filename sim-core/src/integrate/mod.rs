@@ -480,7 +480,11 @@ impl ExponentialSettings {
             return Err(bad("force_rtol", self.force_rtol, "must be > 0 and ≤ 0.1"));
         }
         if !(self.max_step_s > 0.0) {
-            return Err(bad("max_step_s", self.max_step_s, "must be positive (it may be inf)"));
+            return Err(bad(
+                "max_step_s",
+                self.max_step_s,
+                "must be positive (it may be inf)",
+            ));
         }
         if !(3..=4).contains(&self.collocation_nodes) {
             return Err(SimError::invalid(
