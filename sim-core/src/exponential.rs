@@ -69,6 +69,10 @@
 //! Linear railpads and linear ballast only (the pad system is linear): a nonlinear pad law,
 //! tension-less ballast or voided sleepers need `tsit5` (`method = "auto"` chooses it).
 
+// The step's loops run over modes, seats and wheels of several parallel arrays at once; an
+// index reads as the equations do.
+#![allow(clippy::needless_range_loop)]
+
 use std::collections::HashMap;
 use std::ops::ControlFlow;
 

@@ -484,6 +484,7 @@ struct Recording {
 impl Recording {
     /// Open history.csv in `out` (which must exist; `None`: no files) and start the summary
     /// `summary` with the static forces.
+    #[allow(clippy::too_many_arguments)] // the run's parts, each used once
     fn start(
         scenario: &Scenario,
         out: Option<&Path>,

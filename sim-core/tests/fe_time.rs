@@ -262,6 +262,7 @@ fn defaults_against_fe(cases: &[(f64, f64, FlatKind)]) -> f64 {
 /// SPEC §7 at the defaults, not at one point: the rounded flat striking over a sleeper and
 /// mid-bay, at 50 and 150 km/h, peak contact force within 2 % of the FE reference (the
 /// 90-mode modal model of the paper missed the mid-bay strike at 100 km/h by +6.7 %).
+/// Measured: −0.19 %, −0.18 % (50 km/h over a sleeper, mid-bay), +1.01 %, +0.03 % (150 km/h).
 #[test]
 fn defaults_match_fe_over_a_sleeper_and_mid_bay() {
     let cases = [

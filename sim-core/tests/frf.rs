@@ -109,7 +109,7 @@ fn bad_frf_input_exits_1_naming_the_flag() {
         ),
         (
             vec!["--x-m", "1", "--rail-modes", "5000"],
-            vec!["--rail-modes", "400"],
+            vec!["--rail-modes", "2000"],
         ),
         (vec![], vec!["--x-m"]),
     ] {

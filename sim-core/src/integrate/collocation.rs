@@ -565,8 +565,7 @@ pub fn expm_fixed<const N: usize>(m: &[[f64; N]; N]) -> [[f64; N]; N] {
     for _ in 0..squarings {
         let mut sq = [[0.0; N]; N];
         for i in 0..N {
-            for l in 0..N {
-                let eil = e[i][l];
+            for (l, &eil) in e[i].iter().enumerate() {
                 if eil != 0.0 {
                     for j in 0..N {
                         sq[i][j] += eil * e[l][j];
@@ -756,7 +755,7 @@ mod tests {
             for j in 0..2 {
                 assert!((&one.transition[j] - &both.transition[j]).amax() < 1e-14);
                 for i in 0..3 {
-                    let d = &one.weights[j][i].column(0) - &both.weights[j][i].column(col);
+                    let d = one.weights[j][i].column(0) - both.weights[j][i].column(col);
                     assert!(d.amax() < 1e-16, "{}", d.amax());
                 }
             }
