@@ -106,7 +106,11 @@ pub fn simulate<'py>(
     let data = PyArray1::from_vec(py, flat)
         .reshape([rows, cols])?
         .into_any();
-    let summary = to_python(py, &result.summary)?;
+    // Through JSON, so that the summary is what summary.json holds (fixed-size arrays as
+    // lists, not tuples).
+    let summary = serde_json::to_value(&result.summary)
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+    let summary = to_python(py, &summary)?;
     Ok((columns, data, summary))
 }
 

@@ -19,7 +19,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 #: The small table: a 60 mm fresh flat over -4..4 deg by 1 deg x 3 loads (27 cases).
 SMALL_TABLE_FLAGS = ["--flat", "fresh", "--flat-length-m", "0.06"]
-SMALL_TABLE_SWEEP = ["--angles-deg", "-4:1:4", "--loads-n", "20000,60000,120000"]
+SMALL_TABLE_SWEEP = ["--angles-deg", "-5:1:5", "--loads-n", "20000,60000,120000"]
 
 
 def _cargo_executables():
@@ -74,7 +74,7 @@ def run_tool(exe):
 
 @pytest.fixture(scope="session")
 def small_table_path(tmp_path_factory, run_tool):
-    """A table written by `contact-precompute sweep` (60 mm fresh flat, 9 angles x 3 loads)."""
+    """A table written by `contact-precompute sweep` (60 mm fresh flat, 11 angles x 3 loads)."""
     path = tmp_path_factory.mktemp("table") / "small.rmct"
     run_tool("contact-precompute", *SMALL_TABLE_FLAGS, "sweep", *SMALL_TABLE_SWEEP,
              "--out", path, "--quiet")

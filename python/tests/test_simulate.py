@@ -69,7 +69,7 @@ def test_a_table_simulation_from_a_scenario_dict_equals_the_cli_on_its_toml(
 
 def test_the_default_scenario_is_the_built_in_benchmark():
     d = railmodal.default_scenario()
-    assert d["track"]["sleepers"] == 51 and d["track"]["rail_modes"] == 90
+    assert d["track"]["sleepers"] == 51 and d["track"]["rail_modes"] == "auto"
     assert railmodal.resolve_scenario(d) == railmodal.resolve_scenario(None)
     # Overrides named like the CLI flags, with the CLI's rules (--to-m replaces a duration).
     d["run"]["duration_s"] = 0.5

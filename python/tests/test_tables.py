@@ -24,9 +24,9 @@ def test_a_table_read_in_python_equals_the_npy_export_exactly(small_table_path, 
     header = json.loads((tmp_path / "header.json").read_text())
     assert table.header == header
     assert table.header["geometry"]["wheel_transverse_radius_m"] is None  # inf, as in JSON
-    assert table.shape == (9, 3)
-    assert table.elastic_approach_m.shape == (9, 3)
-    assert table.patch_x_m.shape == (9, 3, 2)
+    assert table.shape == (11, 3)
+    assert table.elastic_approach_m.shape == (11, 3)
+    assert table.patch_x_m.shape == (11, 3, 2)
     assert table.cells.dtype == np.int64
 
 
