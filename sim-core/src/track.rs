@@ -215,18 +215,19 @@ impl TrackSettings {
                     if below < n {
                         return Ok(below.max(1));
                     }
-                    if n >= MAX_ELASTIC_MODES {
+                    if n >= MAX_RAIL_MODES.min(MAX_ELASTIC_MODES) {
                         return Err(SimError::invalid(
-                            "track.bandwidth_hz",
+                            "track.bandwidth_hz (--bandwidth-hz)",
                             format!(
-                                "{} Hz needs more than {MAX_ELASTIC_MODES} rail modes on this \
-                                 {:.1} m rail; lower it or give track.rail_modes",
+                                "{} Hz needs more than {MAX_RAIL_MODES} rail modes on this \
+                                 {:.1} m rail; lower it, shorten the track or give \
+                                 track.rail_modes",
                                 self.bandwidth_hz,
                                 self.rail_length_m()
                             ),
                         ));
                     }
-                    n = (2 * n).min(MAX_ELASTIC_MODES);
+                    n = (2 * n).min(MAX_RAIL_MODES.min(MAX_ELASTIC_MODES));
                 }
             }
         }
@@ -347,19 +348,6 @@ impl TrackSettings {
                 "track.bandwidth_hz (--bandwidth-hz)",
                 format!("{f}; allowed 100 to 50000 Hz (default {DEFAULT_BANDWIDTH_HZ})"),
             ));
-        }
-        if let ModeCount::Auto = self.rail_modes {
-            let n = self.rail_mode_count()?;
-            if n > MAX_RAIL_MODES {
-                return Err(SimError::invalid(
-                    "track.bandwidth_hz (--bandwidth-hz)",
-                    format!(
-                        "{f} Hz keeps {n} rail modes on this {:.1} m rail; at most \
-                         {MAX_RAIL_MODES}: lower the bandwidth or shorten the track",
-                        self.rail_length_m()
-                    ),
-                ));
-            }
         }
         let z = self.rail_damping_ratio;
         if !(0.0..1.0).contains(&z) {
