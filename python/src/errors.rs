@@ -66,6 +66,7 @@ pub fn sim(e: SimError) -> PyErr {
     match e {
         SimError::Io { ref source, .. } => os_error(source, e.to_string()),
         SimError::Diverged { .. } => SimulationError::new_err(e.to_string()),
+        SimError::Interrupted { .. } => PyKeyboardInterrupt::new_err(e.to_string()),
         SimError::Plot(_) => PyRuntimeError::new_err(e.to_string()),
         _ => PyValueError::new_err(e.to_string()),
     }

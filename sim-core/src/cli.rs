@@ -200,7 +200,8 @@ struct ModesNeededArgs {
 }
 
 /// The `railmodal` program: Ctrl-C, SIGTERM and SIGHUP stop a run at the next output sample
-/// (it still writes what it computed); a user error goes to stderr with exit status 1.
+/// (it still writes what it computed, then exits with status 1 and says so, as
+/// `contact-precompute sweep` does); a user error goes to stderr with exit status 1.
 /// Diagnostics never panic, even when stderr cannot be written.
 pub fn main() -> std::process::ExitCode {
     let _ = ctrlc::set_handler(|| {
@@ -488,7 +489,15 @@ fn simulate(args: &SimulateArgs, out: &mut dyn Write) -> Result<(), SimError> {
             .join(", "),
         args.out.display()
     )
-    .map_err(stdout_error)
+    .map_err(stdout_error)?;
+    if s.status == "interrupted" {
+        // The exit status tells the truth: the folder holds part of the run.
+        return Err(SimError::Interrupted {
+            simulated_s: s.simulated_s,
+            out: args.out.clone(),
+        });
+    }
+    Ok(())
 }
 
 /// The scenario file (or the benchmark) with every flag applied.

@@ -36,6 +36,20 @@ pub enum SimError {
         out: std::path::PathBuf,
     },
 
+    /// The run was stopped by Ctrl-C, SIGTERM or SIGHUP; what was computed up to then is in
+    /// `out` (summary.json says `"status": "interrupted"`).
+    #[error(
+        "interrupted at t = {simulated_s:.4} s: the history and summary up to there are in {} \
+         (summary.json \"status\": \"interrupted\"); rerun the command for the whole run",
+        out.display()
+    )]
+    Interrupted {
+        /// Simulated time reached (s).
+        simulated_s: f64,
+        /// The output directory.
+        out: std::path::PathBuf,
+    },
+
     /// A plot could not be written.
     #[error(transparent)]
     Plot(#[from] railmodal_plot::PlotError),

@@ -197,3 +197,45 @@ fn many_kills() {
         .unwrap_or(60);
     kill_and_resume(rounds);
 }
+
+/// `railmodal simulate` stopped by SIGTERM (what Slurm sends on preemption) or SIGINT writes
+/// what it computed, marks it `"interrupted"` in summary.json and exits with status 1 saying
+/// so: a batch script never mistakes a partial run for a finished one.
+#[test]
+fn a_simulation_stopped_by_a_signal_keeps_its_outputs_and_says_so() {
+    for signal in [Signal::Term, Signal::Int] {
+        let dir = scratch_dir(&format!("simulate-{}", signal.name()));
+        let out = dir.join("run");
+        // 9 s simulated at walking pace (20 m of the 32.5 m rail): seconds of work, longer
+        // than the wait below.
+        let child = Command::new(env!("CARGO_BIN_EXE_e2e-railmodal"))
+            .args(["simulate", "--quiet", "--speed-kmh", "8", "--duration-s", "9", "--out"])
+            .arg(&out)
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Wait until the integration has started (the history file exists).
+        let started = Instant::now();
+        while !out.join("history.csv").exists() && started.elapsed() < Duration::from_secs(60) {
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        std::thread::sleep(Duration::from_millis(300));
+        let _ = Command::new("kill")
+            .args([format!("-{}", signal.name()), child.id().to_string()])
+            .status();
+        let output = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(1), "SIG{}: {stderr}", signal.name());
+        assert!(stderr.contains("interrupted at t ="), "{stderr}");
+        let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+        assert!(summary.contains("\"interrupted\""), "{summary}");
+        let rows = std::fs::read_to_string(out.join("history.csv"))
+            .unwrap()
+            .lines()
+            .count();
+        assert!(rows > 2, "the history up to the signal is kept ({rows} lines)");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
