@@ -1259,7 +1259,6 @@ impl Exponential {
         let n = nw * s;
         let size = s * n_s;
         let h = std::f64::consts::FRAC_1_SQRT_2;
-        let t_row = |a: usize| &model.seat_phi[a * nr..(a + 1) * nr];
         let local = |xc: f64| -> std::ops::Range<usize> {
             let a0 = ((xc - model.seat_x[0]) / self.seat_spacing)
                 .round()
@@ -1289,10 +1288,16 @@ impl Exponential {
                 }
                 let mut chi = vec![0.0; n_s];
                 let mut chid = vec![0.0; n_s];
-                for a in seats.clone() {
-                    let row = t_row(a);
-                    chi[a] = dot(row, &wphi);
-                    chid[a] = dot(row, &wphid);
+                let mut local_dots = vec![[0.0; 2]; seats.len()];
+                kernels::row_dots(
+                    &model.seat_phi[seats.start * nr..seats.end * nr],
+                    nr,
+                    [&wphi, &wphid],
+                    &mut local_dots,
+                );
+                for (a, d) in seats.clone().zip(&local_dots) {
+                    chi[a] = d[0];
+                    chid[a] = d[1];
                 }
                 for a in seats.clone() {
                     let mut bv = self.cp * chid[a];
@@ -1348,8 +1353,15 @@ impl Exponential {
                 for m in 0..nr {
                     wphi[m] = wq[m] * c.phi[m];
                 }
-                for a in seats.clone() {
-                    rows.push((i, a, dot(t_row(a), &wphi)));
+                let mut local_dots = vec![[0.0; 1]; seats.len()];
+                kernels::row_dots(
+                    &model.seat_phi[seats.start * nr..seats.end * nr],
+                    nr,
+                    [&wphi],
+                    &mut local_dots,
+                );
+                for (a, d) in seats.clone().zip(&local_dots) {
+                    rows.push((i, a, d[0]));
                 }
             }
             // Static correction: −Σ_i r₁ᵀ(G_ji + S_ji) R_i, r₁ on the local seats.
@@ -1942,7 +1954,23 @@ impl Exponential {
 /// a · b.
 #[inline]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+    // Four partial sums so that the compiler vectorises the loop (a strict left-to-right sum
+    // cannot be reordered); the pads' model spends most of its time here.
+    let n = a.len().min(b.len());
+    let (a4, b4) = (a[..n].chunks_exact(4), b[..n].chunks_exact(4));
+    let tail: f64 = a4
+        .remainder()
+        .iter()
+        .zip(b4.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    let mut acc = [0.0f64; 4];
+    for (x, y) in a4.zip(b4) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// out = M v for the row-major square matrix M (SIMD row kernel).

@@ -7,6 +7,8 @@
 //! piecewise cubic Hermite interpolation, without allocating. The interpolation error of a mode
 //! is at most h⁴ max|φ''''| / 384 ([`hermite_error_bound`]).
 
+use rayon::prelude::*;
+
 use crate::SimError;
 
 /// Anything with mode shapes on an interval: rail modes, sleeper modes, or closures via
@@ -43,13 +45,15 @@ pub struct ModeTable {
 
 impl ModeTable {
     /// Tabulate `f(mode, x) = (φ, dφ/dx)` for `n_modes` modes on [x0, x1] with the largest
-    /// uniform spacing not above `max_spacing` (m).
+    /// uniform spacing not above `max_spacing` (m). The points are evaluated in parallel
+    /// (rayon; each point's values depend on that point only, so the table does not depend on
+    /// the thread count): at the defaults this is a quarter of a run's set-up.
     pub fn from_fn(
         x0: f64,
         x1: f64,
         n_modes: usize,
         max_spacing: f64,
-        mut f: impl FnMut(usize, f64) -> (f64, f64),
+        f: impl Fn(usize, f64) -> (f64, f64) + Sync,
     ) -> Result<Self, SimError> {
         if !(x0.is_finite() && x1.is_finite() && x1 > x0) {
             return Err(SimError::invalid(
@@ -74,19 +78,21 @@ impl ModeTable {
         let h = (x1 - x0) / intervals as f64;
         let n_points = intervals + 1;
         let mut data = vec![0.0; n_points * 2 * n_modes];
-        for (p, block) in data.chunks_exact_mut(2 * n_modes.max(1)).enumerate() {
-            let x = if p + 1 == n_points {
-                x1
-            } else {
-                x0 + p as f64 * h
-            };
-            let (vals, slopes) = block.split_at_mut(n_modes);
-            for m in 0..n_modes {
-                let (v, s) = f(m, x);
-                vals[m] = v;
-                slopes[m] = h * s;
-            }
-        }
+        data.par_chunks_exact_mut(2 * n_modes.max(1))
+            .enumerate()
+            .for_each(|(p, block)| {
+                let x = if p + 1 == n_points {
+                    x1
+                } else {
+                    x0 + p as f64 * h
+                };
+                let (vals, slopes) = block.split_at_mut(n_modes);
+                for m in 0..n_modes {
+                    let (v, s) = f(m, x);
+                    vals[m] = v;
+                    slopes[m] = h * s;
+                }
+            });
         Ok(ModeTable {
             x0,
             x1,
@@ -99,7 +105,7 @@ impl ModeTable {
     }
 
     /// Tabulate every mode of `shapes` over its domain.
-    pub fn from_shapes<S: ModeShapes + ?Sized>(
+    pub fn from_shapes<S: ModeShapes + Sync + ?Sized>(
         shapes: &S,
         max_spacing: f64,
     ) -> Result<Self, SimError> {

@@ -20,7 +20,7 @@
 //! η(α) and the pressure-centre offset e(α, F) come from the table and the contact point is
 //! x_c = x_wheel + e; e is evaluated with the force at x_wheel, then the force again at x_c.
 
-use nalgebra::{DMatrix, DVector};
+use faer::linalg::solvers::Solve;
 
 use crate::ballast::Ballast;
 use crate::contact::{flat_drop, wheel_angle_and_drop, WheelRailContact, ROUND_WHEEL_ANGLE};
@@ -353,15 +353,17 @@ impl Model {
                 });
             }
             let jac = self.static_jacobian(&y, &unknowns, &g);
+            // faer's blocked LU: a thousand unknowns at the defaults, where an unblocked
+            // factorisation took half a second of the set-up.
             let step = jac
-                .lu()
-                .solve(&DVector::from_column_slice(&g))
-                .ok_or_else(|| {
-                    SimError::invalid(
-                        "static equilibrium",
-                        "singular Jacobian: a body is not supported (is every wheel in contact?)",
-                    )
-                })?;
+                .partial_piv_lu()
+                .solve(faer::col::ColRef::from_slice(&g));
+            if !step.iter().all(|v| v.is_finite()) {
+                return Err(SimError::invalid(
+                    "static equilibrium",
+                    "singular Jacobian: a body is not supported (is every wheel in contact?)",
+                ));
+            }
             // Backtracking: halve the step until the residual falls.
             let mut lambda = 1.0;
             loop {
@@ -447,9 +449,9 @@ impl Model {
     }
 
     /// Finite-difference Jacobian of the static residual.
-    fn static_jacobian(&mut self, y: &[f64], unknowns: &[usize], g: &[f64]) -> DMatrix<f64> {
+    fn static_jacobian(&mut self, y: &[f64], unknowns: &[usize], g: &[f64]) -> faer::Mat<f64> {
         let k = unknowns.len();
-        let mut jac = DMatrix::zeros(k, k);
+        let mut jac = faer::Mat::zeros(k, k);
         let mut trial = y.to_vec();
         for (col, &i) in unknowns.iter().enumerate() {
             let h = 1e-7 * (1e-6 + y[i].abs());

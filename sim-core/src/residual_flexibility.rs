@@ -258,24 +258,31 @@ impl ResidualFlexibility {
 
     /// The rows c_res(x, x), c_eff(x), g(x), r₁(x) on the grid.
     fn tabulate(&mut self, modes: &RailModes, table: &ModeTable, inverse_omega2: &[f64]) {
+        use rayon::prelude::*;
         let ns = self.n_seats;
-        let mut phi = vec![0.0; table.n_modes()];
-        let (mut g, mut r1) = (vec![0.0; ns], vec![0.0; ns]);
-        let mut rows = Vec::with_capacity(self.n_points * self.stride());
-        for i in 0..self.n_points {
-            let x = self.x0 + self.spacing * i as f64;
-            table.eval_all(x, &mut phi);
-            let kept: f64 = phi.iter().zip(inverse_omega2).map(|(p, w)| p * p * w).sum();
-            let c = (free_free_flexibility(modes, x, x) - kept).max(0.0);
-            self.seat_kernel(x, &phi, &mut g);
-            self.relieve(&g, &mut r1);
-            r1.iter_mut().for_each(|v| *v *= self.pad_stiffness);
-            let stiffening: f64 = g.iter().zip(&r1).map(|(a, b)| a * b).sum();
-            rows.push(c);
-            rows.push((c - stiffening).max(0.0));
-            rows.extend_from_slice(&g);
-            rows.extend_from_slice(&r1);
-        }
+        let stride = self.stride();
+        let mut rows = vec![0.0; self.n_points * stride];
+        // Each grid point's row depends on that point only: in parallel, the same bytes
+        // whatever the thread count.
+        rows.par_chunks_exact_mut(stride)
+            .enumerate()
+            .for_each_init(
+                || (vec![0.0; table.n_modes()], vec![0.0; ns], vec![0.0; ns]),
+                |(phi, g, r1), (i, row)| {
+                    let x = self.x0 + self.spacing * i as f64;
+                    table.eval_all(x, phi);
+                    let kept: f64 = phi.iter().zip(inverse_omega2).map(|(p, w)| p * p * w).sum();
+                    let c = (free_free_flexibility(modes, x, x) - kept).max(0.0);
+                    self.seat_kernel(x, phi, g);
+                    self.relieve(g, r1);
+                    r1.iter_mut().for_each(|v| *v *= self.pad_stiffness);
+                    let stiffening: f64 = g.iter().zip(r1.iter()).map(|(a, b)| a * b).sum();
+                    row[0] = c;
+                    row[1] = (c - stiffening).max(0.0);
+                    row[2..2 + ns].copy_from_slice(g);
+                    row[2 + ns..].copy_from_slice(r1);
+                },
+            );
         self.rows = rows;
     }
 
@@ -323,10 +330,15 @@ impl ResidualFlexibility {
     /// g_j = c_res(b_j, x) for every seat, with `phi` the mode shapes at x (exact; the model
     /// uses the tabulated one, [`ResidualFlexibility::contact_terms`]).
     pub fn seat_kernel(&self, x: f64, phi: &[f64], g: &mut [f64]) {
-        for (j, gj) in g.iter_mut().enumerate() {
-            let scaled = &self.seat_phi_scaled[j * self.n_modes..(j + 1) * self.n_modes];
-            let kept: f64 = scaled.iter().zip(phi).map(|(a, b)| a * b).sum();
-            *gj = self.seats[j].flexibility(x) - kept;
+        let mut kept = vec![[0.0]; g.len()];
+        crate::kernels::row_dots(
+            &self.seat_phi_scaled[..g.len() * self.n_modes],
+            self.n_modes,
+            [phi],
+            &mut kept,
+        );
+        for (j, (gj, k)) in g.iter_mut().zip(&kept).enumerate() {
+            *gj = self.seats[j].flexibility(x) - k[0];
         }
     }
 

@@ -439,7 +439,11 @@ pub struct ExponentialSettings {
     pub atol: f64,
     /// Tolerance on the contact forces' own interpolation error between the collocation
     /// nodes, relative to max(F, P0): it keeps the force polynomials that drive the rails
-    /// close to the contact law between the nodes. Default 1e-3.
+    /// close to the contact law between the nodes. Default 1e-3. (3e-3 takes 28 % fewer
+    /// steps on the 1 s benchmark, 2187 against 3046, with its forces within 0.22 % of the
+    /// peak of a run at rtol 1e-8, force_rtol 1e-5; but on a corrugated rail, where the force
+    /// swings all the time, it leaves 1.09 % of P0 against tight Tsit5 where 1e-3 leaves
+    /// 0.40 %: `exponential_follows_a_corrugated_rail_as_tight_tsit5_does`.)
     pub force_rtol: f64,
     /// Largest step (s). Default 4e-3 (the linear track is exact at any step; the step is set
     /// by the contact forces and the moving load).
