@@ -213,6 +213,22 @@ pub fn render_svg(fig: &Figure) -> Result<String, PlotError> {
     Ok(svg)
 }
 
+/// Draw `fig` into an RGB buffer of [`WIDTH_PX`] x [`HEIGHT_PX`] pixels (row-major, 3 bytes a
+/// pixel), as the PNG shows it.
+///
+/// Errors as for [`render_svg`].
+pub fn render_rgb(fig: &Figure) -> Result<Vec<u8>, PlotError> {
+    let layout = Layout::of(fig)?;
+    let mut buf = vec![0u8; (WIDTH_PX * HEIGHT_PX * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (WIDTH_PX, HEIGHT_PX)).into_drawing_area();
+        draw_figure(fig, &layout, &root).map_err(|e| plot_failed(Path::new("(bitmap)"), &e))?;
+        root.present()
+            .map_err(|e| plot_failed(Path::new("(bitmap)"), &e))?;
+    }
+    Ok(buf)
+}
+
 /// Draw `fig` into the PNG file `path`.
 fn write_png(fig: &Figure, path: &Path) -> Result<(), PlotError> {
     let layout = Layout::of(fig)?;
@@ -363,12 +379,40 @@ fn draw_chart<DB: DrawingBackend>(
         mesh.y_label_formatter(&log_label);
     }
     mesh.draw()?;
+    let (columns, _) = chart.plotting_area().dim_in_pixel();
     for (index, series) in fig.series.iter().enumerate() {
         let style = series_color(series, index).stroke_width(STROKE_PX);
         for run in plotted_points(series, fig.log_y) {
+            let run = match series.style {
+                SeriesStyle::Points => run,
+                _ => {
+                    // Consecutive points on the same pixel make zero-length segments, which
+                    // the thick-line drawing turns into stray lines across the figure.
+                    let mut last = None;
+                    column_envelope(run, &layout.x, columns)
+                        .into_iter()
+                        .filter(|p| {
+                            let pixel = chart.backend_coord(p);
+                            let new = last != Some(pixel);
+                            last = Some(pixel);
+                            new
+                        })
+                        .collect()
+                }
+            };
             match series.style {
                 SeriesStyle::Line => {
-                    chart.draw_series(LineSeries::new(run, style))?;
+                    // One element a segment: a thick polyline's mitred joins shoot far out
+                    // where a line turns back on itself (an impact drawn within one pixel
+                    // column goes down and up again).
+                    if run.len() == 1 {
+                        chart.draw_series(LineSeries::new(run, style))?;
+                    } else {
+                        chart.draw_series(
+                            run.windows(2)
+                                .map(|pair| PathElement::new(vec![pair[0], pair[1]], style)),
+                        )?;
+                    }
                 }
                 SeriesStyle::Dashed => {
                     chart.draw_series(DashedLineSeries::new(run, DASH_PX.0, DASH_PX.1, style))?;
@@ -383,6 +427,50 @@ fn draw_chart<DB: DrawingBackend>(
         }
     }
     Ok(())
+}
+
+/// A line's points reduced to what a plot `columns` pixels wide over `x_range` can show:
+/// each stretch of consecutive points within one pixel column keeps its first, lowest,
+/// highest and last point, in their order. The drawn envelope is the same as with every
+/// point (a spike keeps its top and its bottom), the lines between them are long enough to be
+/// drawn whole, and a 20 kHz history of 20 000 points costs a few thousand segments.
+fn column_envelope(run: Vec<(f64, f64)>, x_range: &Range<f64>, columns: u32) -> Vec<(f64, f64)> {
+    let span = x_range.end - x_range.start;
+    if run.len() <= 4 || !(span > 0.0) || columns == 0 {
+        return run;
+    }
+    let scale = columns as f64 / span;
+    let column = |x: f64| ((x - x_range.start) * scale).floor() as i64;
+    let mut out = Vec::with_capacity(run.len().min(8 * columns as usize));
+    let mut start = 0;
+    while start < run.len() {
+        let c = column(run[start].0);
+        let mut end = start + 1;
+        while end < run.len() && column(run[end].0) == c {
+            end += 1;
+        }
+        let group = &run[start..end];
+        let (mut lo, mut hi) = (0, 0);
+        for (k, p) in group.iter().enumerate() {
+            if p.1 < group[lo].1 {
+                lo = k;
+            }
+            if p.1 > group[hi].1 {
+                hi = k;
+            }
+        }
+        let mut keep = [0, lo.min(hi), lo.max(hi), group.len() - 1];
+        keep.sort_unstable();
+        let mut last = usize::MAX;
+        for k in keep {
+            if k != last {
+                out.push(group[k]);
+                last = k;
+            }
+        }
+        start = end;
+    }
+    out
 }
 
 /// Label of a tick at log10 value `v` on a log axis spanning `decades`: the value itself in
@@ -521,6 +609,90 @@ mod tests {
             series,
             log_y,
         }
+    }
+
+    /// The pixels of colour `rgb` left of the legend strip, and how many 8-connected pieces
+    /// they form.
+    fn pieces_of_colour(buf: &[u8], rgb: [u8; 3]) -> (usize, usize) {
+        let (w, h) = (WIDTH_PX as usize, HEIGHT_PX as usize);
+        let chart_w = w - LEGEND_WIDTH_PX as usize;
+        let on = |x: usize, y: usize| buf[3 * (y * w + x)..3 * (y * w + x) + 3] == rgb;
+        let mut seen = vec![false; w * h];
+        let (mut pixels, mut pieces) = (0, 0);
+        for y0 in 0..h {
+            for x0 in 0..chart_w {
+                if seen[y0 * w + x0] || !on(x0, y0) {
+                    continue;
+                }
+                pieces += 1;
+                let mut stack = vec![(x0, y0)];
+                seen[y0 * w + x0] = true;
+                while let Some((x, y)) = stack.pop() {
+                    pixels += 1;
+                    for dy in -1i64..=1 {
+                        for dx in -1i64..=1 {
+                            let (nx, ny) = (x as i64 + dx, y as i64 + dy);
+                            if nx < 0 || ny < 0 || nx >= chart_w as i64 || ny >= h as i64 {
+                                continue;
+                            }
+                            let (nx, ny) = (nx as usize, ny as usize);
+                            if !seen[ny * w + nx] && on(nx, ny) {
+                                seen[ny * w + nx] = true;
+                                stack.push((nx, ny));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        (pixels, pieces)
+    }
+
+    /// An impact as a simulation samples it (20 000 points over 30 m, a 5 mm loss of contact
+    /// then a 3 mm wide spike to 290 kN on a 75 kN level) is drawn as one connected line, its
+    /// top included: no floating fragments, whatever the slope, and no stray lines. (Drawn
+    /// as one thick polyline of every point it fell into 4 pieces.)
+    #[test]
+    fn a_sampled_impact_is_drawn_as_one_connected_line() {
+        let n = 20_000;
+        let x: Vec<f64> = (0..=n).map(|i| 30.0 * i as f64 / n as f64).collect();
+        let y: Vec<f64> = x
+            .iter()
+            .map(|&x| {
+                let ripple = 20.0 * (x * 2.0 * std::f64::consts::PI / 0.65).sin();
+                if (14.995..15.0).contains(&x) {
+                    0.0
+                } else {
+                    75.0 + ripple + 215.0 * (-((x - 15.0035) / 0.0015).powi(2)).exp()
+                }
+            })
+            .collect();
+        let fig = figure(vec![Series::line("F", x, y)], false);
+        let buf = render_rgb(&fig).unwrap();
+        let c = PALETTE[0];
+        let (pixels, pieces) = pieces_of_colour(&buf, [c.0, c.1, c.2]);
+        assert!(pixels > 1000, "the line is drawn ({pixels} pixels)");
+        assert_eq!(pieces, 1, "the line falls into {pieces} pieces");
+        // The spike's top is drawn: some pixel of the line is within 2 % of the plot height
+        // of the top of the data (the padded range puts 290 at 1/1.1 of the way up).
+        let (w, h) = (WIDTH_PX as usize, HEIGHT_PX as usize);
+        let top = (0..h)
+            .find(|&yy| {
+                (0..w - LEGEND_WIDTH_PX as usize)
+                    .any(|xx| buf[3 * (yy * w + xx)..3 * (yy * w + xx) + 3] == [c.0, c.1, c.2])
+            })
+            .unwrap();
+        let level = (0..h)
+            .rev()
+            .find(|&yy| buf[3 * (yy * w + 300)..3 * (yy * w + 300) + 3] == [c.0, c.1, c.2]);
+        assert!(level.is_some(), "the level line crosses column 300");
+        assert!(
+            top < level.unwrap() - 250,
+            "the spike reaches up: top row {top}"
+        );
+        // Nothing strays above the plot (into the title): the joins of a line that turns
+        // back on itself within one column.
+        assert!(top > 40, "a line pixel at row {top}, in the title strip");
     }
 
     #[test]

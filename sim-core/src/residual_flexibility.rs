@@ -264,25 +264,23 @@ impl ResidualFlexibility {
         let mut rows = vec![0.0; self.n_points * stride];
         // Each grid point's row depends on that point only: in parallel, the same bytes
         // whatever the thread count.
-        rows.par_chunks_exact_mut(stride)
-            .enumerate()
-            .for_each_init(
-                || (vec![0.0; table.n_modes()], vec![0.0; ns], vec![0.0; ns]),
-                |(phi, g, r1), (i, row)| {
-                    let x = self.x0 + self.spacing * i as f64;
-                    table.eval_all(x, phi);
-                    let kept: f64 = phi.iter().zip(inverse_omega2).map(|(p, w)| p * p * w).sum();
-                    let c = (free_free_flexibility(modes, x, x) - kept).max(0.0);
-                    self.seat_kernel(x, phi, g);
-                    self.relieve(g, r1);
-                    r1.iter_mut().for_each(|v| *v *= self.pad_stiffness);
-                    let stiffening: f64 = g.iter().zip(r1.iter()).map(|(a, b)| a * b).sum();
-                    row[0] = c;
-                    row[1] = (c - stiffening).max(0.0);
-                    row[2..2 + ns].copy_from_slice(g);
-                    row[2 + ns..].copy_from_slice(r1);
-                },
-            );
+        rows.par_chunks_exact_mut(stride).enumerate().for_each_init(
+            || (vec![0.0; table.n_modes()], vec![0.0; ns], vec![0.0; ns]),
+            |(phi, g, r1), (i, row)| {
+                let x = self.x0 + self.spacing * i as f64;
+                table.eval_all(x, phi);
+                let kept: f64 = phi.iter().zip(inverse_omega2).map(|(p, w)| p * p * w).sum();
+                let c = (free_free_flexibility(modes, x, x) - kept).max(0.0);
+                self.seat_kernel(x, phi, g);
+                self.relieve(g, r1);
+                r1.iter_mut().for_each(|v| *v *= self.pad_stiffness);
+                let stiffening: f64 = g.iter().zip(r1.iter()).map(|(a, b)| a * b).sum();
+                row[0] = c;
+                row[1] = (c - stiffening).max(0.0);
+                row[2..2 + ns].copy_from_slice(g);
+                row[2 + ns..].copy_from_slice(r1);
+            },
+        );
         self.rows = rows;
     }
 

@@ -209,7 +209,15 @@ fn a_simulation_stopped_by_a_signal_keeps_its_outputs_and_says_so() {
         // 9 s simulated at walking pace (20 m of the 32.5 m rail): seconds of work, longer
         // than the wait below.
         let child = Command::new(env!("CARGO_BIN_EXE_e2e-railmodal"))
-            .args(["simulate", "--quiet", "--speed-kmh", "8", "--duration-s", "9", "--out"])
+            .args([
+                "simulate",
+                "--quiet",
+                "--speed-kmh",
+                "8",
+                "--duration-s",
+                "9",
+                "--out",
+            ])
             .arg(&out)
             .stdin(Stdio::null())
             .stdout(Stdio::piped())
@@ -227,7 +235,12 @@ fn a_simulation_stopped_by_a_signal_keeps_its_outputs_and_says_so() {
             .status();
         let output = child.wait_with_output().unwrap();
         let stderr = String::from_utf8_lossy(&output.stderr);
-        assert_eq!(output.status.code(), Some(1), "SIG{}: {stderr}", signal.name());
+        assert_eq!(
+            output.status.code(),
+            Some(1),
+            "SIG{}: {stderr}",
+            signal.name()
+        );
         assert!(stderr.contains("interrupted at t ="), "{stderr}");
         let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
         assert!(summary.contains("\"interrupted\""), "{summary}");
@@ -235,7 +248,10 @@ fn a_simulation_stopped_by_a_signal_keeps_its_outputs_and_says_so() {
             .unwrap()
             .lines()
             .count();
-        assert!(rows > 2, "the history up to the signal is kept ({rows} lines)");
+        assert!(
+            rows > 2,
+            "the history up to the signal is kept ({rows} lines)"
+        );
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
