@@ -484,26 +484,75 @@ fn log_tick_label(v: f64, decades: f64) -> String {
     format!("{:.*e}", 1 + extra, 10f64.powf(v))
 }
 
-/// Draw one legend entry per series: a short sample of its line or marker and its label.
+/// Draw one legend entry per series: a short sample of its line or marker and its label,
+/// the label wrapped at spaces (or anywhere, for a word too long) to the strip's width, so
+/// that no label is cut off at the figure's edge.
 fn draw_legend<DB: DrawingBackend>(
     fig: &Figure,
     area: &DrawingArea<DB, Shift>,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     const TOP: i32 = 40;
     const ROW: i32 = 26;
+    const LINE: i32 = 19;
     const SAMPLE: i32 = 34;
+    const RIGHT_MARGIN: i32 = 8;
     let font = TextStyle::from((FONT, 16).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+    let (width, _) = area.dim_in_pixel();
+    let room = (width as i32 - 16 - SAMPLE - RIGHT_MARGIN).max(40) as u32;
+    let fits = |text: &str| -> Result<bool, DrawingAreaErrorKind<DB::ErrorType>> {
+        Ok(area.estimate_text_size(text, &font)?.0 <= room)
+    };
+    let mut y = TOP;
     for (index, series) in fig.series.iter().enumerate() {
-        let y = TOP + ROW * index as i32;
         let style = series_color(series, index).stroke_width(STROKE_PX);
         draw_sample(area, series.style, style, (8, y), SAMPLE)?;
-        area.draw(&Text::new(
-            series.label.clone(),
-            (16 + SAMPLE, y),
-            font.clone(),
-        ))?;
+        let lines = wrap_label(&series.label, &fits)?;
+        for (k, line) in lines.iter().enumerate() {
+            area.draw(&Text::new(
+                line.clone(),
+                (16 + SAMPLE, y + LINE * k as i32),
+                font.clone(),
+            ))?;
+        }
+        y += ROW + LINE * (lines.len() as i32 - 1);
     }
     Ok(())
+}
+
+/// `label` broken into lines that each satisfy `fits`: greedily at spaces, and a word that
+/// does not fit alone is cut between characters.
+fn wrap_label<E>(label: &str, fits: &dyn Fn(&str) -> Result<bool, E>) -> Result<Vec<String>, E> {
+    let mut lines: Vec<String> = Vec::new();
+    let mut current = String::new();
+    for word in label.split(' ') {
+        let candidate = if current.is_empty() {
+            word.to_string()
+        } else {
+            format!("{current} {word}")
+        };
+        if fits(&candidate)? {
+            current = candidate;
+            continue;
+        }
+        if !current.is_empty() {
+            lines.push(std::mem::take(&mut current));
+        }
+        // The word alone: cut it where it stops fitting.
+        for ch in word.chars() {
+            let mut next = current.clone();
+            next.push(ch);
+            if !current.is_empty() && !fits(&next)? {
+                lines.push(std::mem::take(&mut current));
+                current.push(ch);
+            } else {
+                current = next;
+            }
+        }
+    }
+    if !current.is_empty() || lines.is_empty() {
+        lines.push(current);
+    }
+    Ok(lines)
 }
 
 /// Draw a legend sample of `kind`, `length` pixels wide, starting at `start`.
@@ -693,6 +742,46 @@ mod tests {
         // Nothing strays above the plot (into the title): the joins of a line that turns
         // back on itself within one column.
         assert!(top > 40, "a line pixel at row {top}, in the title strip");
+    }
+
+    /// A legend label longer than the strip is wrapped onto more lines, not cut off at the
+    /// figure's edge (Fig. 10's "... static" and frf's "plai" were).
+    #[test]
+    fn long_legend_labels_are_wrapped_not_clipped() {
+        let x: Vec<f64> = (0..50).map(f64::from).collect();
+        let long = "modal, 266 rail modes (auto: up to 6000 Hz) with the static correction";
+        let fig = figure(
+            vec![
+                Series::line(long, x.clone(), x.clone()),
+                Series::dashed(
+                    "FE_reference_without_any_space_in_its_name_at_all",
+                    x.clone(),
+                    x,
+                ),
+            ],
+            false,
+        );
+        let buf = render_rgb(&fig).unwrap();
+        let (w, h) = (WIDTH_PX as usize, HEIGHT_PX as usize);
+        let dark = |xx: usize, yy: usize| {
+            buf[3 * (yy * w + xx)..3 * (yy * w + xx) + 3]
+                .iter()
+                .all(|&c| c < 128)
+        };
+        let edge = (0..h)
+            .filter(|&yy| (w - 4..w).any(|xx| dark(xx, yy)))
+            .count();
+        assert_eq!(edge, 0, "text reaches the right edge in {edge} rows");
+        // The labels are drawn: dark pixels in the legend strip over several text lines.
+        let strip = w - LEGEND_WIDTH_PX as usize + 50;
+        let rows = (0..h)
+            .filter(|&yy| (strip..w - 4).any(|xx| dark(xx, yy)))
+            .count();
+        assert!(rows > 4 * 10, "the legend text spans {rows} rows");
+        let fits = |t: &str| Ok::<_, ()>(t.len() <= 20);
+        let lines = wrap_label(long, &fits).unwrap();
+        assert!(lines.iter().all(|l| l.len() <= 20), "{lines:?}");
+        assert_eq!(lines.join(" "), long);
     }
 
     #[test]
