@@ -9,7 +9,7 @@
 //! | `exponential_matches_tight_tsit5_for_the_car` | the same for the car's four wheels |
 //! | `exponential_follows_a_corrugated_rail_as_tight_tsit5_does` | steady ripple within 0.5 % of P0 |
 //! | `nonlinear_pads_run_with_tsit5_under_auto_and_are_refused_by_exponential` | the method's limit |
-//! | `long_run_on_a_corrugated_rail_is_stable_and_bounded` (ignored, ~1 min) | 10 s at the defaults: bounded, mean P0 |
+//! | `long_run_on_a_corrugated_rail_is_stable_and_bounded` (~3 s) | 10 s at the defaults: bounded, mean P0 |
 //!
 //! The tracks are shortened and their rail modes fixed at the benchmark's modal density (about
 //! three modes per metre) so that the tight Tsit5 reference stays cheap; the integrators do not
@@ -254,9 +254,9 @@ fn nonlinear_pads_run_with_tsit5_under_auto_and_are_refused_by_exponential() {
 /// A long run at the defaults (the benchmark track's rail and sleeper modes up to 6 kHz, the
 /// exponential integrator): 10 s over a corrugated rail (50 mm, 30 µm, the whole track) at
 /// 10 km/h. Stable and bounded: it finishes, and the contact force stays within P0 ± 50 %
-/// with its mean within 1 % of P0 (the corrugation's forced ripple, no drift).
+/// with its mean within 1 % of P0 (the corrugation's forced ripple, no drift). In the default
+/// suite: 7 686 steps, 2.6 s (measured F in [0.929, 1.074] P0, mean −0.001 %).
 #[test]
-#[ignore = "about a minute: cargo test -p railmodal-e2e --release --test integrators -- --ignored long_run"]
 fn long_run_on_a_corrugated_rail_is_stable_and_bounded() {
     let mut s = Scenario::benchmark();
     s.output.plots = false;
