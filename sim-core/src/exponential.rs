@@ -1396,7 +1396,7 @@ impl Exponential {
                 }
                 for (i, rr, vec) in &stat {
                     let xs = &x[(i * 2 + rr) * n_s..(i * 2 + rr + 1) * n_s];
-                    v -= dot(vec, xs);
+                    v -= kernels::dot(vec, xs);
                 }
                 // The force moves the rail seats near the wheel, and with them r₁ᵀχ directly.
                 if self.ks.is_some() && model.wheel_rail[l / s] == r {
@@ -1949,28 +1949,6 @@ impl Exponential {
         }
         let _ = model;
     }
-}
-
-/// a · b.
-#[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    // Four partial sums so that the compiler vectorises the loop (a strict left-to-right sum
-    // cannot be reordered); the pads' model spends most of its time here.
-    let n = a.len().min(b.len());
-    let (a4, b4) = (a[..n].chunks_exact(4), b[..n].chunks_exact(4));
-    let tail: f64 = a4
-        .remainder()
-        .iter()
-        .zip(b4.remainder())
-        .map(|(x, y)| x * y)
-        .sum();
-    let mut acc = [0.0f64; 4];
-    for (x, y) in a4.zip(b4) {
-        for k in 0..4 {
-            acc[k] += x[k] * y[k];
-        }
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// out = M v for the row-major square matrix M (SIMD row kernel).

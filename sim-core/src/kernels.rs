@@ -66,6 +66,15 @@ pub fn row_dots<const K: usize>(mat: &[f64], cols: usize, v: [&[f64]; K], out: &
     row_dots_with(simd_enabled(), mat, cols, v, out);
 }
 
+/// a · b in four independent lanes, so that the loop vectorises (a strict left-to-right sum
+/// cannot be reordered by the compiler); for vectors too short or too few for [`row_dots`].
+///
+/// # Panics
+/// If `b` is shorter than `a`.
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    portable::dots(a, &[&b[..a.len()]])[0]
+}
+
 /// [`row_dots`] with the AVX2 version (`simd`, if the CPU has it) or the portable one.
 fn row_dots_with<const K: usize>(
     simd: bool,
@@ -211,7 +220,7 @@ mod portable {
     }
 
     /// (a·v₀, …, a·v_{K−1}) in one pass over `a`, each in four lanes.
-    fn dots<const K: usize>(a: &[f64], v: &[&[f64]; K]) -> [f64; K] {
+    pub fn dots<const K: usize>(a: &[f64], v: &[&[f64]; K]) -> [f64; K] {
         let n = a.len();
         let mut acc = [[0.0f64; 4]; K];
         let full = n - n % 4;

@@ -255,7 +255,7 @@ fn nonlinear_pads_run_with_tsit5_under_auto_and_are_refused_by_exponential() {
 /// exponential integrator): 10 s over a corrugated rail (50 mm, 30 µm, the whole track) at
 /// 10 km/h. Stable and bounded: it finishes, and the contact force stays within P0 ± 50 %
 /// with its mean within 1 % of P0 (the corrugation's forced ripple, no drift). In the default
-/// suite: 7 686 steps, 2.6 s (measured F in [0.929, 1.074] P0, mean −0.001 %).
+/// suite: about 7 700 steps, 3 s (measured F in [0.929, 1.074] P0, mean −0.001 %).
 #[test]
 fn long_run_on_a_corrugated_rail_is_stable_and_bounded() {
     let mut s = Scenario::benchmark();

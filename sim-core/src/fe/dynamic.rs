@@ -128,6 +128,7 @@ use crate::fe::band::SymBandMatrix;
 use crate::fe::track::DEFAULT_SLEEPER_ELEMENTS;
 use crate::fe::track::{RailLoad, RailPoint, TrackFe, DEFAULT_ELEMENTS_PER_BAY};
 use crate::irregularity::{compression, Irregularities};
+use crate::kernels::dot;
 use crate::model::{check_wheels_on_rail, start_wheel_positions, Forces};
 use crate::railpad::{pad_compression, RailpadLaw};
 use crate::scenario::Scenario;
@@ -444,24 +445,6 @@ impl RowBandLdlt {
             b[lo..k].iter_mut().zip(row).for_each(|(x, l)| *x -= xk * l);
         }
     }
-}
-
-/// a · b in four independent lanes (so that the loop vectorises).
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut s = [0.0; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let tail: f64 = ca
-        .remainder()
-        .iter()
-        .zip(cb.remainder())
-        .map(|(x, y)| x * y)
-        .sum();
-    for (x, y) in ca.zip(cb) {
-        for k in 0..4 {
-            s[k] += x[k] * y[k];
-        }
-    }
-    s[0] + s[1] + s[2] + s[3] + tail
 }
 
 /// Dense K, C and the inverse of K̂ (the vehicle: a handful of DOFs).
