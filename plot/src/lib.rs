@@ -88,6 +88,8 @@ const FONT: &str = "sans-serif";
 const FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 /// Line width of the series, in pixels.
 const STROKE_PX: u32 = 2;
+/// Font size of a title's caption lines (px).
+const CAPTION_FONT_PX: u32 = 16;
 /// Radius of a point marker, in pixels.
 const POINT_RADIUS_PX: u32 = 4;
 /// Dash length and gap of dashed lines, in pixels.
@@ -170,7 +172,8 @@ impl Series {
 /// A line plot: what [`write_figure`] draws.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Figure {
-    /// Title above the plot.
+    /// Title above the plot. Lines after the first are a caption, drawn smaller under it
+    /// (what the figure belongs to: geometry, load case, model).
     pub title: String,
     /// x-axis label, with its unit, e.g. `wheel angle α [deg]`.
     pub x_label: String,
@@ -347,7 +350,11 @@ fn draw_figure<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     root.fill(&WHITE)?;
-    let body = root.titled(&fig.title, (FONT, 26).into_font())?;
+    let mut lines = fig.title.lines();
+    let mut body = root.titled(lines.next().unwrap_or(""), (FONT, 26).into_font())?;
+    for caption in lines {
+        body = body.titled(caption, (FONT, CAPTION_FONT_PX).into_font())?;
+    }
     let (width, _) = body.dim_in_pixel();
     let (chart_area, legend_area) = body.split_horizontally(width.saturating_sub(LEGEND_WIDTH_PX));
     draw_chart(fig, layout, &chart_area)?;
@@ -436,7 +443,7 @@ fn draw_chart<DB: DrawingBackend>(
 /// drawn whole, and a 20 kHz history of 20 000 points costs a few thousand segments.
 fn column_envelope(run: Vec<(f64, f64)>, x_range: &Range<f64>, columns: u32) -> Vec<(f64, f64)> {
     let span = x_range.end - x_range.start;
-    if run.len() <= 4 || !(span > 0.0) || columns == 0 {
+    if run.len() <= 4 || span.is_nan() || span <= 0.0 || columns == 0 {
         return run;
     }
     let scale = columns as f64 / span;
@@ -782,6 +789,38 @@ mod tests {
         let lines = wrap_label(long, &fits).unwrap();
         assert!(lines.iter().all(|l| l.len() <= 20), "{lines:?}");
         assert_eq!(lines.join(" "), long);
+    }
+
+    /// A title's second line is drawn as a caption under it, and the chart moves down to
+    /// make room: the caption never overlaps the plot.
+    #[test]
+    fn a_caption_is_drawn_under_the_title() {
+        let x: Vec<f64> = (0..50).map(f64::from).collect();
+        let mut fig = figure(vec![Series::line("s", x.clone(), x)], false);
+        let caption = "wheelset, 100 km/h, rounded flat 150 x 2.15 mm, Hertz";
+        let top_row = |fig: &Figure| {
+            let buf = render_rgb(fig).unwrap();
+            let (w, h) = (WIDTH_PX as usize, HEIGHT_PX as usize);
+            let c = PALETTE[0];
+            (0..h)
+                .find(|&yy| {
+                    (0..w - LEGEND_WIDTH_PX as usize)
+                        .any(|xx| buf[3 * (yy * w + xx)..3 * (yy * w + xx) + 3] == [c.0, c.1, c.2])
+                })
+                .unwrap()
+        };
+        let plain = top_row(&fig);
+        fig.title = format!("test figure\n{caption}");
+        let svg = render_svg(&fig).unwrap();
+        assert!(
+            svg.contains(caption) && svg.contains("test figure"),
+            "{svg:.300}"
+        );
+        let captioned = top_row(&fig);
+        assert!(
+            captioned >= plain + CAPTION_FONT_PX as usize,
+            "the chart starts at row {captioned} with a caption, {plain} without"
+        );
     }
 
     #[test]

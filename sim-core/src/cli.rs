@@ -23,7 +23,15 @@ use crate::SimError;
 
 /// railmodal: modal-substructuring vehicle–track simulation (wheel flats, corrugation).
 #[derive(Debug, Parser)]
-#[command(name = "railmodal", version, about)]
+#[command(
+    name = "railmodal",
+    version,
+    about,
+    long_about = "railmodal: modal-substructuring vehicle–track simulation (wheel flats, \
+                  corrugation), after L. Baeza, A. Roda and J.C.O. Nielsen, \"Railway \
+                  vehicle/track interaction analysis using a modal substructuring approach\", \
+                  Journal of Sound and Vibration 293 (2006) 112–124."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -57,43 +65,48 @@ struct SimulateArgs {
     /// table [fe]) [default: the scenario's run.model, modal]
     #[arg(long, value_name = "modal|fe")]
     model: Option<String>,
-    /// Vehicle speed (km/h)
+    /// Vehicle speed (km/h) [default: 100]
     #[arg(long)]
     speed_kmh: Option<f64>,
-    /// Vehicle configuration
+    /// Vehicle configuration [default: wheelset]
     #[arg(long, value_name = "wheelset|bogie|car")]
     vehicle: Option<String>,
     /// Contact law: hertz, or the path of a contact table from contact-precompute
+    /// [default: hertz]
     #[arg(long, value_name = "hertz|TABLE")]
     contact: Option<String>,
-    /// Hertz constant (N/m^1.5)
+    /// Hertz constant (N/m^1.5) [default: 9e10, the paper's]
     #[arg(long)]
     hertz_constant: Option<f64>,
-    /// Wheel flat
+    /// Wheel radius R (m); a contact table's wheel radius must match it [default: 0.5]
+    #[arg(long)]
+    wheel_radius_m: Option<f64>,
+    /// Wheel flat [default: rounded, 0.15 m x 2.15 mm, the paper's Fig. 4]
     #[arg(long, value_name = "none|fresh|rounded")]
     flat: Option<String>,
-    /// Flat length (m)
+    /// Flat length (m) [default: 0.15 rounded, 0.0927 fresh]
     #[arg(long)]
     flat_length_m: Option<f64>,
-    /// Rounded-flat depth (m)
+    /// Rounded-flat depth (m) [default: 2.15e-3; a fresh flat's follows from its length]
     #[arg(long)]
     flat_depth_m: Option<f64>,
-    /// Track x of the flat's centre, where alpha = 0 (m)
+    /// Track x of the wheel centre when the flat's centre is at the bottom (alpha = 0); the
+    /// flat strikes again every 2 pi R (m) [default: 16.25, over the middle sleeper]
     #[arg(long)]
     flat_position_m: Option<f64>,
-    /// Wheels with the flat
+    /// Wheels with the flat: first (wheelset 1's right wheel) or all [default: first]
     #[arg(long, value_name = "first|all")]
     flat_wheels: Option<String>,
-    /// Corrugation wavelength (m)
+    /// Corrugation wavelength (m) [default: none; 0.05 once any corrugation flag is given]
     #[arg(long)]
     corrugation_wavelength_m: Option<f64>,
-    /// Corrugation amplitude, peak to peak (m)
+    /// Corrugation amplitude, peak to peak (m) [default: 50e-6]
     #[arg(long)]
     corrugation_amplitude_m: Option<f64>,
-    /// Corrugation start (m)
+    /// Corrugation start (m) [default: 10]
     #[arg(long)]
     corrugation_from_m: Option<f64>,
-    /// Corrugation end (m)
+    /// Corrugation end (m) [default: 20]
     #[arg(long)]
     corrugation_to_m: Option<f64>,
     /// Elastic modes per rail: a number, or auto (every mode up to --bandwidth-hz)
@@ -105,21 +118,23 @@ struct SimulateArgs {
     /// Bandwidth the auto mode counts keep (Hz) [default: 6000]
     #[arg(long)]
     bandwidth_hz: Option<f64>,
-    /// Front wheelset's x at t = 0 (m)
+    /// Front wheelset's x at t = 0 (m) [default: the rearmost wheelset mid-bay in the third
+    /// bay]
     #[arg(long)]
     start_m: Option<f64>,
-    /// Stop when the front wheelset reaches this x (m)
+    /// Stop when the front wheelset reaches this x (m) [default: mid-bay in the third bay
+    /// from the far end]
     #[arg(long, conflicts_with = "duration_s")]
     to_m: Option<f64>,
     /// Or stop after this simulated time (s)
     #[arg(long)]
     duration_s: Option<f64>,
-    /// Output samples per second (Hz)
+    /// Output samples per second (Hz) [default: 20000]
     #[arg(long)]
     output_rate_hz: Option<f64>,
     /// Integrator: auto (exponential with linear pads and ballast, else tsit5), exponential
     /// (the linear track exact, the interaction forces collocated), tsit5 (adaptive
-    /// Runge–Kutta) or rk4 (fixed step, --step-s)
+    /// Runge–Kutta) or rk4 (fixed step, --step-s) [default: auto]
     #[arg(long, value_name = "auto|exponential|tsit5|rk4")]
     integrator: Option<String>,
     /// Fixed step of rk4 (s)
@@ -210,6 +225,12 @@ pub fn main() -> std::process::ExitCode {
     let mut out = std::io::stdout();
     match run(std::env::args_os(), &mut out) {
         Ok(()) => std::process::ExitCode::SUCCESS,
+        // A reader that stops early (`railmodal scenario --default | head`) is not an error.
+        Err(SimError::Io { path, source, .. })
+            if source.kind() == std::io::ErrorKind::BrokenPipe && path.as_os_str() == "stdout" =>
+        {
+            std::process::ExitCode::SUCCESS
+        }
         Err(e) => {
             note(&format!("railmodal: {e}"));
             std::process::ExitCode::from(1)
@@ -327,7 +348,11 @@ fn frf(a: &FrfArgs, out: &mut dyn Write) -> Result<(), SimError> {
     let wall = start.elapsed().as_secs_f64();
     std::fs::create_dir_all(&a.out).map_err(|e| SimError::io("creating", &a.out, e))?;
     frf.write_csv(&a.out.join("frf.csv"))?;
-    let title = format!("Track receptance at x = {} m", a.x_m);
+    let title = format!(
+        "Track receptance at x = {} m, rail 1\n{}",
+        a.x_m,
+        track.describe_layout()
+    );
     write_frf_plot(&frf, &what, &title, &a.out)?;
     write_frf_summary(&frf, &what, a.x_m, wall, &a.out, out)
 }
@@ -399,7 +424,14 @@ fn modes_needed(a: &ModesNeededArgs, out: &mut dyn Write) -> Result<(), SimError
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir).map_err(|e| SimError::io("creating", dir, e))?;
         truncation::write_csv(&rows, &dir.join("modes_needed.csv"))?;
-        write_modes_needed_plot(&rows, dir)?;
+        let caption = format!(
+            "criterion (18) < {} % against {} modes; sleepers at {} m; {}",
+            settings.tolerance_pct,
+            settings.reference_modes,
+            scenario.track.sleeper_spacing_m,
+            scenario.track.describe_supports()
+        );
+        write_modes_needed_plot(&rows, settings.reference_modes, &caption, dir)?;
         writeln!(out, "wrote {}", dir.join("modes_needed.csv").display()).map_err(stdout_error)?;
     }
     Ok(())
@@ -456,8 +488,12 @@ fn simulate(args: &SimulateArgs, out: &mut dyn Write) -> Result<(), SimError> {
         out: args.out.clone(),
         progress: !args.quiet,
     };
+    write_run_header(&scenario, out)?;
     let r = run_simulation(&scenario, &options)?;
     let s = &r.summary;
+    for w in &s.warnings {
+        note(&format!("railmodal: warning: {w}"));
+    }
     let kn = |v: &[f64]| {
         v.iter()
             .map(|f| format!("{:.1}", f * 1e-3))
@@ -490,12 +526,69 @@ fn simulate(args: &SimulateArgs, out: &mut dyn Write) -> Result<(), SimError> {
         args.out.display()
     )
     .map_err(stdout_error)?;
+    write_impacts(&s.impacts, out)?;
     if s.status == "interrupted" {
         // The exit status tells the truth: the folder holds part of the run.
         return Err(SimError::Interrupted {
             simulated_s: s.simulated_s,
             out: args.out.clone(),
         });
+    }
+    Ok(())
+}
+
+/// What a run is, printed before it starts: the load case, the track and its model.
+fn write_run_header(scenario: &Scenario, out: &mut dyn Write) -> Result<(), SimError> {
+    scenario.validate()?;
+    let model = match scenario.run.model {
+        TrackModel::Modal => format!("modal, {}", scenario.track.describe_modes()?),
+        TrackModel::Fe => format!(
+            "FE, {} rail elements per bay, {} elements per sleeper",
+            scenario.fe.elements_per_bay, scenario.fe.sleeper_elements
+        ),
+    };
+    writeln!(
+        out,
+        "railmodal simulate: {}\n\
+         track: {}\n\
+         model: {model}; integrator {}",
+        scenario.describe_load_case()?,
+        scenario.track.describe_layout(),
+        match scenario.solver.method {
+            crate::integrate::Method::Auto =>
+                "auto (exponential with linear pads and ballast, else tsit5)".to_string(),
+            m => m.to_string(),
+        }
+    )
+    .map_err(stdout_error)
+}
+
+/// Most impacts listed on the console (summary.json has them all).
+const MAX_LISTED_IMPACTS: usize = 12;
+
+/// One line per impact: where, its peak and its contact loss.
+fn write_impacts(impacts: &[crate::impacts::Impact], out: &mut dyn Write) -> Result<(), SimError> {
+    if impacts.is_empty() {
+        return Ok(());
+    }
+    writeln!(out, "impacts (summary.json \"impacts\"):").map_err(stdout_error)?;
+    for i in impacts.iter().take(MAX_LISTED_IMPACTS) {
+        writeln!(
+            out,
+            "  wheel {} ({}) at x = {:.3} m: peak {:.1} kN at x = {:.3} m, min {:.1} kN, \
+             contact lost {:.2} ms",
+            i.wheel,
+            i.wheel_name,
+            i.strike_x_m,
+            i.peak_contact_force_n * 1e-3,
+            i.peak_x_m,
+            i.min_contact_force_n * 1e-3,
+            i.loss_of_contact_s * 1e3
+        )
+        .map_err(stdout_error)?;
+    }
+    if impacts.len() > MAX_LISTED_IMPACTS {
+        writeln!(out, "  ... {} more", impacts.len() - MAX_LISTED_IMPACTS).map_err(stdout_error)?;
     }
     Ok(())
 }
@@ -545,6 +638,7 @@ fn apply_flags(mut s: Scenario, a: &SimulateArgs) -> Result<Scenario, SimError> 
         };
     }
     set(&mut s.run.speed_kmh, a.speed_kmh);
+    set(&mut s.irregularity.wheel_radius_m, a.wheel_radius_m);
     if a.hertz_constant.is_some() {
         s.contact.hertz_constant = a.hertz_constant;
     }

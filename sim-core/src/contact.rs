@@ -250,7 +250,8 @@ impl WheelRailContact {
                 "contact.model (--contact)",
                 format!(
                     "{} is for a wheel of radius {r} m but irregularity.wheel_radius_m is \
-                     {wheel_radius_m} m; use a table of this wheel or set the radius",
+                     {wheel_radius_m} m; use a table of this wheel, or set the radius: \
+                     --wheel-radius-m {r}",
                     path.display()
                 ),
             ));
@@ -441,17 +442,23 @@ pub fn check_table_against_scenario(
     ];
     for (what, mine, theirs) in stated {
         if let Some(mine) = mine.filter(|&m| differs(m, theirs)) {
-            let what = if what == "irregularity.wheel_radius_m" {
-                "a wheel of radius".to_string()
-            } else {
-                format!("{what} =")
-            };
+            if what == "irregularity.wheel_radius_m" {
+                return Err(SimError::invalid(
+                    key,
+                    format!(
+                        "{name} is for a wheel of radius {theirs} m but the scenario has {mine} \
+                         m (irregularity.wheel_radius_m); run this wheel with --wheel-radius-m \
+                         {theirs} (or wheel_radius_m = {theirs} under [irregularity]), or make \
+                         a table for R = {mine} m (contact-precompute sweep --wheel-radius-m \
+                         {mine})"
+                    ),
+                ));
+            }
             return Err(SimError::invalid(
                 key,
                 format!(
-                    "{name} is for {what} {theirs} but the scenario has {mine} ({}); use a table \
-                     of this wheel and rail, or change the scenario",
-                    stated_key(what.as_str())
+                    "{name} is for {what} = {theirs} but the scenario has {mine} ([contact]); use \
+                     a table of this wheel and rail, or change the scenario"
                 ),
             ));
         }
@@ -472,15 +479,6 @@ pub fn check_table_against_scenario(
         }
     }
     Ok(check)
-}
-
-/// The key a mismatch message names, from its description.
-fn stated_key(what: &str) -> &'static str {
-    if what.starts_with("a wheel") {
-        "irregularity.wheel_radius_m"
-    } else {
-        "[contact]"
-    }
 }
 
 impl ContactSettings {

@@ -381,6 +381,32 @@ fn check_harmonic(i: usize, h: &Harmonic, radius: f64) -> Result<(), SimError> {
     Ok(())
 }
 
+impl WheelFlatSettings {
+    /// The flat in words, its defaults resolved for a wheel of radius `r` (m): `"rounded
+    /// flat 150 x 2.15 mm"`, `"fresh flat 92.7 mm (2.15 mm deep)"` or `"no flat"`.
+    pub fn describe(&self, r: f64) -> Result<String, SimError> {
+        // Millimetres to the micrometre, without trailing zeros: 150, 2.15, 92.7.
+        let mm = |v: f64| {
+            let t = format!("{:.3}", v * 1e3);
+            t.trim_end_matches('0').trim_end_matches('.').to_string()
+        };
+        Ok(match FlatShape::new(self, r)? {
+            None => "no flat".into(),
+            Some(FlatShape::Fresh { half_angle }) => {
+                let l = 2.0 * r * half_angle.sin();
+                format!(
+                    "fresh flat {} mm ({} mm deep)",
+                    mm(l),
+                    mm(fresh_flat_depth(r, l))
+                )
+            }
+            Some(FlatShape::Rounded { length, depth }) => {
+                format!("rounded flat {} x {} mm", mm(length), mm(depth))
+            }
+        })
+    }
+}
+
 /// A checked flat shape.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum FlatShape {

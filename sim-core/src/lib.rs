@@ -46,6 +46,7 @@ pub mod energy;
 pub mod error;
 pub mod exponential;
 pub mod fe;
+pub mod impacts;
 pub mod integrate;
 pub mod irregularity;
 pub mod kernels;

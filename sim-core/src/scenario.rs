@@ -146,6 +146,53 @@ impl Scenario {
         self.run.speed_kmh / 3.6
     }
 
+    /// The load case in words, for plot captions and the console header: vehicle, speed,
+    /// irregularities, wheel radius and contact law, e.g. `"wheelset at 100 km/h; rounded
+    /// flat 150 x 2.15 mm on wheelset 1 right; R = 0.5 m; Hertz contact (C = 9.00e10
+    /// N/m^1.5)"`.
+    pub fn describe_load_case(&self) -> Result<String, SimError> {
+        let ir = &self.irregularity;
+        let r = ir.wheel_radius_m;
+        let mut parts = vec![format!(
+            "{} at {} km/h",
+            self.vehicle.kind.name(),
+            self.run.speed_kmh
+        )];
+        let flat = ir.flat.describe(r)?;
+        parts.push(match ir.flat.kind {
+            crate::irregularity::FlatKind::None => flat,
+            _ => format!("{flat} on {}", describe_wheels(&ir.flat.wheels)),
+        });
+        if !ir.corrugation.is_empty() {
+            let c = &ir.corrugation[0];
+            parts.push(format!(
+                "corrugation {} mm, {} um peak to peak{}",
+                c.wavelength_m * 1e3,
+                c.amplitude_m * 1e6,
+                if ir.corrugation.len() > 1 {
+                    format!(" (+{} more)", ir.corrugation.len() - 1)
+                } else {
+                    String::new()
+                }
+            ));
+        }
+        parts.push(format!("R = {r} m"));
+        parts.push(if self.contact.model == "hertz" {
+            format!(
+                "Hertz contact (C = {:.3e} N/m^1.5)",
+                self.contact.resolved_hertz_constant(r)
+            )
+        } else {
+            let name = Path::new(&self.contact.model)
+                .file_name()
+                .map_or(self.contact.model.clone(), |n| {
+                    n.to_string_lossy().into_owned()
+                });
+            format!("table contact ({name})")
+        });
+        Ok(parts.join("; "))
+    }
+
     /// Check every value that can be checked without building the model.
     pub fn validate(&self) -> Result<(), SimError> {
         self.track.validate()?;
@@ -212,6 +259,20 @@ impl Scenario {
             }
         }
         Ok(())
+    }
+}
+
+/// Wheels in words: `"wheelset 1 right"`, `"every wheel"`, or a list of wheel names.
+fn describe_wheels(w: &crate::irregularity::WheelSelection) -> String {
+    use crate::irregularity::WheelSelection;
+    match w {
+        WheelSelection::First => crate::vehicle::wheel_name(0),
+        WheelSelection::All => "every wheel".into(),
+        WheelSelection::Wheels(list) => list
+            .iter()
+            .map(|&n| crate::vehicle::wheel_name(n.saturating_sub(1)))
+            .collect::<Vec<_>>()
+            .join(", "),
     }
 }
 

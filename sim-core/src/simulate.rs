@@ -15,6 +15,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::fe::dynamic::FeSimulation;
+use crate::impacts::{Impact, ImpactTracker};
 use crate::integrate::{integrate, Method, OdeSystem, TimeSpan};
 use crate::model::{default_stop_position, Forces, Model};
 use crate::scenario::{Scenario, TrackModel};
@@ -78,8 +79,20 @@ pub struct Summary {
     /// How the contact forces compared with the contact table's range (table runs only).
     pub out_of_range: Option<OutOfRange>,
     /// Warnings (also printed by the CLI): a table that does not quite match the scenario,
-    /// forces beyond the table's load range.
+    /// forces beyond the table's load range, a run cut short by the track's length.
     pub warnings: Vec<String>,
+    /// The load case in words ([`Scenario::describe_load_case`]).
+    pub load_case: String,
+    /// The track's layout in words ([`crate::track::TrackSettings::describe_layout`]).
+    pub track_layout: String,
+    /// Each wheel's name, in the order of the per-wheel arrays and of history.csv's
+    /// columns `_1`, `_2`, ...: "wheelset 1 right", "wheelset 1 left", ...
+    pub wheel_names: Vec<String>,
+    /// The wheels with the flat (1-based).
+    pub flat_wheels: Vec<usize>,
+    /// Each passage of the flat under its wheel ([`crate::impacts`]): peak, minimum and
+    /// contact-loss time per impact.
+    pub impacts: Vec<Impact>,
 }
 
 /// Contact forces outside the contact table's load range, as counted over the output samples
@@ -308,6 +321,13 @@ fn run_modal(
 ) -> Result<RunResult, SimError> {
     let mut model = Model::new(scenario)?;
     let (t1, dt) = time_span(scenario, model.wheel_x(0, 0.0), model.speed_m_s())?;
+    let start_x: Vec<f64> = (0..model.wheel_count())
+        .map(|w| model.wheel_x(w, 0.0))
+        .collect();
+    let mut provenance = provenance;
+    provenance
+        .warnings
+        .extend(short_run_warning(scenario, &start_x, t1));
     model.check_wheels_on_the_track(t1)?;
     create_out(out)?;
     let st = model.static_equilibrium()?;
@@ -399,6 +419,13 @@ fn run_fe(
 ) -> Result<RunResult, SimError> {
     let mut sim = FeSimulation::new(scenario)?;
     let (t1, dt) = time_span(scenario, sim.wheel_x(0, 0.0), sim.speed_m_s())?;
+    let start_x: Vec<f64> = (0..sim.wheel_count())
+        .map(|w| sim.wheel_x(w, 0.0))
+        .collect();
+    let mut provenance = provenance;
+    provenance
+        .warnings
+        .extend(short_run_warning(scenario, &start_x, t1));
     sim.check_wheels_on_the_track(t1)?;
     create_out(out)?;
     let st = sim.static_equilibrium()?;
@@ -479,6 +506,8 @@ struct Recording {
     last_t: f64,
     /// The table's load range (N), with a table.
     load_range: Option<[f64; 2]>,
+    /// The flat's passages.
+    impacts: ImpactTracker,
 }
 
 impl Recording {
@@ -505,6 +534,7 @@ impl Recording {
             Some(dir) => Some(CsvStream::create(&dir.join("history.csv"), &columns)?),
             None => None,
         };
+        let impacts = ImpactTracker::new(scenario, nw)?;
         let out_of_range = provenance.table.as_ref().map(|t| OutOfRange {
             table_load_range_n: t.loads_n,
             table_angle_range_rad: t.angles_rad,
@@ -528,6 +558,10 @@ impl Recording {
                 loss_of_contact_s: vec![0.0; nw],
                 out_of_range,
                 warnings: provenance.warnings,
+                load_case: scenario.describe_load_case()?,
+                track_layout: scenario.track.describe_layout(),
+                wheel_names: (0..nw).map(crate::vehicle::wheel_name).collect(),
+                flat_wheels: impacts.wheels().iter().map(|w| w + 1).collect(),
                 ..summary
             },
             bar: progress_bar(progress, t1),
@@ -538,6 +572,7 @@ impl Recording {
             samples: 0,
             last_t: 0.0,
             load_range: provenance.table.as_ref().map(|t| t.loads_n),
+            impacts,
         })
     }
 
@@ -553,6 +588,7 @@ impl Recording {
                 s.loss_of_contact_s[w] += self.dt;
             }
         }
+        self.impacts.sample(wheel_x, &forces.contact_n, self.dt);
         for &(sl, r) in &self.seats {
             let f = forces.railpad_n[r * self.sleepers + sl].abs();
             s.peak_rail_seat_force_n = s.peak_rail_seat_force_n.max(f);
@@ -621,6 +657,7 @@ impl Recording {
         s.rejected_steps = work.rejected_steps;
         s.rhs_evaluations = work.rhs_evaluations;
         s.simulated_s = self.last_t;
+        s.impacts = self.impacts.impacts();
         if let Some(o) = &s.out_of_range {
             let [lo, hi] = o.table_load_range_n;
             for w in 0..o.samples_in_contact.len() {
@@ -673,9 +710,8 @@ impl Recording {
         };
         if let Some(dir) = out {
             write_summary(&dir.join("summary.json"), &self.summary)?;
-            let nw = self.summary.peak_contact_force_n.len();
             if scenario.output.plots && !self.history.rows.is_empty() {
-                crate::plots::write_plots(&self.history, nw, dir)?;
+                crate::plots::write_plots(&self.history, &self.summary, dir)?;
             }
         }
         result.map(|()| RunResult {
@@ -715,6 +751,37 @@ fn time_span(scenario: &Scenario, x_front: f64, v: f64) -> Result<(f64, f64), Si
         ));
     }
     Ok((n * dt, dt))
+}
+
+/// A warning when the run's default end (no `run.to_m` or `run.duration_s`) leaves a run
+/// shorter than the vehicle's own length: every wheel must stay on the track, so a car on
+/// the paper's 32.5 m track travels only about 9 m. It says how many sleepers give a run as
+/// long as the vehicle. `start_x` are the wheel centres at t = 0 (m), `t1` the run's end (s).
+fn short_run_warning(scenario: &Scenario, start_x: &[f64], t1: f64) -> Option<String> {
+    if scenario.run.to_m.is_some() || scenario.run.duration_s.is_some() {
+        return None;
+    }
+    let (lo, hi) = start_x
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+            (lo.min(x), hi.max(x))
+        });
+    let span = hi - lo;
+    let travel = scenario.speed_m_s() * t1;
+    if !(travel < span) {
+        return None;
+    }
+    let t = &scenario.track;
+    let more = ((span - travel) / t.sleeper_spacing_m).ceil() as usize;
+    Some(format!(
+        "the run is short: the {}'s wheelsets span {span:.2} m of the {:.2} m track and every \
+         wheel must stay on it, so the front wheelset travels only {travel:.2} m ({t1:.3} s); \
+         for a run as long as the vehicle, lengthen the track to track.sleepers = {} (or set \
+         run.start_m and run.to_m)",
+        scenario.vehicle.kind.name(),
+        t.rail_length_m(),
+        t.sleepers + more
+    ))
 }
 
 /// (sleeper index, rail) pairs whose railpad forces are recorded.

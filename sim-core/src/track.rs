@@ -233,6 +233,31 @@ impl TrackSettings {
         }
     }
 
+    /// The track's layout and supports in words, for captions: `"51 sleepers at 0.65 m,
+    /// 32.50 m of rail; railpads 150 MN/m, 50 kN s/m; ballast 67.8 MN/m^2"`.
+    pub fn describe_layout(&self) -> String {
+        format!(
+            "{} sleepers at {} m, {:.2} m of rail; {}",
+            self.sleepers,
+            self.sleeper_spacing_m,
+            self.rail_length_m(),
+            self.describe_supports()
+        )
+    }
+
+    /// The railpads and the ballast in words: `"railpads 150 MN/m, 50 kN s/m; ballast 67.8
+    /// MN/m^2"`.
+    pub fn describe_supports(&self) -> String {
+        // Three decimals at most: 150e6 * 1e-6 is not exactly 150.
+        let r = |v: f64| (v * 1e3).round() / 1e3;
+        format!(
+            "railpads {} MN/m, {} kN s/m; ballast {} MN/m^2",
+            r(self.railpad.stiffness_n_per_m * 1e-6),
+            r(self.railpad.damping_n_s_per_m * 1e-3),
+            r(self.ballast.stiffness_n_per_m2 * 1e-6)
+        )
+    }
+
     /// The chosen mode counts and their top natural frequencies, for the console and the
     /// summaries, e.g. "266 rail modes per rail (auto: up to 6000 Hz; top 5993 Hz), 8 sleeper
     /// modes (auto: up to 6000 Hz; top 5431 Hz)" on the benchmark track.

@@ -221,6 +221,14 @@ impl VehicleSettings {
     }
 }
 
+/// The name of wheel `wheel` (0-based) in outputs: `"wheelset 1 right"`, from the
+/// numbering of the module docs (front wheelset first, right wheel first; wheelsets named
+/// 1-based).
+pub fn wheel_name(wheel: usize) -> String {
+    let side = if wheel.is_multiple_of(2) { "right" } else { "left" };
+    format!("wheelset {} {side}", wheel / 2 + 1)
+}
+
 /// Where a wheel is and which vehicle coordinates move it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WheelInfo {

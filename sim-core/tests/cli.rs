@@ -87,3 +87,173 @@ fn a_short_run_writes_the_contract_columns_and_keys() {
         );
     }
 }
+
+/// One passage of the benchmark's flat: the console says what runs before it starts, the
+/// summary names the wheels and lists the impact, whose peak and contact loss are the wheel's
+/// (the impact windows tile the run), and the plots carry the load case, the wheel names, P0
+/// and the impact zoom.
+#[test]
+fn a_flat_run_reports_its_impact_names_the_wheels_and_zooms_on_the_strike() {
+    let dir = scratch("impact");
+    let out = dir.join("o");
+    let (code, stdout, err) = railmodal(&[
+        "simulate",
+        "--out",
+        out.to_str().unwrap(),
+        "--start-m",
+        "15.6",
+        "--to-m",
+        "17.0",
+        "--rail-modes",
+        "60",
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    for text in [
+        "railmodal simulate: wheelset at 100 km/h; rounded flat 150 x 2.15 mm on wheelset 1 right",
+        "Hertz contact (C = 9.000e10 N/m^1.5)",
+        "track: 51 sleepers at 0.65 m, 32.50 m of rail",
+        "model: modal, 60 rail modes per rail",
+        "wheel 1 (wheelset 1 right) at x = 16.250 m: peak",
+    ] {
+        assert!(stdout.contains(text), "stdout lacks {text:?}:\n{stdout}");
+    }
+    let s = common::summary_with_contract_keys(&out);
+    assert_eq!(
+        s["wheel_names"],
+        serde_json::json!(["wheelset 1 right", "wheelset 1 left"])
+    );
+    assert_eq!(s["flat_wheels"], serde_json::json!([1]));
+    let impacts = s["impacts"].as_array().unwrap();
+    assert_eq!(impacts.len(), 1, "{impacts:?}");
+    let i = &impacts[0];
+    let num = |v: &serde_json::Value| v.as_f64().unwrap();
+    assert_eq!(i["wheel"], 1);
+    assert!((num(&i["strike_x_m"]) - 16.25).abs() < 1e-12);
+    // The one impact's window holds the whole run: its peak and loss are the wheel's.
+    assert_eq!(
+        num(&i["peak_contact_force_n"]),
+        num(&s["peak_contact_force_n"][0])
+    );
+    let (loss, total) = (
+        num(&i["loss_of_contact_s"]),
+        num(&s["loss_of_contact_s"][0]),
+    );
+    assert!(
+        loss > 1e-3 && (loss - total).abs() < 1e-12,
+        "{loss} against {total}"
+    );
+    // A rounded flat strikes within its half length after its centre passes.
+    let after = num(&i["peak_x_m"]) - 16.25;
+    assert!(
+        (0.0..0.075).contains(&after),
+        "the peak {after} m after the strike point"
+    );
+    let svg = |stem: &str| std::fs::read_to_string(out.join(format!("{stem}.svg"))).unwrap();
+    let zoom = svg("contact_force_impacts");
+    for text in [
+        "static load P0 = 74.6 kN",
+        "rounded flat 150 x 2.15 mm",
+        "60 rail modes",
+    ] {
+        assert!(zoom.contains(text), "the impact zoom lacks {text:?}");
+    }
+    assert!(out.join("contact_force_impacts.png").exists());
+    let by_x = svg("contact_force_vs_x");
+    // (The legend wraps a label to its strip: "(flat)" may be on a line of its own.)
+    assert!(by_x.contains("wheel 1: wheelset 1 right") && by_x.contains("(flat)"));
+    assert!(by_x.contains("wheel 2: wheelset 1 left"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A car on the benchmark's 32.5 m track stops after 0.315 s because every wheel must stay on
+/// the track: the run says so (console and summary) and names the track length that gives a
+/// run as long as the car; a run with its own end does not warn.
+#[test]
+fn a_car_cut_short_by_the_track_says_why() {
+    let dir = scratch("car");
+    let out = dir.join("o");
+    let args = |extra: &[&'static str]| {
+        let mut a = vec![
+            "simulate",
+            "--out",
+            out.to_str().unwrap(),
+            "--vehicle",
+            "car",
+        ];
+        a.extend([
+            "--flat",
+            "none",
+            "--rail-modes",
+            "20",
+            "--sleeper-modes",
+            "2",
+            "--quiet",
+        ]);
+        a.extend_from_slice(extra);
+        a.into_iter().map(String::from).collect::<Vec<_>>()
+    };
+    let run = |a: Vec<String>| railmodal(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let (code, _, err) = run(args(&["--output-rate-hz", "2000"]));
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("warning: the run is short")
+            && err.contains("travels only 8.75 m (0.315 s)")
+            && err.contains("track.sleepers = 70"),
+        "{err}"
+    );
+    let s = common::summary_with_contract_keys(&out);
+    assert!((s["simulated_s"].as_f64().unwrap() - 0.315).abs() < 1e-3);
+    assert!(s["warnings"].to_string().contains("the run is short"));
+    let (code, _, err) = run(args(&["--duration-s", "0.002"]));
+    assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("short"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A reader that stops early (`railmodal scenario --default | head -1`) is no error: the
+/// program exits 0 and writes nothing to stderr. The pipe's read end is closed before the
+/// program starts, so its first write fails every time.
+#[test]
+fn a_closed_stdout_pipe_exits_quietly() {
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_railmodal"))
+        .args(["scenario", "--default"])
+        .stdout(writer)
+        .stderr(std::process::Stdio::piped())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(err.is_empty(), "stderr: {err}");
+}
+
+/// `simulate --help` shows the defaults of the flags a user changes first.
+#[test]
+fn simulate_help_shows_the_defaults() {
+    let (code, stdout, _) = railmodal(&["simulate", "--help"]);
+    assert_eq!(code, 0);
+    for text in [
+        "[default: 100]",
+        "[default: wheelset]",
+        "[default: hertz]",
+        "[default: rounded, 0.15 m x 2.15 mm",
+        "--wheel-radius-m",
+        "[default: 0.5]",
+        "[default: auto]",
+    ] {
+        assert!(stdout.contains(text), "the help lacks {text:?}");
+    }
+    // The program's help cites the source paper, once.
+    let (code, stdout, _) = railmodal(&["--help"]);
+    assert_eq!(code, 0);
+    assert_eq!(
+        stdout
+            .matches("Journal of Sound and Vibration 293 (2006)")
+            .count(),
+        1,
+        "{stdout}"
+    );
+    assert!(!stdout.contains("SPEC"), "{stdout}");
+}

@@ -709,4 +709,6 @@ fn a_table_for_another_wheel_radius_is_refused_naming_both_radii() {
         e.contains("--contact") && e.contains("0.46") && e.contains("0.5"),
         "{e}"
     );
+    // It says how to match the table: the radius flag, with the table's value.
+    assert!(e.contains("--wheel-radius-m 0.5"), "{e}");
 }
