@@ -1,18 +1,26 @@
 #!/usr/bin/env bash
 # Regenerate the analogues of the paper's figures (SVG + PNG) and docs/validation.md.
 #
-#   scripts/reproduce-paper.sh [OUT]        (default OUT = paper-figures)
+#   scripts/reproduce-paper.sh [--update-docs] [OUT]        (default OUT = paper-figures)
+#
+# Everything goes into OUT, the numbers into OUT/validation.md. --update-docs also copies
+# them to the tracked docs/validation.md.
 #
 # Figs. 4-7  contact tables of a 92.7 mm fresh flat and a 150 mm rounded flat (contact-precompute)
 # Fig. 10    receptance of a 25-bay track: modal (Timoshenko), modal (shear-stiff, Euler-like), FE
 # Fig. 11    receptance of an undamped 3-bay track at 0.65/sqrt(2) m from a sleeper: 4 and 10 modes vs FE
 # Fig. 12    rail modes needed against sleeper bays for 1-4 kHz (criterion (18) < 2 %)
 # Fig. 13    contact force for the rounded flat and for a corrugation at several speeds
-# docs/validation.md  the measured numbers, gathered from these runs and the test suite
+# validation.md  the measured numbers, gathered from these runs and the test suite
 #
 # Takes about 10-20 minutes on 2 cores (the FE sweeps and runs dominate).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+UPDATE_DOCS=no
+if [ "${1:-}" = --update-docs ]; then
+    UPDATE_DOCS=yes
+    shift
+fi
 OUT=${1:-paper-figures}
 mkdir -p "$OUT"/{tables,scenarios,runs,fig}
 
@@ -143,6 +151,11 @@ $PLOT --x x_m_1 --y force_n_1 --y-scale 1e-3 --x-min 13.5 --x-max 20.5 \
     "$OUT/runs/fig13-corrugation-50/history.csv=50 km/h" \
     "$OUT/runs/fig13-corrugation-100/history.csv=100 km/h"
 
-echo "== docs/validation.md"
-python3 scripts/validation_table.py "$OUT" > docs/validation.md
-echo "figures in $OUT/fig, numbers in docs/validation.md"
+echo "== validation.md"
+python3 scripts/validation_table.py "$OUT" > "$OUT/validation.md"
+if [ $UPDATE_DOCS = yes ]; then
+    cp "$OUT/validation.md" docs/validation.md
+    echo "figures in $OUT/fig, numbers in $OUT/validation.md, copied to docs/validation.md"
+else
+    echo "figures in $OUT/fig, numbers in $OUT/validation.md (--update-docs copies them to docs/)"
+fi

@@ -4,7 +4,22 @@
 # serve the package.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-pip=(python3 -m pip install --quiet --disable-pip-version-check --root-user-action=ignore)
+# The Python packages go into a venv in the target folder, never into the user's Python (a
+# PEP 668 system Python refuses pip, and the user's environment stays as it was). The venv's
+# bin folder comes first on PATH, so `python3` below and in the tests is the venv's.
+target=$(cargo metadata --format-version 1 --no-deps \
+    | python3 -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')
+venv="$target/test-venv"
+if [ ! -x "$venv/bin/python3" ]; then
+    mkdir -p "$target"
+    python3 -m venv "$venv" || {
+        echo "scripts/test.sh: python3 -m venv failed; install Python's venv module" \
+            "(Debian/Ubuntu: apt install python3-venv)" >&2
+        exit 1
+    }
+fi
+export PATH="$venv/bin:$PATH"
+pip=(python3 -m pip install --quiet --disable-pip-version-check)
 "${pip[@]}" numpy "maturin>=1.9.4,<2" pytest matplotlib
 
 # One cargo feature set for the whole run: the workspace's, with the bindings on. Cargo picks
@@ -26,8 +41,6 @@ cargo build "${ws[@]}" --lib --bins --tests --examples
 
 # The package as maturin lays it out (python/railmodal + the extension _native), assembled in
 # the target folder so that the source tree stays clean.
-target=$(cargo metadata --format-version 1 --no-deps \
-    | python3 -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')
 pkg="$target/python-package"
 rm -rf "$pkg" && mkdir -p "$pkg"
 cp -R python/railmodal "$pkg/"

@@ -88,7 +88,7 @@ def main():
                 c = ", ".join(f"0-{fm / 1000:.0f} kHz {criterion_18(f, h, h_fe, fm):.2f} %" for fm in (1000.0, 2000.0, 3000.0))
                 add(f"receptance, default track (50 bays), modal ({label}) vs FE", "FE, 64 elements per bay, 1 Hz",
                     f"criterion (18): {c}; H(0) {100 * (h[0].real / h_fe[0].real - 1):+.2f} %",
-                    "< 2 % over 0-3 kHz with enough modes (SPEC 7)")
+                    "< 2 % over 0-3 kHz with enough modes")
 
     fig11 = {n: runs / f"fig11-modal-{n}" / "frf.csv" for n in (4, 10)}
     fe11 = runs / "fig11-fe" / "frf.csv"
@@ -140,7 +140,9 @@ def main():
     print("| --- | --- | --- | --- |")
     for r in rows:
         print("| " + " | ".join(r) + " |")
-    print("\nFigures: `" + str(out / "fig") + "` (SVG and PNG).")
+    # No machine paths: the file may be committed (reproduce-paper.sh --update-docs).
+    print("\nFigures: the `fig/` folder of the output folder of `scripts/reproduce-paper.sh` "
+          "(SVG and PNG).")
 
 
 if __name__ == "__main__":

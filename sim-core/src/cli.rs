@@ -425,7 +425,12 @@ fn modes_needed(a: &ModesNeededArgs, out: &mut dyn Write) -> Result<(), SimError
         std::fs::create_dir_all(dir).map_err(|e| SimError::io("creating", dir, e))?;
         truncation::write_csv(&rows, &dir.join("modes_needed.csv"))?;
         let caption = format!(
-            "criterion (18) < {} % against {} modes; sleepers at {} m; {}",
+            "{}; criterion (18) < {} % against {} modes; sleepers at {} m; {}",
+            if scenario.track.rail_static_correction {
+                "modal, with the static correction"
+            } else {
+                "plain modal (rail_static_correction = false)"
+            },
             settings.tolerance_pct,
             settings.reference_modes,
             scenario.track.sleeper_spacing_m,

@@ -225,7 +225,11 @@ impl VehicleSettings {
 /// numbering of the module docs (front wheelset first, right wheel first; wheelsets named
 /// 1-based).
 pub fn wheel_name(wheel: usize) -> String {
-    let side = if wheel.is_multiple_of(2) { "right" } else { "left" };
+    let side = if wheel.is_multiple_of(2) {
+        "right"
+    } else {
+        "left"
+    };
     format!("wheelset {} {side}", wheel / 2 + 1)
 }
 
