@@ -10,7 +10,14 @@
 //! Ranges are chosen automatically from the finite values of all series, with a little
 //! padding; non-finite values (NaN, +-inf) are skipped and break a line into pieces; a
 //! constant series gets a small range around its value. With [`Figure::log_y`] the y axis is
-//! logarithmic and values <= 0 are skipped as well.
+//! logarithmic and values <= 0 are skipped as well; [`write_figure_log_x`] makes the x axis
+//! logarithmic too (log-log with [`Figure::log_y`]).
+//!
+//! A title may have more lines, separated by `\n`: the first is the title, the others a
+//! smaller subtitle (e.g. the geometry a plot is for).
+//!
+//! [`colour_map::write_colour_map`] draws a field on a grid of cells (a contact pressure)
+//! as a colour map with a colour bar and the outline of where the field is positive.
 //!
 //! Text in PNGs is drawn with the DejaVu Sans font embedded in the binary
 //! (`assets/DejaVuSans.ttf`, Bitstream Vera licence in `assets/DejaVuSans-LICENSE.txt`), so
@@ -18,6 +25,7 @@
 
 #![warn(missing_docs)]
 
+pub mod colour_map;
 pub mod overlay;
 
 use std::ops::Range;
@@ -189,12 +197,27 @@ pub struct Figure {
 /// [`PlotError::Invalid`] when a series has different numbers of x and y values or the
 /// plotting library fails for another reason.
 pub fn write_figure(fig: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, PlotError> {
+    write_figure_scaled(fig, false, dir, stem)
+}
+
+/// [`write_figure`] with a logarithmic x axis (values <= 0 are not drawn); with
+/// [`Figure::log_y`] the plot is log-log, where a power law y = k x^g is a straight line.
+pub fn write_figure_log_x(fig: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, PlotError> {
+    write_figure_scaled(fig, true, dir, stem)
+}
+
+fn write_figure_scaled(
+    fig: &Figure,
+    log_x: bool,
+    dir: &Path,
+    stem: &str,
+) -> Result<Vec<PathBuf>, PlotError> {
     std::fs::create_dir_all(dir).map_err(|e| PlotError::io("creating", dir, e))?;
     let svg_path = dir.join(format!("{stem}.svg"));
-    let svg = render_svg(fig)?;
+    let svg = render_svg_scaled(fig, log_x)?;
     std::fs::write(&svg_path, svg).map_err(|e| PlotError::io("writing", &svg_path, e))?;
     let png_path = dir.join(format!("{stem}.png"));
-    write_png(fig, &png_path)?;
+    write_png(fig, log_x, &png_path)?;
     Ok(vec![svg_path, png_path])
 }
 
@@ -202,7 +225,11 @@ pub fn write_figure(fig: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>
 ///
 /// Errors as for [`write_figure`], except that nothing is written.
 pub fn render_svg(fig: &Figure) -> Result<String, PlotError> {
-    let layout = Layout::of(fig)?;
+    render_svg_scaled(fig, false)
+}
+
+fn render_svg_scaled(fig: &Figure, log_x: bool) -> Result<String, PlotError> {
+    let layout = Layout::of(fig, log_x)?;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (WIDTH_PX, HEIGHT_PX)).into_drawing_area();
@@ -218,7 +245,7 @@ pub fn render_svg(fig: &Figure) -> Result<String, PlotError> {
 ///
 /// Errors as for [`render_svg`].
 pub fn render_rgb(fig: &Figure) -> Result<Vec<u8>, PlotError> {
-    let layout = Layout::of(fig)?;
+    let layout = Layout::of(fig, false)?;
     let mut buf = vec![0u8; (WIDTH_PX * HEIGHT_PX * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut buf, (WIDTH_PX, HEIGHT_PX)).into_drawing_area();
@@ -230,8 +257,8 @@ pub fn render_rgb(fig: &Figure) -> Result<Vec<u8>, PlotError> {
 }
 
 /// Draw `fig` into the PNG file `path`.
-fn write_png(fig: &Figure, path: &Path) -> Result<(), PlotError> {
-    let layout = Layout::of(fig)?;
+fn write_png(fig: &Figure, log_x: bool, path: &Path) -> Result<(), PlotError> {
+    let layout = Layout::of(fig, log_x)?;
     // Opening the file first turns the common failures (no permission, not a directory)
     // into a plain IO error; the bitmap backend's own errors are harder to read.
     std::fs::File::create(path).map_err(|e| PlotError::io("writing", path, e))?;
@@ -246,11 +273,13 @@ struct Layout {
     x: Range<f64>,
     /// y range of the plot; log10 of the values when the figure has a log y axis.
     y: Range<f64>,
+    /// Logarithmic x axis: `x` holds log10 of the values.
+    log_x: bool,
 }
 
 impl Layout {
     /// Check the series, register the font and choose the ranges.
-    fn of(fig: &Figure) -> Result<Self, PlotError> {
+    fn of(fig: &Figure, log_x: bool) -> Result<Self, PlotError> {
         for s in &fig.series {
             if s.x.len() != s.y.len() {
                 return Err(PlotError::invalid(
@@ -267,12 +296,13 @@ impl Layout {
         let points: Vec<(f64, f64)> = fig
             .series
             .iter()
-            .flat_map(|s| plotted_points(s, fig.log_y))
+            .flat_map(|s| plotted_points_scaled(s, log_x, fig.log_y))
             .flatten()
             .collect();
         Ok(Layout {
-            x: padded_range(points.iter().map(|p| p.0), false),
+            x: padded_range(points.iter().map(|p| p.0), log_x),
             y: padded_range(points.iter().map(|p| p.1), fig.log_y),
+            log_x,
         })
     }
 }
@@ -291,10 +321,17 @@ fn ensure_font() -> Result<(), PlotError> {
 
 /// The drawable points of a series, in plot coordinates (log10 of y on a log axis), split
 /// into runs at every point that cannot be drawn (non-finite, or y <= 0 on a log axis).
+#[cfg(test)]
 fn plotted_points(series: &Series, log_y: bool) -> Vec<Vec<(f64, f64)>> {
+    plotted_points_scaled(series, false, log_y)
+}
+
+/// [`plotted_points`] with x on a log axis too if `log_x`.
+fn plotted_points_scaled(series: &Series, log_x: bool, log_y: bool) -> Vec<Vec<(f64, f64)>> {
     let mut runs = vec![Vec::new()];
     for (&x, &y) in series.x.iter().zip(&series.y) {
         let y = if log_y { y.log10() } else { y };
+        let x = if log_x { x.log10() } else { x };
         if x.is_finite() && y.is_finite() {
             if let Some(run) = runs.last_mut() {
                 run.push((x, y));
@@ -347,11 +384,32 @@ fn draw_figure<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     root.fill(&WHITE)?;
-    let body = root.titled(&fig.title, (FONT, 26).into_font())?;
+    let body = draw_title(root, &fig.title)?;
     let (width, _) = body.dim_in_pixel();
     let (chart_area, legend_area) = body.split_horizontally(width.saturating_sub(LEGEND_WIDTH_PX));
     draw_chart(fig, layout, &chart_area)?;
     draw_legend(fig, &legend_area)
+}
+
+/// Draw `title` at the top of `root` and return the area below it. One line is drawn as
+/// before (26 px, centred); further lines (after `\n`) follow in a smaller font.
+pub(crate) fn draw_title<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+) -> Result<DrawingArea<DB, Shift>, DrawingAreaErrorKind<DB::ErrorType>> {
+    if !title.contains('\n') {
+        return root.titled(title, (FONT, 26).into_font());
+    }
+    let (width, _) = root.dim_in_pixel();
+    let mut y = 6;
+    for (n, text) in title.split('\n').enumerate() {
+        let size = if n == 0 { 26 } else { 18 };
+        let style =
+            TextStyle::from((FONT, size).into_font()).pos(Pos::new(HPos::Center, VPos::Top));
+        root.draw(&Text::new(text.to_string(), (width as i32 / 2, y), style))?;
+        y += size as i32 + 6;
+    }
+    Ok(root.split_vertically(y + 4).1)
 }
 
 /// Draw the axes, grid and series.
@@ -367,6 +425,8 @@ fn draw_chart<DB: DrawingBackend>(
         .build_cartesian_2d(layout.x.clone(), layout.y.clone())?;
     let decades = layout.y.end - layout.y.start;
     let log_label = |v: &f64| log_tick_label(*v, decades);
+    let x_decades = layout.x.end - layout.x.start;
+    let log_x_label = |v: &f64| log_tick_label(*v, x_decades);
     let mut mesh = chart.configure_mesh();
     mesh.x_desc(fig.x_label.as_str())
         .y_desc(fig.y_label.as_str())
@@ -378,11 +438,14 @@ fn draw_chart<DB: DrawingBackend>(
     if fig.log_y {
         mesh.y_label_formatter(&log_label);
     }
+    if layout.log_x {
+        mesh.x_label_formatter(&log_x_label);
+    }
     mesh.draw()?;
     let (columns, _) = chart.plotting_area().dim_in_pixel();
     for (index, series) in fig.series.iter().enumerate() {
         let style = series_color(series, index).stroke_width(STROKE_PX);
-        for run in plotted_points(series, fig.log_y) {
+        for run in plotted_points_scaled(series, layout.log_x, fig.log_y) {
             let run = match series.style {
                 SeriesStyle::Points => run,
                 _ => {
