@@ -14,6 +14,7 @@
 //! | the contact problem and the solver trait | [`problem`] |
 //! | the solvers: clarabel QP and bound-constrained CG | [`solver`] |
 //! | one case: adaptive box, mesh, solve, results | [`case`] |
+//! | the pressure field: CSV, colour map, equivalent semi-axes | [`patch`] |
 //! | the angle x load sweep, checkpoint, table assembly | [`sweep`] |
 //! | sharded sweeps for clusters: part files and `merge` | [`shard`] |
 //! | one writer per output file | [`lock`] |
@@ -22,7 +23,7 @@
 //! | inputs, presets, TOML | [`config`] |
 //! | command line | [`cli`] |
 //!
-//! Conventions (SPEC §3): x along the rail in the direction of travel, y transverse, z up; SI
+//! Conventions: x along the rail in the direction of travel, y transverse, z up; SI
 //! units inside; alpha = 0 with the flat's centre at the bottom, alpha > 0 once it has passed.
 
 #![warn(missing_docs)]
@@ -41,6 +42,7 @@ pub mod hertz;
 pub mod influence;
 pub mod lock;
 pub mod mesh;
+pub mod patch;
 pub mod problem;
 pub mod report;
 pub mod shard;

@@ -13,8 +13,15 @@
 //! one reference load, `delta/delta_H`, which compares the two laws at any gamma (1 means the
 //! same stiffness as Hertz there, > 1 softer).
 //!
-//! [`render_text`] prints the report as a fixed-width table; [`write_plots`] draws k, gamma,
-//! eta, e and the total approach against alpha as SVG and PNG (drawn by `railmodal_plot`).
+//! [`render_text`] prints the report as a fixed-width table; [`write_plots`] draws F against
+//! delta_e (log-log, with the fitted power laws), the stiffness at the reference load, gamma,
+//! delta/delta_H, eta, e and the total approach against alpha as SVG and PNG (drawn by
+//! `railmodal_plot`), each titled with the geometry and materials.
+//!
+//! Since k's unit depends on gamma, the stiffness plot compares the laws at the reference
+//! load F_ref instead, on linear axes: the secant constant F_ref / delta^1.5 over k_H, which is
+//! (delta_H / delta)^1.5, and the tangent stiffness dF/d delta = gamma F / delta over Hertz's
+//! 1.5 F / delta_H, which is (gamma / 1.5) (delta_H / delta). Both are 1 for Hertz.
 //!
 //! The table stores SI units; the report shows mm, kN, GPa and degrees for reading, and its
 //! JSON form ([`Report`] serialised) keeps SI units, with the angle also in degrees
@@ -29,7 +36,7 @@ use tables::{
 };
 
 use crate::error::ContactError;
-use railmodal_plot::{write_figure, Figure, Series};
+use railmodal_plot::{write_figure, write_figure_log_x, Figure, Series};
 
 /// The exponent of the Hertz law F = k_H delta^1.5.
 pub const HERTZ_GAMMA: f64 = 1.5;
@@ -361,7 +368,7 @@ fn mesh_text(s: &SolverRecord) -> String {
 }
 
 /// `value` with at most `decimals` decimals, trailing zeros removed: 10.0 -> "10".
-fn trim(value: f64, decimals: usize) -> String {
+pub(crate) fn trim(value: f64, decimals: usize) -> String {
     let s = format!("{value:.decimals$}");
     if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.').to_string()
@@ -454,6 +461,54 @@ fn render_header(out: &mut String, report: &Report, table: &ContactTable) {
         "round-wheel Hertz",
         format!("K_H = {:.4e} N/m^1.5", report.round_wheel_hertz_constant),
     );
+}
+
+/// One line naming the geometry and materials, for plot subtitles: wheel radius, the tread
+/// (flat kind and size), the rail crown, E and nu.
+pub(crate) fn geometry_subtitle(g: &Geometry) -> String {
+    let mm = |v: f64| trim(v * 1e3, 3);
+    let surface = match &g.surface {
+        WheelSurface::Round => "round wheel".to_string(),
+        WheelSurface::FreshFlat { length_m } => format!(
+            "fresh flat {} mm (depth {} mm)",
+            mm(*length_m),
+            mm(chord_depth(g.wheel_radius_m, *length_m))
+        ),
+        WheelSurface::RoundedFlat { length_m, depth_m } => format!(
+            "rounded flat {} mm, depth {} mm",
+            mm(*length_m),
+            mm(*depth_m)
+        ),
+        WheelSurface::Profile { deviation_m, .. } => {
+            format!("measured profile ({} points)", deviation_m.len())
+        }
+    };
+    let transverse = if g.wheel_transverse_radius_m.is_finite() {
+        format!(" (transverse {} mm)", mm(g.wheel_transverse_radius_m))
+    } else {
+        String::new()
+    };
+    let material = |m: &Material| {
+        format!(
+            "E {} GPa, ν {}",
+            trim(m.young_pa / 1e9, 3),
+            trim(m.poisson, 4)
+        )
+    };
+    let materials = if g.wheel_material == g.rail_material {
+        material(&g.wheel_material)
+    } else {
+        format!(
+            "wheel {}; rail {}",
+            material(&g.wheel_material),
+            material(&g.rail_material)
+        )
+    };
+    format!(
+        "R {} mm{transverse}, {surface}, rail crown {} mm; {materials}",
+        mm(g.wheel_radius_m),
+        mm(g.rail_crown_radius_m)
+    )
 }
 
 /// The wheel surface and its dimensions.
@@ -637,25 +692,123 @@ fn zero_expectation(kind: &str) -> &'static str {
 /// Write the report's plots into `dir` (created if missing), each as SVG and PNG, and return
 /// the files written:
 ///
-/// * `k_vs_angle`: k(alpha) and the Hertz k_H(alpha), log y axis;
+/// * `force_vs_approach`: F against delta_e on log-log axes for a few angles (the cases as
+///   points, the fitted F = k delta_e^gamma as lines) and the round wheel's Hertz law: the
+///   plot for checking the exponents;
+/// * `k_vs_angle`: the stiffness at the reference load against Hertz (module docs), linear;
 /// * `gamma_vs_angle`: gamma(alpha) and Hertz's 1.5;
+/// * `approach_ratio_vs_angle`: delta/delta_H at the reference load, and Hertz's 1;
 /// * `rigid_drop_vs_angle`: eta(alpha) (fine curve) with the solve angles marked;
 /// * `offset_vs_angle`: the pressure-centre offset e(alpha, F) for up to 6 loads, and the
 ///   rigid first-touch offset;
 /// * `approach_vs_angle`: the total approach eta + delta_e for the same loads, and eta.
 pub fn write_plots(table: &ContactTable, dir: &Path) -> Result<Vec<PathBuf>, ContactError> {
+    let report = summarize(table);
+    let subtitle = geometry_subtitle(&table.header.geometry);
+    let mut files = write_figure_log_x(
+        &titled(force_approach_figure(table), &subtitle),
+        dir,
+        "force_vs_approach",
+    )?;
     let figures = [
-        ("k_vs_angle", k_figure(table)),
+        ("k_vs_angle", k_figure(&report)),
         ("gamma_vs_angle", gamma_figure(table)),
+        ("approach_ratio_vs_angle", approach_ratio_figure(&report)),
         ("rigid_drop_vs_angle", rigid_drop_figure(table)),
         ("offset_vs_angle", offset_figure(table)),
         ("approach_vs_angle", approach_figure(table)),
     ];
-    let mut files = Vec::new();
-    for (stem, figure) in &figures {
-        files.extend(write_figure(figure, dir, stem)?);
+    for (stem, figure) in figures {
+        files.extend(write_figure(&titled(figure, &subtitle), dir, stem)?);
     }
     Ok(files)
+}
+
+/// `figure` with `subtitle` as the title's second line.
+fn titled(mut figure: Figure, subtitle: &str) -> Figure {
+    figure.title = format!("{}\n{subtitle}", figure.title);
+    figure
+}
+
+/// Most angles drawn in the F-delta plot.
+const MAX_PLOTTED_ANGLES: usize = 4;
+
+/// The angles of the F-delta plot: up to [`MAX_PLOTTED_ANGLES`] spread over alpha >= 0 (from
+/// the angle nearest 0; flats are mirror-symmetric) when the table spans 0, else over all.
+fn chosen_angles(table: &ContactTable) -> Vec<usize> {
+    let a = &table.angles_rad;
+    let spans_zero = a.first().is_some_and(|&f| f <= 0.0) && a.last().is_some_and(|&l| l >= 0.0);
+    let start = if spans_zero {
+        (0..a.len())
+            .min_by(|&i, &j| a[i].abs().total_cmp(&a[j].abs()))
+            .unwrap_or(0)
+    } else {
+        0
+    };
+    representative_loads(a.len() - start, MAX_PLOTTED_ANGLES)
+        .into_iter()
+        .map(|i| i + start)
+        .collect()
+}
+
+/// F against delta_e (mm, kN; log-log) at the chosen angles, with the fits, and the round
+/// wheel's F = K_H delta^1.5.
+fn force_approach_figure(table: &ContactTable) -> Figure {
+    let mut series = Vec::new();
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for (n, i) in chosen_angles(table).into_iter().enumerate() {
+        let cases = angle_cases(table, i);
+        let delta: Vec<f64> = cases.iter().map(|c| c.elastic_approach_m).collect();
+        let (dmin, dmax) = delta
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(l, h), &d| (l.min(d), h.max(d)));
+        lo = lo.min(dmin);
+        hi = hi.max(dmax);
+        let fit = &table.angle_fits[i];
+        let colour = PLOT_COLOURS[n % PLOT_COLOURS.len()];
+        let alpha = trim(table.angles_rad[i].to_degrees(), 2);
+        let loads = table.loads_n[..cases.len()]
+            .iter()
+            .map(|f| f / 1e3)
+            .collect();
+        series.push(
+            Series::points(
+                format!("α = {alpha}°: cases"),
+                delta.iter().map(|d| d * 1e3).collect(),
+                loads,
+            )
+            .with_color(colour),
+        );
+        let (x, y) = power_law(fit.k, fit.gamma, dmin, dmax);
+        series.push(
+            Series::line(format!("α = {alpha}°: fit γ = {:.3}", fit.gamma), x, y)
+                .with_color(colour),
+        );
+    }
+    if hi > 0.0 {
+        let (x, y) = power_law(table.round_wheel_hertz_constant, HERTZ_GAMMA, lo, hi);
+        series.push(Series::dashed("round wheel: Hertz γ = 1.5", x, y).with_color(REFERENCE_COLOR));
+    }
+    Figure {
+        title: "Load F against elastic approach δₑ, fits F = k·δₑ^γ".into(),
+        x_label: "elastic approach δₑ [mm]  (log)".into(),
+        y_label: "load F [kN]  (log)".into(),
+        series,
+        log_y: true,
+    }
+}
+
+/// Colours of the F-delta plot's angles (points and fit alike): the plot crate's palette.
+const PLOT_COLOURS: [[u8; 3]; 4] = [[0, 114, 178], [213, 94, 0], [0, 158, 115], [204, 121, 167]];
+
+/// 24 points of F = k delta^gamma (delta in mm, F in kN), delta log-spaced over [lo, hi] m.
+fn power_law(k: f64, gamma: f64, lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
+    let n = 24;
+    let delta: Vec<f64> = (0..n)
+        .map(|j| lo * (hi / lo).powf(j as f64 / (n - 1) as f64))
+        .collect();
+    let force = delta.iter().map(|d| k * d.powf(gamma) / 1e3).collect();
+    (delta.iter().map(|d| d * 1e3).collect(), force)
 }
 
 /// x-axis label of every plot.
@@ -671,19 +824,55 @@ fn per_angle(table: &ContactTable, value: impl Fn(&tables::AngleFit) -> f64) -> 
     table.angle_fits.iter().map(value).collect()
 }
 
-/// k(alpha) against Hertz.
-fn k_figure(table: &ContactTable) -> Figure {
-    let x = angles_deg(table);
+/// The stiffness at the reference load against Hertz, secant and tangent (module docs).
+fn k_figure(report: &Report) -> Figure {
+    let x: Vec<f64> = report.angles.iter().map(|r| r.alpha_deg).collect();
+    let secant = report
+        .angles
+        .iter()
+        .map(|r| r.delta_over_delta_hertz.powf(-HERTZ_GAMMA))
+        .collect();
+    let tangent = report
+        .angles
+        .iter()
+        .map(|r| r.gamma / HERTZ_GAMMA / r.delta_over_delta_hertz)
+        .collect();
     Figure {
-        title: "Contact constant k of F = k·δₑ^γ against Hertz".into(),
+        title: format!(
+            "Contact stiffness at F_ref = {} kN against Hertz",
+            trim(report.reference_load_n / 1e3, 2)
+        ),
         x_label: ALPHA_LABEL.into(),
-        y_label: "k [N/m^γ]  (Hertz: N/m^1.5)".into(),
+        y_label: "stiffness / Hertz's [-]".into(),
         series: vec![
-            Series::line("fit k(α)", x.clone(), per_angle(table, |f| f.k)),
-            Series::dashed("Hertz k_H(α)", x, per_angle(table, |f| f.k_hertz))
-                .with_color(REFERENCE_COLOR),
+            Series::line("secant: (F/δₑ^1.5) / k_H", x.clone(), secant),
+            Series::line("tangent: (dF/dδₑ) / Hertz's", x.clone(), tangent),
+            Series::dashed("Hertz: 1", x.clone(), vec![1.0; x.len()]).with_color(REFERENCE_COLOR),
         ],
-        log_y: true,
+        log_y: false,
+    }
+}
+
+/// delta/delta_H at the reference load against alpha, and Hertz's 1.
+fn approach_ratio_figure(report: &Report) -> Figure {
+    let x: Vec<f64> = report.angles.iter().map(|r| r.alpha_deg).collect();
+    let ratio = report
+        .angles
+        .iter()
+        .map(|r| r.delta_over_delta_hertz)
+        .collect();
+    Figure {
+        title: format!(
+            "Elastic approach δₑ/δ_H against Hertz at F_ref = {} kN",
+            trim(report.reference_load_n / 1e3, 2)
+        ),
+        x_label: ALPHA_LABEL.into(),
+        y_label: "δₑ / δ_H [-]  (> 1: softer than Hertz)".into(),
+        series: vec![
+            Series::line("fit (F_ref/k)^(1/γ) / δ_H", x.clone(), ratio),
+            Series::dashed("Hertz: 1", x.clone(), vec![1.0; x.len()]).with_color(REFERENCE_COLOR),
+        ],
+        log_y: false,
     }
 }
 
@@ -984,17 +1173,19 @@ mod tests {
     }
 
     #[test]
-    fn write_plots_writes_five_svg_png_pairs() {
+    fn write_plots_writes_seven_svg_png_pairs() {
         let dir = TempDir::new("report-plots");
         let out = dir.path().join("plots");
         let files = write_plots(&synthetic_table(), &out).unwrap();
-        assert_eq!(files.len(), 10);
+        assert_eq!(files.len(), 14);
         for pair in files.chunks(2) {
             assert_svg_and_png(pair);
         }
         for stem in [
+            "force_vs_approach",
             "k_vs_angle",
             "gamma_vs_angle",
+            "approach_ratio_vs_angle",
             "rigid_drop_vs_angle",
             "offset_vs_angle",
             "approach_vs_angle",
@@ -1008,6 +1199,64 @@ mod tests {
                 );
             }
         }
+        // Every title names the geometry and materials.
+        let svg = std::fs::read_to_string(out.join("k_vs_angle.svg")).unwrap();
+        assert!(svg.contains("fresh flat 92.7 mm") && svg.contains("E 210 GPa"));
+    }
+
+    /// The fitted line of each angle passes through that angle's cases (the synthetic cases
+    /// obey their power law exactly): log-interpolated at a case's delta, the line gives its
+    /// load within 1e-9.
+    #[test]
+    fn force_approach_fits_pass_through_their_cases() {
+        let table = synthetic_table();
+        let fig = force_approach_figure(&table);
+        let chosen = chosen_angles(&table);
+        assert_eq!(chosen, vec![2, 3, 4], "alpha >= 0 from the angle nearest 0");
+        assert_eq!(
+            fig.series.len(),
+            2 * chosen.len() + 1,
+            "points, fit, ..., Hertz"
+        );
+        for pair in fig.series[..2 * chosen.len()].chunks(2) {
+            let (points, line) = (&pair[0], &pair[1]);
+            for (&d, &f) in points.x.iter().zip(&points.y) {
+                let at = line_at(&line.x, &line.y, d);
+                assert!(
+                    (at / f - 1.0).abs() < 1e-9,
+                    "{}: {at} against {f}",
+                    line.label
+                );
+            }
+        }
+        // The round wheel's line is k_H delta^1.5.
+        let hertz = fig.series.last().unwrap();
+        let (d, f) = (hertz.x[3] * 1e-3, hertz.y[3] * 1e3);
+        assert!((f / (K_HERTZ * d.powf(1.5)) - 1.0).abs() < 1e-12);
+    }
+
+    /// `ys` at `x`, interpolated linearly in log-log between the neighbouring points.
+    fn line_at(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+        let j = xs
+            .windows(2)
+            .position(|w| w[0] <= x * (1.0 + 1e-12) && x <= w[1] * (1.0 + 1e-12))
+            .expect("x within the line");
+        let t = (x.ln() - xs[j].ln()) / (xs[j + 1].ln() - xs[j].ln());
+        (ys[j].ln() + t * (ys[j + 1].ln() - ys[j].ln())).exp()
+    }
+
+    #[test]
+    fn stiffness_at_the_reference_load_is_one_where_the_law_is_hertz() {
+        let report = summarize(&synthetic_table());
+        let fig = k_figure(&report);
+        // Angle 0 is Hertz (gamma 1.5, k = k_H): secant and tangent ratios are 1.
+        for s in &fig.series[..2] {
+            assert!((s.y[0] - 1.0).abs() < 1e-12, "{}: {}", s.label, s.y[0]);
+        }
+        // Elsewhere, tangent / secant = (gamma / 1.5) (delta/delta_H)^0.5.
+        let r = report.angles[2];
+        let expected = r.gamma / 1.5 * r.delta_over_delta_hertz.sqrt();
+        assert!((fig.series[1].y[2] / fig.series[0].y[2] / expected - 1.0).abs() < 1e-12);
     }
 
     #[test]
