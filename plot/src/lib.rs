@@ -407,7 +407,7 @@ pub(crate) fn draw_title<DB: DrawingBackend>(
         let style =
             TextStyle::from((FONT, size).into_font()).pos(Pos::new(HPos::Center, VPos::Top));
         root.draw(&Text::new(text.to_string(), (width as i32 / 2, y), style))?;
-        y += size as i32 + 6;
+        y += size + 6;
     }
     Ok(root.split_vertically(y + 4).1)
 }
@@ -499,7 +499,7 @@ fn draw_chart<DB: DrawingBackend>(
 /// drawn whole, and a 20 kHz history of 20 000 points costs a few thousand segments.
 fn column_envelope(run: Vec<(f64, f64)>, x_range: &Range<f64>, columns: u32) -> Vec<(f64, f64)> {
     let span = x_range.end - x_range.start;
-    if run.len() <= 4 || !(span > 0.0) || columns == 0 {
+    if run.len() <= 4 || span.is_nan() || span <= 0.0 || columns == 0 {
         return run;
     }
     let scale = columns as f64 / span;
