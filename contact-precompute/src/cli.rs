@@ -1,5 +1,10 @@
-//! The `contact-precompute` command line (SPEC §10). Units are SI in every flag and output
-//! unless the flag's name says otherwise (`-deg`); conversion happens here and nowhere else.
+//! The `contact-precompute` command line. Units are SI in every flag and output unless the
+//! flag's name says otherwise (`-deg`); conversion happens here and nowhere else.
+//!
+//! Geometry and solver flags go before the command or after it, on the commands that use
+//! them: `solve`, `sweep` and `config` take all of them, `hertz` the radii and materials.
+//! `report`, `export` and `merge` take none (a table's header fixes its geometry): a flag a
+//! command would ignore is refused, not silently accepted.
 
 use crate::case::{CaseSettings, ContactModel};
 use crate::config::{parse_angles_deg, parse_solver, FlatKind, GeometryInput, SweepConfig};
@@ -18,66 +23,100 @@ use std::path::PathBuf;
     version,
     about,
     long_about = None,
-    allow_negative_numbers = true
+    allow_negative_numbers = true,
+    after_help = SOURCE_PAPER
 )]
 pub struct Cli {
-    #[command(flatten)]
+    #[command(
+        flatten,
+        next_help_heading = "Geometry and solver (for solve, sweep, config)"
+    )]
     geometry: GeometryArgs,
     #[command(subcommand)]
     command: Command,
 }
 
-/// Geometry and solver flags, accepted by every command (SPEC §10).
-#[derive(Debug, Args)]
+/// The paper the method and the defaults follow, cited once in `--help`.
+const SOURCE_PAPER: &str = "Source: L. Baeza, A. Roda, J.C.O. Nielsen, \"Railway vehicle/track \
+    interaction analysis using a modal substructuring approach\", Journal of Sound and \
+    Vibration 293 (2006) 112-124.";
+
+/// Geometry and solver flags: before the command, or after `solve`, `sweep` or `config`.
+#[derive(Clone, Debug, Default, Args)]
 struct GeometryArgs {
     /// Wheel radius R (m) [default: 0.5]
-    #[arg(long, global = true, value_name = "M")]
+    #[arg(long, value_name = "M")]
     wheel_radius_m: Option<f64>,
     /// Tread: round wheel, fresh flat (exact chord) or rounded flat (raised cosine) [default: fresh]
-    #[arg(long, global = true, value_enum)]
+    #[arg(long, value_enum)]
     flat: Option<FlatKind>,
     /// Flat length (m): chord of a fresh flat [0.0927], arc length of a rounded one [0.15]
-    #[arg(long, global = true, value_name = "M")]
+    #[arg(long, value_name = "M")]
     flat_length_m: Option<f64>,
     /// Rounded-flat depth (m) [default: depth of a 92.7 mm fresh flat on the same wheel]
-    #[arg(long, global = true, value_name = "M")]
+    #[arg(long, value_name = "M")]
     flat_depth_m: Option<f64>,
     /// Rail crown radius (m) [default: 0.3]
-    #[arg(long, global = true, value_name = "M")]
+    #[arg(long, value_name = "M")]
     rail_crown_radius_m: Option<f64>,
     /// Wheel transverse radius (m), inf for a cylindrical tread [default: inf]
-    #[arg(long, global = true, value_name = "M")]
+    #[arg(long, value_name = "M")]
     wheel_transverse_radius_m: Option<f64>,
     /// Young's modulus of the wheel, and of the rail unless --rail-young-pa (Pa) [default: 210e9]
-    #[arg(long, global = true, value_name = "PA")]
+    #[arg(long, value_name = "PA")]
     young_pa: Option<f64>,
     /// Poisson's ratio of the wheel, and of the rail unless --rail-poisson [default: 0.3]
-    #[arg(long, global = true)]
+    #[arg(long)]
     poisson: Option<f64>,
     /// Young's modulus of the rail (Pa) [default: --young-pa]
-    #[arg(long, global = true, value_name = "PA")]
+    #[arg(long, value_name = "PA")]
     rail_young_pa: Option<f64>,
     /// Poisson's ratio of the rail [default: --poisson]
-    #[arg(long, global = true)]
+    #[arg(long)]
     rail_poisson: Option<f64>,
     /// Wheel profile CSV with columns angle_rad,radius_deviation_m (replaces --flat)
-    #[arg(long, global = true, value_name = "FILE")]
+    #[arg(long, value_name = "FILE")]
     profile_csv: Option<PathBuf>,
     /// Cell size DX or DX,DY (m), instead of the automatic mesh rule
     #[arg(
         long,
-        global = true,
         value_name = "DX[,DY]",
         allow_hyphen_values = true,
         value_parser = parse_cell_size
     )]
     cell_size_m: Option<[f64; 2]>,
     /// Cells across the narrowest patch dimension (automatic mesh rule) [default: 24]
-    #[arg(long, global = true, value_name = "N")]
+    #[arg(long, value_name = "N")]
     cells_across: Option<u32>,
     /// Normal-contact solver: cg (fast, matrix-free) or qp (clarabel, the exact reference) [default: cg]
-    #[arg(long, global = true, value_name = "qp|cg")]
+    #[arg(long, value_name = "qp|cg")]
     solver: Option<String>,
+}
+
+/// The flags the closed form uses: radii and materials (the tread is round, no mesh).
+#[derive(Debug, Args)]
+struct HertzArgs {
+    /// Wheel radius R (m) [default: 0.5]
+    #[arg(long, value_name = "M")]
+    wheel_radius_m: Option<f64>,
+    /// Rail crown radius (m) [default: 0.3]
+    #[arg(long, value_name = "M")]
+    rail_crown_radius_m: Option<f64>,
+    /// Wheel transverse radius (m), inf for a cylindrical tread [default: inf]
+    #[arg(long, value_name = "M")]
+    wheel_transverse_radius_m: Option<f64>,
+    /// Young's modulus of the wheel, and of the rail unless --rail-young-pa (Pa) [default: 210e9]
+    #[arg(long, value_name = "PA")]
+    young_pa: Option<f64>,
+    /// Poisson's ratio of the wheel, and of the rail unless --rail-poisson [default: 0.3]
+    #[arg(long)]
+    poisson: Option<f64>,
+    /// Young's modulus of the rail (Pa) [default: --young-pa]
+    #[arg(long, value_name = "PA")]
+    rail_young_pa: Option<f64>,
+    /// Poisson's ratio of the rail [default: --poisson]
+    #[arg(long)]
+    rail_poisson: Option<f64>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -94,6 +133,16 @@ enum Command {
         /// Print one JSON object
         #[arg(long)]
         json: bool,
+        /// Write the pressure field to FILE as CSV: x_m,y_m,pressure_pa, one row a cell
+        /// (cell centres in m, pressure in Pa; sum p dx dy is the load)
+        #[arg(long, value_name = "FILE")]
+        pressure_csv: Option<PathBuf>,
+        /// Draw the pressure field as a colour map with the patch outline: DIR/pressure.svg
+        /// and DIR/pressure.png
+        #[arg(long, value_name = "DIR")]
+        plot: Option<PathBuf>,
+        #[command(flatten)]
+        geometry: GeometryArgs,
     },
     /// Closed-form Hertz contact of the round wheel on the rail.
     #[command(allow_negative_numbers = true)]
@@ -104,6 +153,8 @@ enum Command {
         /// Print one JSON object
         #[arg(long)]
         json: bool,
+        #[command(flatten)]
+        geometry: HertzArgs,
     },
     /// Sweep angles x loads and write a contact table (with --shard, a part of one).
     #[command(allow_negative_numbers = true)]
@@ -144,6 +195,8 @@ enum Command {
         /// Stop after solving N cases, as if interrupted (to try --resume)
         #[arg(long, hide = true, value_name = "N")]
         stop_after: Option<usize>,
+        #[command(flatten)]
+        geometry: GeometryArgs,
     },
     /// Check that shard part files are all the shards of one sweep and write its table.
     #[command(allow_negative_numbers = true)]
@@ -190,6 +243,8 @@ enum Command {
         /// Start from this file instead of the preset
         #[arg(long, value_name = "FILE.toml")]
         config: Option<PathBuf>,
+        #[command(flatten)]
+        geometry: GeometryArgs,
     },
 }
 
@@ -214,6 +269,65 @@ fn parse_cell_size(s: &str) -> Result<[f64; 2], String> {
 }
 
 impl GeometryArgs {
+    /// The flags given, by name.
+    fn given(&self) -> Vec<&'static str> {
+        let flags = [
+            ("--wheel-radius-m", self.wheel_radius_m.is_some()),
+            ("--flat", self.flat.is_some()),
+            ("--flat-length-m", self.flat_length_m.is_some()),
+            ("--flat-depth-m", self.flat_depth_m.is_some()),
+            ("--rail-crown-radius-m", self.rail_crown_radius_m.is_some()),
+            (
+                "--wheel-transverse-radius-m",
+                self.wheel_transverse_radius_m.is_some(),
+            ),
+            ("--young-pa", self.young_pa.is_some()),
+            ("--poisson", self.poisson.is_some()),
+            ("--rail-young-pa", self.rail_young_pa.is_some()),
+            ("--rail-poisson", self.rail_poisson.is_some()),
+            ("--profile-csv", self.profile_csv.is_some()),
+            ("--cell-size-m", self.cell_size_m.is_some()),
+            ("--cells-across", self.cells_across.is_some()),
+            ("--solver", self.solver.is_some()),
+        ];
+        flags
+            .iter()
+            .filter(|(_, given)| *given)
+            .map(|(name, _)| *name)
+            .collect()
+    }
+
+    /// These flags (given after the command), falling back to `top`'s (given before it).
+    fn or(&self, top: &GeometryArgs) -> GeometryArgs {
+        let s = self.clone();
+        GeometryArgs {
+            wheel_radius_m: s.wheel_radius_m.or(top.wheel_radius_m),
+            flat: s.flat.or(top.flat),
+            flat_length_m: s.flat_length_m.or(top.flat_length_m),
+            flat_depth_m: s.flat_depth_m.or(top.flat_depth_m),
+            rail_crown_radius_m: s.rail_crown_radius_m.or(top.rail_crown_radius_m),
+            wheel_transverse_radius_m: s
+                .wheel_transverse_radius_m
+                .or(top.wheel_transverse_radius_m),
+            young_pa: s.young_pa.or(top.young_pa),
+            poisson: s.poisson.or(top.poisson),
+            rail_young_pa: s.rail_young_pa.or(top.rail_young_pa),
+            rail_poisson: s.rail_poisson.or(top.rail_poisson),
+            profile_csv: s.profile_csv.or_else(|| top.profile_csv.clone()),
+            cell_size_m: s.cell_size_m.or(top.cell_size_m),
+            cells_across: s.cells_across.or(top.cells_across),
+            solver: s.solver.or_else(|| top.solver.clone()),
+        }
+    }
+
+    /// Refuse every flag given (before the command) to `command`, which ignores them.
+    fn refuse_all(&self, command: &str) -> Result<(), ContactError> {
+        match self.given().first() {
+            Some(flag) => Err(ignored_flag(flag, command)),
+            None => Ok(()),
+        }
+    }
+
     fn input(&self) -> GeometryInput {
         GeometryInput {
             wheel_radius_m: self.wheel_radius_m,
@@ -247,6 +361,81 @@ impl GeometryArgs {
     }
 }
 
+impl HertzArgs {
+    /// The geometry flags of `hertz`: these, falling back to `top`'s, after refusing the flags
+    /// of `top` the closed form ignores (the flat, the profile, the mesh and the solver).
+    fn geometry(&self, top: &GeometryArgs) -> Result<GeometryArgs, ContactError> {
+        let used = [
+            "--wheel-radius-m",
+            "--rail-crown-radius-m",
+            "--wheel-transverse-radius-m",
+            "--young-pa",
+            "--poisson",
+            "--rail-young-pa",
+            "--rail-poisson",
+        ];
+        if let Some(flag) = top.given().into_iter().find(|f| !used.contains(f)) {
+            return Err(ignored_flag(flag, "hertz"));
+        }
+        let own = GeometryArgs {
+            wheel_radius_m: self.wheel_radius_m,
+            rail_crown_radius_m: self.rail_crown_radius_m,
+            wheel_transverse_radius_m: self.wheel_transverse_radius_m,
+            young_pa: self.young_pa,
+            poisson: self.poisson,
+            rail_young_pa: self.rail_young_pa,
+            rail_poisson: self.rail_poisson,
+            ..GeometryArgs::default()
+        };
+        Ok(own.or(top))
+    }
+}
+
+/// The error for `flag` given to `command`, which would ignore it: what fixes that value
+/// instead, and where the flag belongs.
+fn ignored_flag(flag: &str, command: &str) -> ContactError {
+    let why = match command {
+        "hertz" => "the closed form is for the round wheel on its own (no flat, no profile, no mesh, no solver); use `solve --flat none` for the numerical solution",
+        "merge" => "the part files fix the geometry and solver (they were set for `sweep --shard`)",
+        _ => "the table's header fixes the geometry and solver (they were set for `sweep`)",
+    };
+    ContactError::Usage(format!(
+        "{flag} has no effect on `{command}`: {why}; leave it out"
+    ))
+}
+
+/// Turn clap's "unexpected argument" for a geometry flag given after `report`, `export`,
+/// `merge` or `hertz` into the message saying why the command does not take it.
+fn explain_unexpected(e: &clap::Error, args: &[std::ffi::OsString]) -> Option<ContactError> {
+    use clap::error::{ContextKind, ContextValue};
+    let Some(ContextValue::String(arg)) = e.get(ContextKind::InvalidArg) else {
+        return None;
+    };
+    let flag = arg.split('=').next().unwrap_or(arg);
+    let known = GeometryArgs::command_flags();
+    if !known.iter().any(|k| k == flag) {
+        return None;
+    }
+    let command = args
+        .iter()
+        .skip(1)
+        .filter_map(|a| a.to_str())
+        .find(|a| ["report", "export", "merge", "hertz"].contains(a))?;
+    Some(ignored_flag(flag, command))
+}
+
+impl GeometryArgs {
+    /// Every flag of [`GeometryArgs`], as `--name`.
+    fn command_flags() -> Vec<String> {
+        use clap::CommandFactory;
+        Cli::command()
+            .get_arguments()
+            .filter(|a| !["help", "version"].contains(&a.get_id().as_str()))
+            .filter_map(|a| a.get_long().map(|l| format!("--{l}")))
+            .collect()
+    }
+}
+
 fn solver_spec(config: &SweepConfig) -> Result<SolverSpec, ContactError> {
     let spec = SolverSpec {
         kind: parse_solver(config.solver.kind.as_deref().unwrap_or("cg"))?,
@@ -264,6 +453,8 @@ pub fn main() -> std::process::ExitCode {
     let mut stdout = std::io::stdout().lock();
     match run(std::env::args_os(), &mut stdout) {
         Ok(()) => std::process::ExitCode::SUCCESS,
+        // The reader of stdout left (`| head -1`): what it wanted it has; exit quietly.
+        Err(e) if e.is_broken_stdout() => std::process::ExitCode::SUCCESS,
         Err(e) => {
             note(&format!("error: {e}"));
             std::process::ExitCode::from(1)
@@ -299,13 +490,19 @@ where
     I: IntoIterator<Item = T>,
     T: Into<std::ffi::OsString> + Clone,
 {
-    let cli = match Cli::try_parse_from(args) {
+    let args: Vec<std::ffi::OsString> = args.into_iter().map(Into::into).collect();
+    let cli = match Cli::try_parse_from(&args) {
         Ok(cli) => cli,
         Err(e) => {
             use clap::error::ErrorKind;
             if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
                 write!(out, "{e}").map_err(|e| ContactError::io("writing", "stdout", e))?;
                 return Ok(());
+            }
+            if e.kind() == ErrorKind::UnknownArgument {
+                if let Some(explained) = explain_unexpected(&e, &args) {
+                    return Err(explained);
+                }
             }
             let text = e.render().to_string();
             return Err(ContactError::Usage(
@@ -320,13 +517,28 @@ fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), ContactError> {
     let w = |out: &mut dyn Write, s: String| {
         writeln!(out, "{s}").map_err(|e| ContactError::io("writing", "stdout", e))
     };
+    let top = &cli.geometry;
     match &cli.command {
         Command::Solve {
             angle_deg,
             load_n,
             json,
-        } => w(out, solve(&cli.geometry, *angle_deg, *load_n, *json)?),
-        Command::Hertz { load_n, json } => w(out, hertz(&cli.geometry, *load_n, *json)?),
+            pressure_csv,
+            plot,
+            geometry,
+        } => {
+            let outputs = FieldOutputs {
+                csv: pressure_csv.as_deref(),
+                plot: plot.as_deref(),
+            };
+            let text = solve(&geometry.or(top), *angle_deg, *load_n, *json, &outputs)?;
+            w(out, text)
+        }
+        Command::Hertz {
+            load_n,
+            json,
+            geometry,
+        } => w(out, hertz(&geometry.geometry(top)?, *load_n, *json)?),
         Command::Sweep {
             config,
             preset,
@@ -338,9 +550,10 @@ fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), ContactError> {
             threads,
             quiet,
             stop_after,
+            geometry,
         } => {
             let base = base_config(config.as_ref(), preset.as_deref())?;
-            let mut config = cli.geometry.apply(base);
+            let mut config = geometry.or(top).apply(base);
             if let Some(a) = angles_deg {
                 config.sweep.angles_deg = Some(a.clone());
             }
@@ -397,6 +610,7 @@ fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), ContactError> {
             )
         }
         Command::Merge { parts, out: table } => {
+            top.refuse_all("merge")?;
             let summary = merge_parts(parts, table)?;
             w(
                 out,
@@ -410,6 +624,7 @@ fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), ContactError> {
             )
         }
         Command::Report { file, plots, json } => {
+            top.refuse_all("report")?;
             let table = tables::read_file(file)?;
             let report = crate::report::summarize(&table);
             if *json {
@@ -432,6 +647,7 @@ fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), ContactError> {
             Ok(())
         }
         Command::Export { file, csv, npy } => {
+            top.refuse_all("export")?;
             let table = tables::read_file(file)?;
             if let Some(dir) = csv {
                 tables::export_csv(&table, dir)?;
@@ -452,9 +668,9 @@ fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), ContactError> {
             }
             Ok(())
         }
-        Command::Config { config } => {
+        Command::Config { config, geometry } => {
             let base = base_config(config.as_ref(), None)?;
-            let config = cli.geometry.apply(base);
+            let config = geometry.or(top).apply(base);
             plan_of(&config)?;
             w(out, crate::config::render_toml(&config)?)
         }
@@ -495,11 +711,30 @@ fn plan_of(config: &SweepConfig) -> Result<SweepPlan, ContactError> {
     })
 }
 
+/// Where `solve` writes the pressure field, if anywhere.
+struct FieldOutputs<'a> {
+    /// `--pressure-csv FILE`.
+    csv: Option<&'a std::path::Path>,
+    /// `--plot DIR`.
+    plot: Option<&'a std::path::Path>,
+}
+
+/// The colour map's title: the case, then the geometry and materials.
+fn pressure_title(geometry: &tables::Geometry, angle_deg: f64, load_n: f64) -> String {
+    format!(
+        "Contact pressure p(x, y) at α = {} deg, F = {} kN\n{}",
+        crate::report::trim(angle_deg, 3),
+        crate::report::trim(load_n / 1e3, 3),
+        crate::report::geometry_subtitle(geometry)
+    )
+}
+
 fn solve(
     args: &GeometryArgs,
     angle_deg: f64,
     load_n: f64,
     as_json: bool,
+    outputs: &FieldOutputs,
 ) -> Result<String, ContactError> {
     let config = args.apply(SweepConfig::default());
     let geometry = config.geometry.resolve()?;
@@ -514,6 +749,16 @@ fn solve(
         ));
     }
     let case = model.solve_case(solver.as_ref(), &settings, angle_deg.to_radians(), load_n)?;
+    let (grid, p) = (&case.problem.grid, &case.solution.pressure_pa);
+    if let Some(path) = outputs.csv {
+        crate::patch::write_pressure_csv(path, grid, p)?;
+    }
+    if let Some(dir) = outputs.plot {
+        let title = pressure_title(&geometry, angle_deg, load_n);
+        let threshold = settings.contact_threshold * case.result.max_pressure_pa;
+        crate::patch::write_pressure_plot(dir, title, grid, p, threshold)?;
+    }
+    let [semi_x, semi_y] = crate::patch::equivalent_semi_axes(grid, p);
     let r = &case.result;
     let value = json!({
         "angle_rad": angle_deg.to_radians(),
@@ -528,6 +773,8 @@ fn solve(
         "max_pressure_pa": r.max_pressure_pa,
         "patch_x_m": r.patch_x_m,
         "patch_y_m": r.patch_y_m,
+        "equivalent_semi_axis_x_m": semi_x,
+        "equivalent_semi_axis_y_m": semi_y,
         "cells": r.cells,
         "cell_size_m": r.cell_size_m,
         "solver": solver.kind().name(),
@@ -547,6 +794,7 @@ fn solve(
          peak pressure         {:.1} MPa\n\
          patch x               [{:.3}, {:.3}] mm\n\
          patch y               [{:.3}, {:.3}] mm\n\
+         equivalent a, b       {:.4} mm, {:.4} mm   (pressure second moments)\n\
          mesh                  {} cells of {:.4} x {:.4} mm ({} solves)\n\
          iterations            {}\n\
          complementarity       {:.2e} (largest relative violation)",
@@ -563,6 +811,8 @@ fn solve(
         r.patch_x_m[1] * 1e3,
         r.patch_y_m[0] * 1e3,
         r.patch_y_m[1] * 1e3,
+        semi_x * 1e3,
+        semi_y * 1e3,
         r.cells,
         r.cell_size_m[0] * 1e3,
         r.cell_size_m[1] * 1e3,

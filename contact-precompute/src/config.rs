@@ -81,7 +81,7 @@ impl GeometryInput {
         self
     }
 
-    /// Apply the defaults of SPEC §10 and build the geometry (reads the profile CSV if any).
+    /// Apply the command-line defaults and build the geometry (reads the profile CSV if any).
     pub fn resolve(&self) -> Result<Geometry, ContactError> {
         let radius = self.wheel_radius_m.unwrap_or(0.5);
         let surface = match (&self.profile_csv, self.flat) {
@@ -273,13 +273,18 @@ pub fn render_toml(config: &SweepConfig) -> Result<String, ContactError> {
         .map_err(|e| ContactError::invalid("config", e.to_string()))?;
     Ok(format!(
         "# contact-precompute sweep configuration (SI units; `_deg` keys in degrees).\n\
-         # [geometry] flat = none | fresh | rounded, or profile_csv = \"FILE\" (angle_rad,radius_deviation_m);\n\
-         #   wheel_transverse_radius_m = inf is a cylindrical tread.\n\
+         # [geometry] wheel_radius_m; flat = none | fresh | rounded, or profile_csv = \"FILE\"\n\
+         #   (angle_rad,radius_deviation_m); flat_length_m (chord of a fresh flat, arc of a rounded\n\
+         #   one); flat_depth_m (rounded flat); rail_crown_radius_m; wheel_transverse_radius_m\n\
+         #   (inf: a cylindrical tread); young_pa, poisson (the wheel, and the rail unless\n\
+         #   rail_young_pa, rail_poisson are given).\n\
          # [sweep] angles_deg = \"MIN:STEP:MAX\", loads_n = [N, ...] increasing.\n\
          # [solver] kind = qp (clarabel) | cg; [solver.qp] tolerance, max_iter, threads, max_cells;\n\
          #   [solver.cg] tolerance, max_iter, max_cells (2^22 cells: about 0.8 GB a case).\n\
          # [case] max_enlargements, max_remesh, contact_threshold;\n\
-         # [case.mesh] cells_across (narrowest patch dimension), max_aspect, margin, cell_size_m = [dx, dy].\n\
+         # [case.mesh] cells_across (narrowest patch dimension), edge_cells_across (the same for a\n\
+         #   patch holding a flat's sharp edge), cells_along (longest dimension, at least), max_aspect,\n\
+         #   margin, cell_size_m = [dx, dy].\n\
          # Use: contact-precompute sweep --config THIS.toml --out table.rmct\n\n{body}"
     ))
 }

@@ -177,6 +177,16 @@ impl ContactError {
         }
     }
 
+    /// Whether this is a failure to write stdout because its reader has gone (EPIPE, as
+    /// after `| head -1`): not an error of the user's, nothing to report.
+    pub fn is_broken_stdout(&self) -> bool {
+        matches!(
+            self,
+            ContactError::Io { path, source, .. }
+                if source.kind() == std::io::ErrorKind::BrokenPipe && path.as_os_str() == "stdout"
+        )
+    }
+
     /// Shorthand for [`ContactError::Io`].
     pub fn io(action: &'static str, path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         ContactError::Io {

@@ -1,5 +1,5 @@
 //! Rigid wheel–rail geometry: the first-touch point, the rigid drop eta(alpha) and the
-//! undeformed gap h(x, y) over a box (SPEC §3, the paper's Fig. 4).
+//! undeformed gap h(x, y) over a box (the paper's Fig. 4).
 //!
 //! Frame: the wheel centre's vertical projection on the rail is the origin, x along the rail
 //! in the direction of travel, y transverse, z up; the undeformed rail top is z = 0 at y = 0.

@@ -2,7 +2,7 @@
 //!
 //! The tread is described by its radius r(psi) as a function of the polar angle psi measured
 //! from the flat's centre (the defect's reference angle for a profile), in the wheel's x-z
-//! plane. SPEC §3/§4; the paper's Fig. 4.
+//! plane; the paper's Fig. 4.
 
 use crate::error::ContactError;
 use std::f64::consts::PI;

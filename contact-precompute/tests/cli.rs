@@ -1,4 +1,4 @@
-//! The command-line contract of SPEC §10: JSON keys, CSV columns, exit status 1 with a
+//! The command-line contract: JSON keys, CSV columns, exit status 1 with a
 //! message that names the flag on user errors, never a panic.
 
 use std::path::PathBuf;
@@ -339,4 +339,333 @@ fn sweep_export_and_report_work_from_the_command_line() {
         String::from_utf8_lossy(&report.stderr)
     );
     assert!(d.join("plots").join("gamma_vs_angle.png").exists());
+}
+
+/// The rows of a `--pressure-csv` file: (x, y, p).
+fn pressure_rows(path: &std::path::Path) -> Vec<(f64, f64, f64)> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("x_m,y_m,pressure_pa"));
+    lines
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
+            (v[0], v[1], v[2])
+        })
+        .collect()
+}
+
+/// The round wheel at 100 kN with the pressure field written and drawn: its JSON, the CSV's
+/// rows and the Hertz closed form.
+fn round_wheel_field(
+    name: &str,
+) -> (
+    serde_json::Value,
+    Vec<(f64, f64, f64)>,
+    serde_json::Value,
+    PathBuf,
+) {
+    let d = scratch(name);
+    let csv = d.join("p.csv");
+    let v = json(&run(&[
+        "solve",
+        "--flat",
+        "none",
+        "--angle-deg",
+        "0",
+        "--load-n",
+        "1e5",
+        "--json",
+        "--pressure-csv",
+        csv.to_str().unwrap(),
+        "--plot",
+        d.join("plots").to_str().unwrap(),
+    ]));
+    let hertz = json(&run(&["hertz", "--load-n", "1e5", "--json"]));
+    (v, pressure_rows(&csv), hertz, d)
+}
+
+#[test]
+fn pressure_csv_carries_the_load_is_symmetric_and_peaks_at_hertz_p0() {
+    let (v, rows, hertz, d) = round_wheel_field("field");
+    assert_eq!(
+        rows.len() as u64,
+        v["cells"].as_u64().unwrap(),
+        "one row a cell"
+    );
+    let cell = v["cell_size_m"].as_array().unwrap();
+    let area = cell[0].as_f64().unwrap() * cell[1].as_f64().unwrap();
+    // Equilibrium: sum p dA = F, to the solver's tolerance (1e-6 relative).
+    let load: f64 = rows.iter().map(|r| r.2 * area).sum();
+    assert!((load / 1e5 - 1.0).abs() < 1e-6, "sum p dA = {load} N");
+    // The round wheel's field is symmetric in x and in y (to the solver's tolerance).
+    let pmax = rows.iter().map(|r| r.2).fold(0.0, f64::max);
+    let key = |x: f64, y: f64| ((x * 1e7).round() as i64, (y * 1e7).round() as i64);
+    let field: std::collections::HashMap<_, _> =
+        rows.iter().map(|&(x, y, p)| (key(x, y), p)).collect();
+    let mut mirrored = 0;
+    for &(x, y, p) in &rows {
+        for k in [key(-x, y), key(x, -y)] {
+            if let Some(&q) = field.get(&k) {
+                mirrored += 1;
+                assert!((p - q).abs() < 1e-4 * pmax, "p({x}, {y}) = {p}, mirror {q}");
+            }
+        }
+    }
+    assert!(
+        mirrored > rows.len(),
+        "most cells have mirror images ({mirrored})"
+    );
+    // The peak is Hertz's p0 within the 1 % of the mesh tests.
+    let p0 = hertz["max_pressure_pa"].as_f64().unwrap();
+    assert!(
+        (pmax / p0 - 1.0).abs() < 0.01,
+        "p_max {pmax}, Hertz p0 {p0}"
+    );
+    for ext in ["svg", "png"] {
+        let f = d.join("plots").join(format!("pressure.{ext}"));
+        assert!(
+            std::fs::metadata(&f).unwrap().len() > 1000,
+            "{}",
+            f.display()
+        );
+    }
+}
+
+/// The equivalent semi-axes (pressure second moments) of the round wheel are Hertz's a, b
+/// within 0.5 %, where the cell-bound patch extents are off by up to a cell (2.6 % in y here).
+#[test]
+fn equivalent_semi_axes_match_hertz_within_half_a_percent() {
+    let (v, _, hertz, _) = round_wheel_field("semi-axes");
+    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap();
+    let (a, b) = (
+        f(&v, "equivalent_semi_axis_x_m"),
+        f(&v, "equivalent_semi_axis_y_m"),
+    );
+    let (ah, bh) = (f(&hertz, "semi_axis_x_m"), f(&hertz, "semi_axis_y_m"));
+    let half = |k: &str| {
+        let e = v[k].as_array().unwrap();
+        0.5 * (e[1].as_f64().unwrap() - e[0].as_f64().unwrap())
+    };
+    println!(
+        "a {:+.3} % (cell bounds {:+.3} %), b {:+.3} % (cell bounds {:+.3} %)",
+        100.0 * (a / ah - 1.0),
+        100.0 * (half("patch_x_m") / ah - 1.0),
+        100.0 * (b / bh - 1.0),
+        100.0 * (half("patch_y_m") / bh - 1.0)
+    );
+    assert!((a / ah - 1.0).abs() < 0.005, "a = {a}, Hertz {ah}");
+    assert!((b / bh - 1.0).abs() < 0.005, "b = {b}, Hertz {bh}");
+    assert!((b / bh - 1.0).abs() < (half("patch_y_m") / bh - 1.0).abs());
+}
+
+/// `args` with stdout a pipe whose reader is already closed: every write fails with EPIPE.
+fn run_into_closed_pipe(args: &[&str]) -> Output {
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    bin()
+        .args(args)
+        .stdout(writer)
+        .stderr(std::process::Stdio::piped())
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_closed_stdout_ends_every_command_quietly() {
+    let d = scratch("epipe");
+    let table = d.join("t.rmct");
+    let t = table.to_str().unwrap();
+    let sweep = run(&[
+        "sweep",
+        "--flat",
+        "none",
+        "--angles-deg",
+        "0",
+        "--loads-n",
+        "2e4,1e5",
+        "--out",
+        t,
+        "--quiet",
+    ]);
+    assert!(
+        sweep.status.success(),
+        "{}",
+        String::from_utf8_lossy(&sweep.stderr)
+    );
+    let csv = d.join("csv");
+    let part = d.join("p.part");
+    let merged = d.join("m.rmct");
+    let cases: Vec<Vec<&str>> = vec![
+        vec!["report", t, "--json"],
+        vec!["report", t],
+        vec!["solve", "--angle-deg", "1", "--load-n", "5e4", "--json"],
+        vec!["hertz", "--load-n", "1e5"],
+        vec!["config"],
+        vec!["export", t, "--csv", csv.to_str().unwrap()],
+        vec!["--help"],
+        vec![
+            "sweep",
+            "--flat",
+            "none",
+            "--angles-deg",
+            "0",
+            "--loads-n",
+            "2e4,1e5",
+            "--shard",
+            "1/1",
+            "--out",
+            part.to_str().unwrap(),
+            "--quiet",
+        ],
+        vec![
+            "merge",
+            part.to_str().unwrap(),
+            "--out",
+            merged.to_str().unwrap(),
+        ],
+    ];
+    for args in cases {
+        let out = run_into_closed_pipe(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.is_empty(), "{args:?} wrote to stderr: {err}");
+        assert_eq!(out.status.code(), Some(0), "{args:?}");
+    }
+}
+
+#[test]
+fn help_lists_only_the_flags_a_command_uses_and_cites_the_paper_once() {
+    let help = |args: &[&str]| String::from_utf8(run(args).stdout).unwrap();
+    let hertz = help(&["hertz", "--help"]);
+    for ignored in [
+        "--flat",
+        "--solver",
+        "--cell-size-m",
+        "--profile-csv",
+        "--cells-across",
+    ] {
+        assert!(
+            !hertz.contains(ignored),
+            "hertz --help lists {ignored}:\n{hertz}"
+        );
+    }
+    assert!(hertz.contains("--wheel-radius-m") && hertz.contains("--rail-young-pa"));
+    for command in ["report", "export", "merge"] {
+        let text = help(&[command, "--help"]);
+        for ignored in ["--flat", "--wheel-radius-m", "--solver", "--young-pa"] {
+            assert!(
+                !text.contains(ignored),
+                "{command} --help lists {ignored}:\n{text}"
+            );
+        }
+    }
+    for command in ["solve", "sweep", "config"] {
+        let text = help(&[command, "--help"]);
+        assert!(
+            text.contains("--flat-length-m") && text.contains("--solver"),
+            "{text}"
+        );
+    }
+    let top = help(&["--help"]);
+    assert_eq!(
+        top.matches("Journal of Sound and Vibration").count(),
+        1,
+        "{top}"
+    );
+    assert!(top.contains("Baeza") && top.contains("(2006)"), "{top}");
+    for command in [
+        "", "solve", "sweep", "hertz", "report", "export", "merge", "config",
+    ] {
+        let args: Vec<&str> = [command, "--help"]
+            .into_iter()
+            .filter(|a| !a.is_empty())
+            .collect();
+        let text = help(&args);
+        assert!(
+            !text.contains("SPEC"),
+            "{command} --help says SPEC:\n{text}"
+        );
+    }
+}
+
+#[test]
+fn geometry_flags_before_or_after_the_command_give_the_same_case() {
+    let before = json(&run(&[
+        "--flat-length-m",
+        "0.06",
+        "solve",
+        "--angle-deg",
+        "1",
+        "--load-n",
+        "5e4",
+        "--json",
+    ]));
+    let after = json(&run(&[
+        "solve",
+        "--angle-deg",
+        "1",
+        "--load-n",
+        "5e4",
+        "--json",
+        "--flat-length-m",
+        "0.06",
+    ]));
+    assert_eq!(before, after);
+    let default = json(&run(&[
+        "solve",
+        "--angle-deg",
+        "1",
+        "--load-n",
+        "5e4",
+        "--json",
+    ]));
+    assert_ne!(before["rigid_drop_m"], default["rigid_drop_m"]);
+}
+
+/// Every table and key of a printed config, as `[table]` and `key`.
+fn toml_names(value: &toml::Value, table: &str, out: &mut Vec<String>) {
+    if let toml::Value::Table(t) = value {
+        if !table.is_empty() {
+            out.push(format!("[{table}]"));
+        }
+        for (key, v) in t {
+            if v.is_table() {
+                let path = if table.is_empty() {
+                    key.clone()
+                } else {
+                    format!("{table}.{key}")
+                };
+                toml_names(v, &path, out);
+            } else {
+                out.push(key.clone());
+            }
+        }
+    }
+}
+
+#[test]
+fn config_header_names_every_table_and_key_it_prints() {
+    for flags in [
+        &[][..],
+        &["--flat", "rounded", "--cell-size-m", "2e-4,1e-4"][..],
+    ] {
+        let out = run(&[&["config"][..], flags].concat());
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = String::from_utf8(out.stdout).unwrap();
+        let header: String = text
+            .lines()
+            .take_while(|l| l.starts_with('#'))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let value: toml::Value = text.parse().expect("config prints valid TOML");
+        let mut names = Vec::new();
+        toml_names(&value, "", &mut names);
+        assert!(names.len() > 20, "{names:?}");
+        for name in names {
+            assert!(header.contains(&name), "the header lacks {name}:\n{header}");
+        }
+    }
 }
