@@ -738,6 +738,85 @@ fn catalogue() -> Vec<Case> {
         cp(&["report", "{dir}/hostile-patch.rmct"], 1, "patch_x_m"),
         cp(&["report", "{dir}/adir"], 1, "directory"),
         cp(&["report", "{dir}/t.rmct"], 0, "far from the flat"),
+        // ---- contact-precompute: flags a command ignores are accepted (the command-line contract
+        // takes the geometry flags on every command), with a warning naming what fixes the value
+        cp(
+            &["report", "{dir}/t.rmct", "--flat", "none"],
+            0,
+            "warning: --flat has no effect on `report`: the table's header fixes",
+        ),
+        cp(
+            &["--wheel-radius-m", "0.4", "report", "{dir}/t.rmct"],
+            0,
+            "warning: --wheel-radius-m has no effect on `report`",
+        ),
+        cp(
+            &[
+                "export",
+                "{dir}/t.rmct",
+                "--csv",
+                "{dir}/ignored",
+                "--solver=qp",
+            ],
+            0,
+            "warning: --solver has no effect on `export`",
+        ),
+        cp(
+            &[
+                "--young-pa",
+                "2e11",
+                "export",
+                "{dir}/t.rmct",
+                "--npy",
+                "{dir}/ignored",
+            ],
+            0,
+            "warning: --young-pa has no effect on `export`",
+        ),
+        cp(
+            &[
+                "merge",
+                "{dir}/p1.part",
+                "--out",
+                "{dir}/ignored.rmct",
+                "--cell-size-m",
+                "1e-4",
+            ],
+            1, // one part of two: the merge itself fails, after the warning
+            "warning: --cell-size-m has no effect on `merge`: the part files fix",
+        ),
+        cp(
+            &[
+                "--flat",
+                "rounded",
+                "merge",
+                "{dir}/p1.part",
+                "--out",
+                "{dir}/ignored.rmct",
+            ],
+            1, // one part of two: the merge itself fails, after the warning
+            "warning: --flat has no effect on `merge`",
+        ),
+        cp(
+            &["hertz", "--load-n", "1e5", "--flat", "fresh"],
+            0,
+            "warning: --flat has no effect on `hertz`: the closed form is for the round wheel",
+        ),
+        cp(
+            &["--solver", "qp", "hertz", "--load-n", "1e5"],
+            0,
+            "warning: --solver has no effect on `hertz`",
+        ),
+        cp(
+            &["--cell-size-m", "2e-4", "hertz", "--load-n", "1e5"],
+            0,
+            "warning: --cell-size-m has no effect on `hertz`",
+        ),
+        cp(
+            &["hertz", "--load-n", "1e5", "--rail-crown-radius-m", "0.25"],
+            0,
+            "Hertz, round wheel",
+        ),
         full_stderr(cp(&["report", "{dir}/nope.rmct"], 1, "")),
         full_stderr(cp(&["solve", "--angle-deg", "0", "--load-n", "-1"], 1, "")),
         cp(&["export", "{dir}/t.rmct"], 1, "--csv"),
