@@ -10,6 +10,7 @@
 //! | `exponential_follows_a_corrugated_rail_as_tight_tsit5_does` | steady ripple within 0.5 % of P0 |
 //! | `nonlinear_pads_run_with_tsit5_under_auto_and_are_refused_by_exponential` | the method's limit |
 //! | `long_run_on_a_corrugated_rail_is_stable_and_bounded` (~3 s) | 10 s at the defaults: bounded, mean P0 |
+//! | `undamped_exponential_run_keeps_its_energy` | energy kept to the tolerance, converging |
 //!
 //! The tracks are shortened and their rail modes fixed at the benchmark's modal density (about
 //! three modes per metre) so that the tight Tsit5 reference stays cheap; the integrators do not
@@ -302,4 +303,112 @@ fn long_run_on_a_corrugated_rail_is_stable_and_bounded() {
     assert_eq!(r.summary.status, "finished");
     assert!(lo > 0.5 * p0 && hi < 1.5 * p0, "F in [{lo}, {hi}] N");
     assert!((mean / p0 - 1.0).abs() < 0.01, "mean {mean} N");
+}
+
+/// Energy balance, undamped, of the exponential integrator: every damper off (pads, ballast,
+/// rail modes; a lone wheelset has no suspension), Hertz contact, a level rail, and the
+/// wheelset's bounce kicked by 0.02 m/s at the static state, at creep speed (1e-4 km/h, so the
+/// moving contact does no measurable work: it starts mid-bay, where the static deflection is
+/// level). Wheel, rails, pads, sleepers and ballast then exchange the kick's energy through
+/// the contact and the supports, and the total E (kinetic + strain + pad + ballast + contact
+/// + vehicle potential, [`sim_core::energy`]) must stay what it was, up to the integrator's
+/// error. The exponential step is exact for the linear track and collocates the pad and
+/// contact forces to `force_rtol`; its drift must fall with that tolerance.
+///
+/// Measured over 0.1 s (max |E - E0| / E_kick at 0.02, 0.05, 0.1 s): force_rtol 1e-3 (the
+/// default) 8.3e-3 in 338 steps, 1e-4 3.4e-4, 1e-5 3.1e-5 in 1 662 steps; Tsit5 at rtol 1e-9
+/// 3.2e-5 in 2 048 steps.
+#[test]
+fn undamped_exponential_run_keeps_its_energy() {
+    use sim_core::integrate::{SolverSettings, TimeSpan};
+    use sim_core::model::Model;
+    use std::ops::ControlFlow;
+    let mut s = short_track(21, 40);
+    s.irregularity.flat.kind = FlatKind::None;
+    s.track.railpad.damping_n_s_per_m = 0.0;
+    s.track.ballast.damping_n_s_per_m2 = 0.0;
+    s.track.rail_damping_ratio = 0.0;
+    s.run.speed_kmh = 1e-4;
+    let kick = 0.02;
+    let drift = |method: Method, force_rtol: f64| -> (f64, f64, u64) {
+        let mut model = Model::new(&s).unwrap();
+        let st = model.static_equilibrium().unwrap();
+        let mut y0 = st.state.clone();
+        let dofs = model.vehicle.dof_count();
+        let bounce = model.vehicle.wheels()[0].bounce_dof;
+        y0[model.vehicle_offset() + dofs + bounce] += kick;
+        let e0 = model.energy(0.0, &y0).total_j();
+        let e_kick = e0 - model.energy(0.0, &st.state).total_j();
+        let mut worst: f64 = 0.0;
+        let mut steps = 0;
+        for t1 in [0.02, 0.05, 0.1] {
+            let span = TimeSpan::new(0.0, t1, 1e-3);
+            let out = match method {
+                Method::Exponential => {
+                    let mut solver = s.solver.clone();
+                    solver.exponential.force_rtol = force_rtol;
+                    let mut keep_going = |_: &Model, _: f64, _: &_| ControlFlow::Continue(());
+                    sim_core::exponential::integrate(
+                        &mut model,
+                        &solver,
+                        &span,
+                        &y0,
+                        &mut keep_going,
+                    )
+                    .unwrap()
+                }
+                _ => {
+                    let solver = SolverSettings {
+                        method: Method::Tsit5,
+                        rtol: 1e-9,
+                        atol: 1e-12,
+                        ..s.solver.clone()
+                    };
+                    let mut keep_going =
+                        |_: &mut Model, _: f64, _: &[f64]| ControlFlow::Continue(());
+                    sim_core::integrate::integrate(&mut model, &solver, &span, &y0, &mut keep_going)
+                        .unwrap()
+                }
+            };
+            let e = model.energy(out.t, &out.y).total_j();
+            worst = worst.max((e - e0).abs() / e_kick);
+            steps = out.stats.accepted_steps;
+        }
+        (worst, e_kick, steps)
+    };
+    let (tsit5, e_kick, tsit5_steps) = drift(Method::Tsit5, 0.0);
+    let exp: Vec<(f64, f64, u64)> = [1e-3, 1e-4, 1e-5]
+        .into_iter()
+        .map(|fr| {
+            let (d, _, steps) = drift(Method::Exponential, fr);
+            (fr, d, steps)
+        })
+        .collect();
+    println!(
+        "undamped, kicked by {kick} m/s ({e_kick:.4} J): max |E - E0| / E_kick over 0.1 s: \
+         tsit5 rtol 1e-9 {tsit5:.2e} ({tsit5_steps} steps); exponential {}",
+        exp.iter()
+            .map(|(fr, d, n)| format!("force_rtol {fr:.0e} {d:.2e} ({n} steps)"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    assert!(e_kick > 0.1, "the kick carries energy: {e_kick} J");
+    assert!(
+        tsit5 < 1e-4,
+        "the reference keeps its energy to {tsit5:.2e}"
+    );
+    assert!(
+        exp[0].1 < 1.5e-2,
+        "at the defaults the drift is {:.2e} of the kick",
+        exp[0].1
+    );
+    assert!(
+        exp[1].1 < 0.2 * exp[0].1 && exp[2].1 < 0.2 * exp[1].1,
+        "the drift does not fall with force_rtol: {exp:?}"
+    );
+    assert!(
+        exp[2].1 < 1e-4,
+        "at force_rtol 1e-5 the drift is {:.2e}",
+        exp[2].1
+    );
 }
