@@ -322,8 +322,10 @@ def solve_contact(geometry: Optional[Dict[str, Any]] = None, *, angle_rad: float
     Returns the keys of the CLI's JSON — ``angle_rad``, ``load_n``, ``rigid_drop_m``,
     ``rigid_contact_x_m``, ``elastic_approach_m``, ``total_approach_m``,
     ``pressure_centre_x_m``, ``pressure_centre_y_m``, ``contact_area_m2``,
-    ``max_pressure_pa``, ``patch_x_m`` [min, max], ``patch_y_m``, ``cells``, ``cell_size_m``
-    [dx, dy], ``solver``, ``iterations``, ``complementarity_violation``, ``solves`` — plus the
+    ``max_pressure_pa``, ``patch_x_m`` [min, max], ``patch_y_m``,
+    ``equivalent_semi_axis_x_m``, ``equivalent_semi_axis_y_m`` (the semi-axes of the Hertz
+    pressure with the same second moments, m), ``cells``, ``cell_size_m`` [dx, dy],
+    ``solver``, ``iterations``, ``complementarity_violation``, ``solves`` — plus the
     pressure field: ``pressure_pa`` (Pa), shape (ny, nx), with its cell centres ``x_m`` (nx,)
     and ``y_m`` (ny,) (m, from the wheel centre's projection), so that
     ``plt.pcolormesh(r["x_m"], r["y_m"], r["pressure_pa"])`` shows the patch.

@@ -104,6 +104,12 @@ pub fn solve_contact<'py>(
     d.set_item("max_pressure_pa", r.max_pressure_pa)?;
     d.set_item("patch_x_m", r.patch_x_m.to_vec())?;
     d.set_item("patch_y_m", r.patch_y_m.to_vec())?;
+    let [semi_x, semi_y] = contact_precompute::patch::equivalent_semi_axes(
+        &case.problem.grid,
+        &case.solution.pressure_pa,
+    );
+    d.set_item("equivalent_semi_axis_x_m", semi_x)?;
+    d.set_item("equivalent_semi_axis_y_m", semi_y)?;
     d.set_item("cells", r.cells)?;
     d.set_item("cell_size_m", r.cell_size_m.to_vec())?;
     d.set_item("solver", solver.kind().name())?;
