@@ -22,30 +22,23 @@ export PATH="$venv/bin:$PATH"
 pip=(python3 -m pip install --quiet --disable-pip-version-check)
 "${pip[@]}" numpy "maturin>=1.9.4,<2" pytest matplotlib
 
-# One cargo feature set for the whole run: the workspace's, with the bindings on. Cargo picks
-# the dependencies' features from the packages it builds, so `pip install ./python` (maturin:
-# `cargo rustc -p railmodal-python`, no dev-dependencies) would compile the whole dependency
-# stack a second time (syn, zerocopy, approx, ... differ). Instead the extension is built by
-# cargo here with the features of `cargo test`, which then reuses every dependency: only pyo3,
-# numpy and the bindings are new. (The feature only turns on optional dependencies of
-# railmodal-python, which no test target builds, so `cargo test` needs no Python.)
-# PYO3_BUILD_EXTENSION_MODULE=1 is what maturin sets: an extension does not link libpython.
+# One cargo feature set for the whole run: the workspace's, with the bindings on. (The feature
+# only turns on optional dependencies of railmodal-python, which no test target builds, so
+# `cargo test` needs no Python.) PYO3_BUILD_EXTENSION_MODULE=1 and PYO3_PYTHON (the venv's
+# python3) are what maturin sets, so that `pip install ./python` below reuses pyo3's build.
 export PYO3_BUILD_EXTENSION_MODULE=1
-PYO3_PYTHON="${PYO3_PYTHON:-$(python3 -c 'import sys; print(sys.executable)')}"
+PYO3_PYTHON="$(python3 -c 'import sys; print(sys.executable)')"
 export PYO3_PYTHON
-ws=(--workspace --features railmodal-python/python)
-cargo test "${ws[@]}"
-# The same unit graph as `cargo test` (--tests/--examples keep the dev-dependencies' features);
-# all of it is built already but the cdylib.
-cargo build "${ws[@]}" --lib --bins --tests --examples
+cargo test --workspace --features railmodal-python/python
 
-# The package as maturin lays it out (python/railmodal + the extension _native), assembled in
-# the target folder so that the source tree stays clean.
-pkg="$target/python-package"
-rm -rf "$pkg" && mkdir -p "$pkg"
-cp -R python/railmodal "$pkg/"
-cp "$target/debug/lib_native.so" "$pkg/railmodal/_native.abi3.so"
+# The Python package as a user installs it, `pip install ./python` (maturin), into the venv.
+# It builds in this target folder with cargo's dev profile, and the workspace-hack crate gives
+# it the dependency features of `cargo test`, so it compiles only what maturin's flags change
+# (pyo3, numpy, the bindings and a few above them: about 2 min on 2 cores, against 8 without
+# the shared features).
+CARGO_TARGET_DIR="$target" MATURIN_PEP517_ARGS="--profile dev" \
+    "${pip[@]}" --no-build-isolation ./python
 # The tests compare with the command-line tools that `cargo test` built (RAILMODAL_BIN_DIR:
-# python/tests/conftest.py).
-PYTHONPATH="$pkg${PYTHONPATH:+:$PYTHONPATH}" RAILMODAL_BIN_DIR="$target/debug" \
-    python3 -m pytest python/tests -q
+# python/tests/conftest.py). They run from python/tests, so that the installed package is
+# the one imported, not the source folder python/railmodal.
+RAILMODAL_BIN_DIR="$target/debug" python3 -m pytest python/tests -q
