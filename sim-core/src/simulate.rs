@@ -320,14 +320,11 @@ fn run_modal(
     provenance: Provenance,
 ) -> Result<RunResult, SimError> {
     let mut model = Model::new(scenario)?;
-    let (t1, dt) = time_span(scenario, model.wheel_x(0, 0.0), model.speed_m_s())?;
     let start_x: Vec<f64> = (0..model.wheel_count())
         .map(|w| model.wheel_x(w, 0.0))
         .collect();
     let mut provenance = provenance;
-    provenance
-        .warnings
-        .extend(short_run_warning(scenario, &start_x, t1));
+    let (t1, dt) = run_span(scenario, &start_x, model.speed_m_s(), &mut provenance)?;
     model.check_wheels_on_the_track(t1)?;
     create_out(out)?;
     let st = model.static_equilibrium()?;
@@ -418,14 +415,11 @@ fn run_fe(
     provenance: Provenance,
 ) -> Result<RunResult, SimError> {
     let mut sim = FeSimulation::new(scenario)?;
-    let (t1, dt) = time_span(scenario, sim.wheel_x(0, 0.0), sim.speed_m_s())?;
     let start_x: Vec<f64> = (0..sim.wheel_count())
         .map(|w| sim.wheel_x(w, 0.0))
         .collect();
     let mut provenance = provenance;
-    provenance
-        .warnings
-        .extend(short_run_warning(scenario, &start_x, t1));
+    let (t1, dt) = run_span(scenario, &start_x, sim.speed_m_s(), &mut provenance)?;
     sim.check_wheels_on_the_track(t1)?;
     create_out(out)?;
     let st = sim.static_equilibrium()?;
@@ -751,6 +745,21 @@ fn time_span(scenario: &Scenario, x_front: f64, v: f64) -> Result<(f64, f64), Si
         ));
     }
     Ok((n * dt, dt))
+}
+
+/// End time and output interval of the run ([`time_span`]) for wheels starting at `start_x`
+/// (front wheelset first) at speed `v`, with the short-run warning added to `provenance`.
+fn run_span(
+    scenario: &Scenario,
+    start_x: &[f64],
+    v: f64,
+    provenance: &mut Provenance,
+) -> Result<(f64, f64), SimError> {
+    let (t1, dt) = time_span(scenario, start_x[0], v)?;
+    provenance
+        .warnings
+        .extend(short_run_warning(scenario, start_x, t1));
+    Ok((t1, dt))
 }
 
 /// A warning when the run's default end (no `run.to_m` or `run.duration_s`) leaves a run

@@ -324,10 +324,7 @@ fn undamped_exponential_run_keeps_its_energy() {
     use sim_core::model::Model;
     use std::ops::ControlFlow;
     let mut s = short_track(21, 40);
-    s.irregularity.flat.kind = FlatKind::None;
-    s.track.railpad.damping_n_s_per_m = 0.0;
-    s.track.ballast.damping_n_s_per_m2 = 0.0;
-    s.track.rail_damping_ratio = 0.0;
+    railmodal_e2e::undamped_level_rail(&mut s);
     s.run.speed_kmh = 1e-4;
     let kick = 0.02;
     let drift = |method: Method, force_rtol: f64| -> (f64, f64, u64) {

@@ -580,10 +580,7 @@ fn undamped_run_conserves_energy_up_to_the_work_of_the_moving_contact() {
     // suspension), Hertz contact, no irregularity: the only energy source is the moving
     // contact point (the rail is deflected ahead of the wheel and sags between sleepers).
     let mut s = reduced(21, 40);
-    s.irregularity.flat.kind = FlatKind::None;
-    s.track.railpad.damping_n_s_per_m = 0.0;
-    s.track.ballast.damping_n_s_per_m2 = 0.0;
-    s.track.rail_damping_ratio = 0.0;
+    railmodal_e2e::undamped_level_rail(&mut s);
     let t1 = 0.15;
     let mut residuals = Vec::new();
     for rtol in [1e-6, 1e-8, 1e-9] {
