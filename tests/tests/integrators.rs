@@ -310,8 +310,8 @@ fn long_run_on_a_corrugated_rail_is_stable_and_bounded() {
 /// wheelset's bounce kicked by 0.02 m/s at the static state, at creep speed (1e-4 km/h, so the
 /// moving contact does no measurable work: it starts mid-bay, where the static deflection is
 /// level). Wheel, rails, pads, sleepers and ballast then exchange the kick's energy through
-/// the contact and the supports, and the total E (kinetic + strain + pad + ballast + contact
-/// + vehicle potential, [`sim_core::energy`]) must stay what it was, up to the integrator's
+/// the contact and the supports, and the total E (kinetic, strain, pad, ballast, contact and
+/// vehicle potential energy, [`sim_core::energy`]) must stay what it was, up to the integrator's
 /// error. The exponential step is exact for the linear track and collocates the pad and
 /// contact forces to `force_rtol`; its drift must fall with that tolerance.
 ///
