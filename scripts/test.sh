@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The project's test command (README, CI): every Rust test, then the Python package's tests.
 # numpy checks the .npy export; maturin (for `pip install ./python`), pytest and matplotlib
-# serve the package.
+# serve the package; mypy checks its type stubs against the built extension.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # The Python packages go into a venv in the target folder, never into the user's Python (a
@@ -20,7 +20,7 @@ if [ ! -x "$venv/bin/python3" ]; then
 fi
 export PATH="$venv/bin:$PATH"
 pip=(python3 -m pip install --quiet --disable-pip-version-check)
-"${pip[@]}" numpy "maturin>=1.9.4,<2" pytest matplotlib
+"${pip[@]}" numpy "maturin>=1.9.4,<2" pytest matplotlib "mypy==2.5.0"
 
 # One cargo feature set for the whole run: the workspace's, with the bindings on. (The feature
 # only turns on optional dependencies of railmodal-python, which no test target builds, so

@@ -12,6 +12,11 @@ Each repeat runs, back to back so that a shared machine's load hits all alike:
 * `cli`: the `railmodal simulate SCENARIO --out DIR --duration-s 1 --quiet` process.
 
 and prints the median of each and the ratios python / library and (python, out=) / cli.
+Those ratios compare two runs of about a second each, so a shared machine's load scatters
+them by ±10-40 %. The overhead itself is measured within each call, free of that noise:
+`python` and `python, out=` time the whole call, and the extension times the library call
+inside it (`_last_library_seconds`); the difference is what the binding adds (scenario and
+flags converted, the worker thread, history and summary converted to numpy and dicts).
 Build the extension and the CLI in release (`pip install ./python`, `cargo build --release`).
 """
 
@@ -40,6 +45,7 @@ def main():
     toml = tmp / "bench.toml"
     toml.write_text(railmodal.scenario_toml(scenario))
     times = {"library": [], "python": [], "python, out=": [], "cli": []}
+    within = {"python": [], "python, out=": []}
     railmodal.simulate(scenario, duration_s=0.01)  # load the extension, warm the caches
     for k in range(args.repeats):
         times["library"].append(railmodal._native._library_run_seconds(scenario,
@@ -47,9 +53,12 @@ def main():
         t = time.perf_counter()
         r = railmodal.simulate(scenario, duration_s=1.0)
         times["python"].append(time.perf_counter() - t)
+        within["python"].append(times["python"][-1] / railmodal._native._last_library_seconds())
         t = time.perf_counter()
         railmodal.simulate(scenario, out=tmp / f"py{k}", duration_s=1.0)
         times["python, out="].append(time.perf_counter() - t)
+        within["python, out="].append(
+            times["python, out="][-1] / railmodal._native._last_library_seconds())
         t = time.perf_counter()
         subprocess.run([args.railmodal, "simulate", str(toml), "--out", str(tmp / f"cli{k}"),
                         "--duration-s", "1", "--quiet"], check=True, capture_output=True)
@@ -65,6 +74,9 @@ def main():
     ratios = [a / b for a, b in zip(times["python, out="], times["cli"])]
     print(f"(python, out=) / cli: median {statistics.median(ratios):.4f} "
           f"(per repeat {', '.join(f'{x:.4f}' for x in ratios)})")
+    for name, v in within.items():
+        print(f"{name}: whole call / library call inside it: median {statistics.median(v):.4f}, "
+              f"max {max(v):.4f} (per repeat {', '.join(f'{x:.4f}' for x in v)})")
 
 
 if __name__ == "__main__":

@@ -205,6 +205,15 @@ def _count(name: str, value: Any, flag: Optional[str] = None) -> Optional[int]:
     return int(value)
 
 
+def _required_count(name: str, value: Any, flag: Optional[str] = None) -> int:
+    """A count argument that must be given: as :func:`_count`, and ``None`` is refused."""
+    count = _count(name, value, flag)
+    if count is None:
+        what = f"{name} ({flag})" if flag else name
+        raise ValueError(f"invalid {what}: None; allowed an integer >= 0")
+    return count
+
+
 def _out(values: np.ndarray, shape: Tuple[int, ...]) -> Union[float, np.ndarray]:
     values = values.reshape(shape)
     return float(values) if values.ndim == 0 else values
@@ -330,10 +339,15 @@ def solve_contact(geometry: Optional[Dict[str, Any]] = None, *, angle_rad: float
     and ``y_m`` (ny,) (m, from the wheel centre's projection), so that
     ``plt.pcolormesh(r["x_m"], r["y_m"], r["pressure_pa"])`` shows the patch.
     """
-    cell = None
-    if cell_size_m is not None:
-        cell = ((float(cell_size_m),) * 2 if np.ndim(cell_size_m) == 0
-                else tuple(float(c) for c in cell_size_m))  # type: ignore[union-attr]
+    cell: Optional[Tuple[float, float]] = None
+    if isinstance(cell_size_m, tuple):
+        dx, dy = cell_size_m
+        cell = (float(dx), float(dy))
+    elif cell_size_m is not None and np.ndim(cell_size_m) == 0:
+        cell = (float(cell_size_m), float(cell_size_m))
+    elif cell_size_m is not None:
+        dx, dy = (float(c) for c in np.asarray(cell_size_m, dtype=np.float64).ravel())
+        cell = (dx, dy)
     return _native.solve_contact(float(angle_rad), float(load_n), geometry, solver, cell,
                                  _count("cells_across", cells_across))
 
@@ -432,13 +446,13 @@ def _word(key: str, value: Any) -> str:
     if isinstance(value, ContactTable):
         if value.path is None:
             raise ValueError(f"invalid {key}: the table has no file; pass its path")
-        return value.path
+        return str(value.path)
     if isinstance(value, (float, np.floating)):
         return repr(float(value))
     if isinstance(value, (int, np.integer)) and not isinstance(value, bool):
         return str(int(value))
     if isinstance(value, os.PathLike):
-        return os.fspath(value)
+        return os.fsdecode(value)
     return str(value)
 
 
@@ -483,8 +497,8 @@ class SimulationResult:
         self.force_n: np.ndarray = per_wheel("force_n")
         self.wheel_z_m: np.ndarray = per_wheel("wheel_z_m")
         self.rail_z_m: np.ndarray = per_wheel("rail_z_m")
-        seats = [(i, _SEAT.match(c)) for i, c in enumerate(self.columns)]
-        seats = [(i, m) for i, m in seats if m]
+        seats = [(i, m) for i, m in ((i, _SEAT.match(c)) for i, c in enumerate(self.columns))
+                 if m is not None]
         self.rail_seats: List[Tuple[int, int]] = [(int(m[1]), int(m[2])) for _, m in seats]
         self.rail_seat_force_n: np.ndarray = np.ascontiguousarray(
             history[:, [i for i, _ in seats]].T)
@@ -492,7 +506,7 @@ class SimulationResult:
     @property
     def wheels(self) -> int:
         """Number of wheels."""
-        return self.x_m.shape[0]
+        return int(self.x_m.shape[0])
 
     def column(self, name: str) -> np.ndarray:
         """A column of ``history.csv`` by name, e.g. ``"force_n_1"``."""
@@ -556,7 +570,7 @@ class Receptance(NamedTuple):
     @property
     def abs_m_per_n(self) -> np.ndarray:
         """|H| (m/N)."""
-        return np.abs(self.h_m_per_n)
+        return np.asarray(np.abs(self.h_m_per_n))
 
     @property
     def phase_rad(self) -> np.ndarray:
@@ -584,8 +598,9 @@ def frf(scenario: Union[None, PathLike, Dict[str, Any]] = None, *,
     modes = None if rail_modes is None else _word("rail_modes", rail_modes)
     freqs, h = _native.frf(_scenario_arg(scenario), None if x_m is None else float(x_m), f,
                            float(fmin_hz), float(fmax_hz), float(df_hz), method, modes,
-                           _count("elements_per_bay", elements_per_bay, "--elements-per-bay"),
-                           _count("rail", rail))
+                           _required_count("elements_per_bay", elements_per_bay,
+                                           "--elements-per-bay"),
+                           _required_count("rail", rail))
     if f_hz is not None:
         shape = np.shape(f_hz)
         freqs, h = freqs.reshape(shape), h.reshape(shape)

@@ -2,10 +2,32 @@
 package. Use the package's functions; these are its building blocks. SI units throughout
 (m, N, Pa, s, rad); arrays are float64 unless noted."""
 
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple, final
 
 import numpy as np
 import numpy.typing as npt
+
+__all__ = [
+    "TableError",
+    "SimulationError",
+    "__version__",
+    "Table",
+    "Law",
+    "read_table",
+    "hertz",
+    "solve_contact",
+    "default_sweep_config",
+    "sweep_config_toml",
+    "sweep",
+    "default_scenario",
+    "scenario_toml",
+    "resolve_scenario",
+    "simulate",
+    "_library_run_seconds",
+    "_last_library_seconds",
+    "frf",
+    "_panic_in_library_code",
+]
 
 __version__: str
 
@@ -15,6 +37,7 @@ class TableError(ValueError):
 class SimulationError(RuntimeError):
     """The time integration failed (diverged)."""
 
+@final
 class Table:
     """A contact table in memory."""
     def arrays(self) -> Dict[str, np.ndarray]:
@@ -26,6 +49,7 @@ class Table:
     def shape(self) -> Tuple[int, int]:
         """(angles, loads)."""
 
+@final
 class Law:
     """``tables::ContactLaw`` over equally long 1-D float64 arrays."""
     def force(
@@ -80,6 +104,9 @@ def simulate(
     """(history columns, history (samples x columns), summary)."""
 def _library_run_seconds(scenario: Any, flags: List[str]) -> float:
     """Wall seconds of the library call ``sim_core::simulate::run_in_memory`` alone."""
+def _last_library_seconds() -> float:
+    """Wall seconds of the library call inside the last ``simulate`` (the rest of that call
+    is the binding's overhead)."""
 def _panic_in_library_code(message: str) -> None:
     """For the tests: a panic in library code; raises ``RuntimeError``."""
 def frf(
@@ -91,7 +118,7 @@ def frf(
     df_hz: float = 1.0,
     method: str = "modal",
     rail_modes: Optional[str] = None,
-    elements_per_bay: int = 16,
+    elements_per_bay: int = ...,
     rail: int = 0,
 ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.complex128]]:
     """(f (Hz), H (m/N))."""

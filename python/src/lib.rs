@@ -46,6 +46,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulation::resolve_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(simulation::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(simulation::library_run_seconds, m)?)?;
+    m.add_function(wrap_pyfunction!(simulation::last_library_seconds, m)?)?;
     m.add_function(wrap_pyfunction!(receptance::frf, m)?)?;
     m.add_function(wrap_pyfunction!(panic_in_library_code, m)?)?;
     Ok(())

@@ -4,6 +4,7 @@
 //! into an output directory ([`sim_core::simulate::run`]), exactly as the CLI runs it.
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 use numpy::{PyArray1, PyArrayMethods};
@@ -75,15 +76,20 @@ pub fn simulate<'py>(
 ) -> PyResult<(Vec<String>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     let s = scenario_with(scenario, flags)?;
     let flag = &sim_core::simulate::INTERRUPTED;
-    let ran = detached(py, flag, || match &out {
-        Some(dir) => run(
-            &s,
-            &RunOptions {
-                out: dir.clone(),
-                progress,
-            },
-        ),
-        None => run_in_memory(&s, progress),
+    let ran = detached(py, flag, || {
+        let start = Instant::now();
+        let r = match &out {
+            Some(dir) => run(
+                &s,
+                &RunOptions {
+                    out: dir.clone(),
+                    progress,
+                },
+            ),
+            None => run_in_memory(&s, progress),
+        };
+        LAST_LIBRARY_SECONDS.store(start.elapsed().as_secs_f64().to_bits(), Ordering::Relaxed);
+        r
     })?;
     let result: RunResult = match (ran.value, ran.interrupted) {
         (Ok(result), None) => result,
@@ -112,6 +118,19 @@ pub fn simulate<'py>(
         .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
     let summary = to_python(py, &summary)?;
     Ok((columns, data, summary))
+}
+
+/// Seconds the library call of the last [`simulate`] took (`f64` bits).
+static LAST_LIBRARY_SECONDS: AtomicU64 = AtomicU64::new(0);
+
+/// Seconds the library call (`run_in_memory` or `run`) of the last `simulate` took, timed
+/// inside that call: the rest of the call's time is the binding's overhead (scenario and
+/// flags converted, worker thread, history and summary converted to numpy and dicts), which
+/// the overhead benchmark measures this way within one call, free of the machine's load.
+#[pyfunction]
+#[pyo3(name = "_last_library_seconds")]
+pub fn last_library_seconds() -> f64 {
+    f64::from_bits(LAST_LIBRARY_SECONDS.load(Ordering::Relaxed))
 }
 
 /// Seconds the library call alone takes for this run (no conversion, no Python): what the

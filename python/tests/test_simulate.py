@@ -2,6 +2,7 @@
 
 import csv
 import json
+import time
 
 import numpy as np
 import pytest
@@ -33,8 +34,13 @@ def test_a_simulation_from_python_equals_the_cli_bit_for_bit(tmp_path, run_tool)
     cli = tmp_path / "cli"
     run_tool("railmodal", "simulate", "--out", cli, "--quiet", "--start-m", "15.5",
              "--duration-s", "0.05")
+    t = time.perf_counter()
     r = railmodal.simulate(**SHORT)
+    call_s = time.perf_counter() - t
     assert_same_run(r, cli)
+    # The library call timed inside the call (what the overhead benchmark subtracts) is part
+    # of it.
+    assert 0.0 < railmodal._native._last_library_seconds() <= call_s
     assert r.summary["status"] == "finished"
     assert r.force_n.shape == (2, r.t_s.size) and r.t_s.size == 1001
     assert r.rail_seats == [(26, 1), (26, 2)]
