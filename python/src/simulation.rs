@@ -89,13 +89,20 @@ pub fn simulate<'py>(
             None => run_in_memory(&s, progress),
         };
         LAST_LIBRARY_SECONDS.store(start.elapsed().as_secs_f64().to_bits(), Ordering::Relaxed);
-        r
+        // The history as one row-major block, still without the GIL.
+        r.map(|mut result| {
+            let flat: Vec<f64> = std::mem::take(&mut result.history.rows)
+                .into_iter()
+                .flatten()
+                .collect();
+            (result, flat)
+        })
     })?;
-    let result: RunResult = match (ran.value, ran.interrupted) {
-        (Ok(result), None) => result,
+    let (result, flat): (RunResult, Vec<f64>) = match (ran.value, ran.interrupted) {
+        (Ok(done), None) => done,
         (Err(e), None) => return Err(errors::sim(e)),
         (Err(_), Some(interrupt)) => return Err(interrupt),
-        (Ok(result), Some(_)) => {
+        (Ok((result, _)), Some(_)) => {
             let at = result.summary.simulated_s;
             let kept = match &out {
                 Some(dir) => format!("history.csv and summary.json in {} hold it", dir.display()),
@@ -107,8 +114,8 @@ pub fn simulate<'py>(
         }
     };
     let columns = result.history.columns.clone();
-    let (rows, cols) = (result.history.rows.len(), columns.len());
-    let flat: Vec<f64> = result.history.rows.into_iter().flatten().collect();
+    let cols = columns.len();
+    let rows = if cols == 0 { 0 } else { flat.len() / cols };
     let data = PyArray1::from_vec(py, flat)
         .reshape([rows, cols])?
         .into_any();
