@@ -76,6 +76,7 @@
 use std::collections::HashMap;
 use std::ops::ControlFlow;
 
+use faer::linalg::solvers::Solve;
 use nalgebra::{DMatrix, DVector};
 
 use crate::contact::{wheel_angle_and_drop, WheelRailContact, ROUND_WHEEL_ANGLE};
@@ -236,9 +237,12 @@ pub struct Exponential {
     veh_b: DMatrix<f64>,
     wheel_map: DMatrix<f64>,
     cache: HashMap<i32, StepTables>,
-    weights: Vec<f64>,
+    /// The modal forces of the rails, sleepers and wheels at every node (the error
+    /// estimate's buffers, kept between steps).
+    node_forces: [Vec<Vec<f64>>; 3],
+    /// `atol` × [`OdeSystem::atol_weights`]: the absolute tolerance per state.
+    atol_weights: Vec<f64>,
     rtol: f64,
-    atol: f64,
     gs_tol: f64,
     /// Time and state at the start of the next step.
     t: f64,
@@ -372,6 +376,7 @@ impl Exponential {
         let (veh_a, veh_b) = vehicle_first_order(model);
         let mut weights = vec![0.0; model.dim()];
         model.atol_weights(&mut weights);
+        let atol_weights = weights.iter().map(|w| ex.atol * w).collect();
         let mut me = Exponential {
             trapezoid: Nodes::lobatto(2),
             s,
@@ -388,9 +393,9 @@ impl Exponential {
             veh_b,
             wheel_map: model.vehicle.wheel_map(),
             cache: HashMap::new(),
-            weights,
+            atol_weights,
+            node_forces: Default::default(),
             rtol: ex.rtol,
-            atol: ex.atol,
             gs_tol: settings.exponential.rtol,
             t: t0,
             y: y0.to_vec(),
@@ -522,16 +527,30 @@ impl Exponential {
     /// The geometry of wheel `w` centred at `x` with its contact at `xc`: α, η, the rail
     /// irregularity, φ(x_c) and the residual terms.
     fn contact_at(&self, model: &Model, w: usize, x: f64, xc: f64) -> ContactNode {
+        let mut c = ContactNode::default();
+        self.place_contact(model, w, x, xc, &mut c);
+        c
+    }
+
+    /// [`Exponential::contact_at`] into `c`, reusing its buffers.
+    fn place_contact(&self, model: &Model, w: usize, x: f64, xc: f64, c: &mut ContactNode) {
         let (alpha, eta) = wheel_angle_and_drop(&model.contact, &model.irregularities, w, x);
-        let mut c = ContactNode {
+        let (phi, g, r1) = (
+            std::mem::take(&mut c.phi),
+            std::mem::take(&mut c.g),
+            std::mem::take(&mut c.r1),
+        );
+        *c = ContactNode {
             x,
             alpha,
             eta,
-            phi: vec![0.0; self.nr],
+            phi,
+            g,
+            r1,
             ..Default::default()
         };
-        self.set_contact_point(model, w, xc, &mut c);
-        c
+        c.phi.resize(self.nr, 0.0);
+        self.set_contact_point(model, w, xc, c);
     }
 
     /// Move `c`'s contact point to `xc` (clamped to the rail).
@@ -544,8 +563,8 @@ impl Exponential {
         if let Some(res) = &model.rail_residual {
             c.g.resize(self.n_s, 0.0);
             c.r1.resize(self.n_s, 0.0);
-            let zeros = vec![0.0; self.n_s];
-            let (_, c_eff) = res.contact_terms(xc, &zeros, &mut c.g, &mut c.r1);
+            // No pad forces: only g, r₁ and c_eff are wanted here.
+            let (_, c_eff) = res.contact_terms(xc, &[], &mut c.g, &mut c.r1);
             c.c_eff = c_eff;
         }
     }
@@ -619,8 +638,20 @@ impl Exponential {
                     view += block;
                 }
             }
-            let inv = p.lu().try_inverse().expect("the pad system is regular");
-            inv.transpose().as_slice().to_vec()
+            // faer's blocked LU (nalgebra's unblocked inverse was a quarter of the tables'
+            // cost). Row-major out: entry (r, c) at r · size + c.
+            let size = s * n_s;
+            let pf = faer::Mat::<f64>::from_fn(size, size, |r, c| p[(r, c)]);
+            let inv = pf
+                .partial_piv_lu()
+                .solve(faer::Mat::<f64>::identity(size, size));
+            let mut rows = vec![0.0; size * size];
+            for r in 0..size {
+                for c in 0..size {
+                    rows[r * size + c] = inv[(r, c)];
+                }
+            }
+            rows
         });
         // Error weights: the end state with the forces linear through nodes 0 and s.
         let lin_vehicle = PolynomialResponse::new(&self.veh_a, &self.veh_b, &self.trapezoid, h);
@@ -805,7 +836,8 @@ impl Exponential {
                     }
                     _ => x,
                 };
-                let mut c = self.contact_at(model, w, x, xc);
+                let mut c = std::mem::take(&mut self.contact[w][j]);
+                self.place_contact(model, w, x, xc, &mut c);
                 c.force = f;
                 self.contact[w][j] = c;
             }
@@ -880,8 +912,12 @@ impl Exponential {
             return self.contact[w][0].force;
         }
         let theta = (t - self.last.t0) / self.last.h;
-        let values: Vec<f64> = self.last.wheel[w].iter().map(|v| v[0]).collect();
-        self.nodes.interpolate(theta, &values).max(0.0)
+        let mut values = [0.0; 8];
+        let nodes = &self.last.wheel[w];
+        values.iter_mut().zip(nodes).for_each(|(v, n)| *v = n[0]);
+        self.nodes
+            .interpolate(theta, &values[..nodes.len()])
+            .max(0.0)
     }
 
     /// q̂, p̂, q̂̇ of both rails at the inner nodes (everything but the inner nodes' pad
@@ -900,22 +936,34 @@ impl Exponential {
                 );
                 let qb = &mut self.qb[j][r * nr..(r + 1) * nr];
                 let pb = &mut self.pb[j][r * nr..(r + 1) * nr];
+                let (tr0, tr1, tr2, tr3) = (&tr[0][..nr], &tr[1][..nr], &tr[2][..nr], &tr[3][..nr]);
+                let (wq0, wp0, t0, c0) = (&wq0[..nr], &wp0[..nr], &t0[..nr], &c0[..nr]);
                 for m in 0..nr {
                     let g0 = t0[m] - c0[m];
-                    qb[m] = tr[0][m] * q[m] + tr[1][m] * p[m] + wq0[m] * g0;
-                    pb[m] = tr[2][m] * q[m] + tr[3][m] * p[m] + wp0[m] * g0;
+                    qb[m] = tr0[m] * q[m] + tr1[m] * p[m] + wq0[m] * g0;
+                    pb[m] = tr2[m] * q[m] + tr3[m] * p[m] + wp0[m] * g0;
                 }
                 for i in 1..=s {
                     let [wq, wp] = &tb.rail.weights[j][i];
                     let c = &self.cuse[i][r * nr..(r + 1) * nr];
-                    for m in 0..nr {
-                        qb[m] -= wq[m] * c[m];
-                        pb[m] -= wp[m] * c[m];
+                    for (((q, p), c), (wq, wp)) in qb
+                        .iter_mut()
+                        .zip(pb.iter_mut())
+                        .zip(c)
+                        .zip(wq.iter().zip(wp))
+                    {
+                        *q -= wq * c;
+                        *p -= wp * c;
                     }
                 }
                 let qdb = &mut self.qdb[j][r * nr..(r + 1) * nr];
-                for m in 0..nr {
-                    qdb[m] = pb[m] - model.rail_c[m] * qb[m];
+                for (((qd, q), p), c) in qdb
+                    .iter_mut()
+                    .zip(qb.iter())
+                    .zip(pb.iter())
+                    .zip(&model.rail_c)
+                {
+                    *qd = p - c * q;
                 }
             }
             let (q0, q1) = self.qb[j].split_at(nr);
@@ -1088,14 +1136,17 @@ impl Exponential {
             q.copy_from_slice(&self.qb[j]);
             for i in 1..=s {
                 let wq = &tb.rail.weights[j][i][0];
-                for r in 0..2 {
-                    for m in 0..nr {
-                        q[r * nr + m] +=
-                            wq[m] * (self.tr[i][r * nr + m] + self.cuse[i][r * nr + m]);
+                let inputs = self.tr[i]
+                    .chunks_exact(nr)
+                    .zip(self.cuse[i].chunks_exact(nr));
+                for (q, (tr, cu)) in q.chunks_exact_mut(nr).zip(inputs) {
+                    for (((q, w), t), c) in q.iter_mut().zip(wq).zip(tr).zip(cu) {
+                        *q += w * (t + c);
                     }
                 }
             }
         }
+        let mut wphi = vec![0.0; nr];
         let mut forces: Vec<f64> = used.clone();
         let mut explicit_v: Vec<f64> = Vec::new();
         for _offset_pass in 0..8 {
@@ -1109,12 +1160,7 @@ impl Exponential {
                 let (w, j) = (k / s, k % s);
                 let r = model.wheel_rail[w];
                 let c = &self.contact[w][j + 1];
-                let vm: f64 = c
-                    .phi
-                    .iter()
-                    .zip(&qnc[j][r * nr..(r + 1) * nr])
-                    .map(|(p, q)| p * q)
-                    .sum();
+                let vm = kernels::dot(&c.phi, &qnc[j][r * nr..(r + 1) * nr]);
                 let explicit = if self.ks.is_some() {
                     let chi = &self.chi[j][r * self.n_s..(r + 1) * self.n_s];
                     c.r1.iter().zip(chi).map(|(a, b)| a * b).sum()
@@ -1134,7 +1180,10 @@ impl Exponential {
                     if model.wheel_rail[w2] == r {
                         let wq = &tb.rail.weights[j][i + 1][0];
                         let c2 = &self.contact[w2][i + 1];
-                        dv += (0..nr).map(|m| c.phi[m] * wq[m] * c2.phi[m]).sum::<f64>();
+                        for ((v, w), p) in wphi.iter_mut().zip(wq).zip(&c2.phi) {
+                            *v = w * p;
+                        }
+                        dv += kernels::dot(&c.phi, &wphi);
                     }
                     let wv = &tb.vehicle.weights[j][i + 1];
                     dv += (0..self.nv)
@@ -1460,9 +1509,10 @@ impl Exponential {
             for w in 0..self.nw {
                 let r = model.wheel_rail[w];
                 let c = &self.contact[w][i + 1];
-                for m in 0..nr {
-                    d[r * nr + m] += c.phi[m] * c.force;
-                }
+                d[r * nr..(r + 1) * nr]
+                    .iter_mut()
+                    .zip(&c.phi)
+                    .for_each(|(d, p)| *d += p * c.force);
             }
         }
         dc
@@ -1517,10 +1567,14 @@ impl Exponential {
         for j in 0..s {
             for (i, d) in dc.iter().enumerate() {
                 let [wq, wp] = &tb.rail.weights[j][i + 1];
-                for k in 0..2 * nr {
-                    let m = k % nr;
-                    self.qb[j][k] -= wq[m] * d[k];
-                    self.pb[j][k] -= wp[m] * d[k];
+                let rails = self.qb[j]
+                    .chunks_exact_mut(nr)
+                    .zip(self.pb[j].chunks_exact_mut(nr));
+                for ((qb, pb), d) in rails.zip(d.chunks_exact(nr)) {
+                    for ((((q, p), d), wq), wp) in qb.iter_mut().zip(pb).zip(d).zip(wq).zip(wp) {
+                        *q -= wq * d;
+                        *p -= wp * d;
+                    }
                 }
             }
         }
@@ -1571,16 +1625,19 @@ impl Exponential {
         let j = s - 1;
         for r in 0..2 {
             let o = model.rail_offset(r);
-            for m in 0..nr {
-                let mut q = self.qb[j][r * nr + m];
-                let mut p = self.pb[j][r * nr + m];
-                for i in 1..=s {
-                    let [wq, wp] = &tb.rail.weights[j][i];
-                    q += wq[m] * self.tr[i][r * nr + m];
-                    p += wp[m] * self.tr[i][r * nr + m];
+            let rail = r * nr..(r + 1) * nr;
+            let (yq, yp) = self.y_new[o..o + 2 * nr].split_at_mut(nr);
+            yq.copy_from_slice(&self.qb[j][rail.clone()]);
+            yp.copy_from_slice(&self.pb[j][rail.clone()]);
+            for i in 1..=s {
+                let [wq, wp] = &tb.rail.weights[j][i];
+                let tr = &self.tr[i][rail.clone()];
+                for ((((q, p), wq), wp), f) in
+                    yq.iter_mut().zip(yp.iter_mut()).zip(wq).zip(wp).zip(tr)
+                {
+                    *q += wq * f;
+                    *p += wp * f;
                 }
-                self.y_new[o + m] = q;
-                self.y_new[o + nr + m] = p;
             }
         }
         let (psi0, psi1) = self.psi.split_at(ns);
@@ -1627,9 +1684,10 @@ impl Exponential {
         for w in 0..self.nw {
             let r = model.wheel_rail[w];
             let c = &self.contact[w][i];
-            for m in 0..nr {
-                rail[r * nr + m] -= c.phi[m] * c.force;
-            }
+            rail[r * nr..(r + 1) * nr]
+                .iter_mut()
+                .zip(&c.phi)
+                .for_each(|(f, p)| *f -= p * c.force);
             wheel[w] = c.force;
         }
         let (psi0, psi1) = self.psi.split_at(ns);
@@ -1648,9 +1706,16 @@ impl Exponential {
     fn error_estimate(&mut self, model: &Model, tb: &StepTables, h: f64) {
         let (s, nr, ns, n_s, nv, nw) = (self.s, self.nr, self.ns, self.n_s, self.nv, self.nw);
         self.err.fill(0.0);
-        let mut rail = vec![vec![0.0; 2 * nr]; s + 1];
-        let mut sleeper = vec![vec![0.0; n_s * ns]; s + 1];
-        let mut wheel = vec![vec![0.0; nw]; s + 1];
+        // The node forces' buffers, kept between steps.
+        let [mut rail, mut sleeper, mut wheel] = std::mem::take(&mut self.node_forces);
+        for (v, len) in [
+            (&mut rail, 2 * nr),
+            (&mut sleeper, n_s * ns),
+            (&mut wheel, nw),
+        ] {
+            v.resize_with(s + 1, Vec::new);
+            v.iter_mut().for_each(|x| x.resize(len, 0.0));
+        }
         for i in 0..=s {
             let (r, sl, w) = (&mut rail[i], &mut sleeper[i], &mut wheel[i]);
             self.node_modal_forces(model, i, r, sl, w);
@@ -1661,37 +1726,47 @@ impl Exponential {
             let mut l = vec![0.0; s + 1];
             self.nodes.lagrange(theta, &mut l);
             let denom: f64 = self.nodes.c().iter().map(|c| theta - c).product();
-            let kappa = |hist: f64, node: &dyn Fn(usize) -> f64| -> f64 {
-                let p: f64 = (0..=s).map(|i| l[i] * node(i)).sum();
-                (hist - p) / denom
+            // κ = (history − the node polynomial there) / Π(θ − c_i), per modal force.
+            let kappa = |hist: &[f64], node: &[Vec<f64>], out: &mut [f64]| {
+                out.copy_from_slice(hist);
+                for (li, f) in l.iter().zip(node) {
+                    out.iter_mut().zip(f).for_each(|(o, f)| *o -= li * f);
+                }
+                out.iter_mut().for_each(|o| *o /= denom);
             };
+            let mut k_rail = vec![0.0; 2 * nr];
+            kappa(&self.last.rail_force, &rail, &mut k_rail);
             let [zq, zp] = &tb.rail.node_polynomial;
             for r in 0..2 {
                 let o = model.rail_offset(r);
+                let k = &k_rail[r * nr..(r + 1) * nr];
+                let (eq, ep) = self.err[o..o + 2 * nr].split_at_mut(nr);
                 for m in 0..nr {
-                    let k = kappa(self.last.rail_force[r * nr + m], &|i| rail[i][r * nr + m]);
-                    self.err[o + m] = k * zq[m];
-                    self.err[o + nr + m] = k * zp[m];
+                    eq[m] = k[m] * zq[m];
+                    ep[m] = k[m] * zp[m];
                 }
             }
+            let mut k_sleeper = vec![0.0; n_s * ns];
+            kappa(&self.last.sleeper_force, &sleeper, &mut k_sleeper);
             let [zq, zp] = &tb.sleeper.node_polynomial;
             for sl in 0..n_s {
                 let o = model.sleeper_offset(sl);
                 for n in 0..ns {
-                    let k = kappa(self.last.sleeper_force[sl * ns + n], &|i| {
-                        sleeper[i][sl * ns + n]
-                    });
+                    let k = k_sleeper[sl * ns + n];
                     self.err[o + n] = k * zq[n];
                     self.err[o + ns + n] = k * zp[n];
                 }
             }
+            let mut k_wheel = vec![0.0; nw];
+            kappa(&self.last.wheel_force, &wheel, &mut k_wheel);
             let z = &tb.vehicle_node_polynomial;
             for w in 0..nw {
-                let k = kappa(self.last.wheel_force[w], &|i| wheel[i][w]);
+                let k = k_wheel[w];
                 for d in 0..2 * nv {
                     self.err[vo + d] += k * z[(d, w)];
                 }
             }
+            self.node_forces = [rail, sleeper, wheel];
             return;
         }
         for i in 0..=s {
@@ -1722,18 +1797,21 @@ impl Exponential {
                 self.err[vo + k] += e;
             }
         }
+        self.node_forces = [rail, sleeper, wheel];
     }
 
     /// The weighted RMS norm of the error estimate (module docs).
     fn error_norm(&mut self, model: &Model, tb: &StepTables, h: f64) -> f64 {
         self.error_estimate(model, tb, h);
-        let mut sum = 0.0;
-        for k in 0..self.err.len() {
-            let sc =
-                self.atol * self.weights[k] + self.rtol * self.y[k].abs().max(self.y_new[k].abs());
-            let e = self.err[k] / sc;
-            sum += e * e;
-        }
+        let sum = kernels::error_sum(
+            1.0,
+            [1.0],
+            [&self.err],
+            &self.y,
+            &self.y_new,
+            &self.atol_weights,
+            self.rtol,
+        );
         let mut norm = (sum / self.err.len() as f64).sqrt();
         // The contact forces between the nodes (what the output samples show): their own
         // interpolation error against atol of compression × the contact stiffness + rtol |F|.
@@ -1769,19 +1847,23 @@ impl Exponential {
         if let Some(tb) = tb {
             self.dense_output(model, tb, h);
         }
-        self.last.wheel = (0..self.nw)
-            .map(|w| {
-                self.contact[w]
+        self.last.wheel.resize_with(self.nw, Vec::new);
+        for (last, nodes) in self.last.wheel.iter_mut().zip(&self.contact) {
+            last.clear();
+            last.extend(
+                nodes
                     .iter()
-                    .map(|c| [c.force, c.rail_z, c.wheel_z, c.compression, c.xc])
-                    .collect()
-            })
-            .collect();
-        self.last.pads = self.pads.clone();
+                    .map(|c| [c.force, c.rail_z, c.wheel_z, c.compression, c.xc]),
+            );
+        }
+        self.last.pads.clone_from(&self.pads);
         let (nr, ns, n_s, nw) = (self.nr, self.ns, self.n_s, self.nw);
-        let mut rail = vec![0.0; 2 * nr];
-        let mut sleeper = vec![0.0; n_s * ns];
-        let mut wheel = vec![0.0; nw];
+        let mut rail = std::mem::take(&mut self.last.rail_force);
+        let mut sleeper = std::mem::take(&mut self.last.sleeper_force);
+        let mut wheel = std::mem::take(&mut self.last.wheel_force);
+        rail.resize(2 * nr, 0.0);
+        sleeper.resize(n_s * ns, 0.0);
+        wheel.resize(nw, 0.0);
         self.node_modal_forces(model, s - 1, &mut rail, &mut sleeper, &mut wheel);
         self.last.rail_force = rail;
         self.last.sleeper_force = sleeper;
@@ -1833,10 +1915,10 @@ impl Exponential {
             sub[w][count] = [cs.force, cs.rail_z, cs.wheel_z, cs.compression, cs.xc];
         }
         let mut phi = vec![0.0; nr];
+        let mut qs = vec![0.0; nr];
         let mut l = vec![0.0; s + 1];
         let mut gs = vec![0.0; self.n_s];
         let mut r1 = vec![0.0; self.n_s];
-        let zeros = vec![0.0; self.n_s];
         for k in 1..count {
             let theta = k as f64 / count as f64;
             self.nodes.lagrange(theta, &mut l);
@@ -1865,17 +1947,22 @@ impl Exponential {
                 };
                 model.rail_table.eval_all(xc, &mut phi);
                 let o = model.rail_offset(r);
-                let mut vm = 0.0;
-                for m in 0..nr {
-                    let mut q = e0[m] * self.y[o + m] + e1[m] * self.y[o + nr + m];
-                    for i in 0..=s {
-                        q += wk[i][m] * g[i][r * nr + m];
-                    }
-                    vm += phi[m] * q;
+                let (yq, yp) = self.y[o..o + 2 * nr].split_at(nr);
+                for (((q, e0), e1), (yq, yp)) in
+                    qs.iter_mut().zip(e0).zip(e1).zip(yq.iter().zip(yp))
+                {
+                    *q = e0 * yq + e1 * yp;
                 }
+                for (wki, gi) in wk.iter().zip(&g) {
+                    let gi = &gi[r * nr..(r + 1) * nr];
+                    for ((q, w), f) in qs.iter_mut().zip(wki).zip(gi) {
+                        *q += w * f;
+                    }
+                }
+                let vm = kernels::dot(&phi, &qs);
                 let explicit = interp(&|n| n.explicit);
                 let c_eff = match &model.rail_residual {
-                    Some(res) => res.contact_terms(xc, &zeros, &mut gs, &mut r1).1,
+                    Some(res) => res.contact_terms(xc, &[], &mut gs, &mut r1).1,
                     None => 0.0,
                 };
                 let wz: f64 = (0..nv).map(|d| self.wheel_map[(w, d)] * vs[d]).sum();

@@ -372,7 +372,7 @@ impl ResidualFlexibility {
     /// For a contact at x and the corrected pad forces `r0` of its rail: the tabulated g(x)
     /// into `g` and r₁(x) = k_p A⁻¹ g into `r1` (interpolated linearly in the grid values,
     /// which keeps r₁ = k_p A⁻¹ g exact), and returns (gᵀR⁰, c_eff(x)). The energy's c is
-    /// c_eff + gᵀr₁.
+    /// c_eff + gᵀr₁. An empty `r0` (no pad forces) gives gᵀR⁰ = 0.
     pub fn contact_terms(&self, x: f64, r0: &[f64], g: &mut [f64], r1: &mut [f64]) -> (f64, f64) {
         let (rows, w) = self.weights(x);
         let (ns, st) = (self.n_seats, self.stride());

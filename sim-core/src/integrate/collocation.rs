@@ -530,7 +530,64 @@ impl PolynomialResponse {
 
 /// [`expm`] for a small fixed-size matrix, without allocation (Taylor degree 16 after
 /// scaling to ‖M‖₁ ≤ 1/2: truncation below 0.5^17/17! ≈ 2e-20).
+///
+/// The matrix is balanced first, B = D⁻¹ M D with D diagonal in powers of two (exact in
+/// floating point), and e^M = D e^B D⁻¹. A modal oscillator's augmented matrix has entries
+/// h and ω²h side by side; balancing brings its norm from about ω²h down to about ωh, so
+/// the exponential needs about log₂ ω fewer squarings (22 → 7 for a 6 kHz mode over 1 ms),
+/// each of which also loses accuracy (Higham, *Functions of Matrices*, §10.7.4).
 pub fn expm_fixed<const N: usize>(m: &[[f64; N]; N]) -> [[f64; N]; N] {
+    let (b, d) = balance(m);
+    let mut e = expm_fixed_unbalanced(&b);
+    for (i, row) in e.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v *= d[i] / d[j];
+        }
+    }
+    e
+}
+
+/// (D⁻¹ M D, D): the Parlett–Reinsch balancing of LAPACK's `dgebal` without permutations
+/// (radix 2, so that D and the scaling are exact), which makes each off-diagonal row and
+/// column norm pair comparable.
+fn balance<const N: usize>(m: &[[f64; N]; N]) -> ([[f64; N]; N], [f64; N]) {
+    let mut a = *m;
+    let mut d = [1.0; N];
+    for _sweep in 0..64 {
+        let mut converged = true;
+        for i in 0..N {
+            let c: f64 = (0..N).filter(|&j| j != i).map(|j| a[j][i].abs()).sum();
+            let r: f64 = (0..N).filter(|&j| j != i).map(|j| a[i][j].abs()).sum();
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let (mut f, mut cc, total) = (1.0, c, c + r);
+            while cc < r / 2.0 {
+                f *= 2.0;
+                cc *= 4.0;
+            }
+            while cc >= r * 2.0 {
+                f /= 2.0;
+                cc /= 4.0;
+            }
+            if (cc + r) / f < 0.95 * total {
+                converged = false;
+                d[i] *= f;
+                for j in 0..N {
+                    a[i][j] /= f;
+                    a[j][i] *= f;
+                }
+            }
+        }
+        if converged {
+            break;
+        }
+    }
+    (a, d)
+}
+
+/// [`expm_fixed`] without the balancing.
+fn expm_fixed_unbalanced<const N: usize>(m: &[[f64; N]; N]) -> [[f64; N]; N] {
     let norm = (0..N)
         .map(|j| (0..N).map(|i| m[i][j].abs()).sum::<f64>())
         .fold(0.0, f64::max);
@@ -716,6 +773,55 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The balanced exponential of an undamped modal oscillator's augmented matrix (as
+    /// [`ModalPropagator`] builds it, entries h and ω²h side by side) matches the closed form
+    /// e^{At} = [[cos ωt, sin ωt / ω], [−ω sin ωt, cos ωt]] and the forced response to a unit
+    /// constant input, (1 − cos ωt)/ω², from a slow mode to 6 kHz over steps of 1 µs to 4 ms.
+    #[test]
+    fn balanced_expm_matches_the_oscillator_closed_form() {
+        let mut worst = 0.0f64;
+        for f_hz in [0.5, 50.0, 600.0, 6000.0] {
+            let w = 2.0 * std::f64::consts::PI * f_hz;
+            for h in [1e-6, 3e-5, 1e-3, 4e-3] {
+                let mut big = [[0.0; 3]; 3];
+                big[0][1] = h;
+                big[1][0] = -w * w * h;
+                big[1][2] = h;
+                let e = expm_fixed(&big);
+                let (c, s) = ((w * h).cos(), (w * h).sin());
+                let exact = [[c, s / w], [-w * s, c]];
+                for i in 0..2 {
+                    for j in 0..2 {
+                        // Relative to the entry's scale (1, 1/ω, ω).
+                        let scale = [[1.0, 1.0 / w], [w, 1.0]][i][j];
+                        worst = worst.max((e[i][j] - exact[i][j]).abs() / scale);
+                    }
+                }
+                // 1 − cos ωt without cancellation.
+                let forced = 2.0 * (0.5 * w * h).sin().powi(2) / (w * w);
+                worst = worst.max((e[0][2] - forced).abs() / (1.0 / (w * w)).min(h * h));
+            }
+        }
+        assert!(worst < 1e-11, "largest relative error {worst:e}");
+    }
+
+    /// Balancing changes nothing for a matrix that is already balanced, and is exact
+    /// (powers of two) otherwise: D⁻¹ M D has the same entries up to exact scalings.
+    #[test]
+    fn balancing_scales_by_powers_of_two() {
+        let m = [[0.0, 1e-3, 0.0], [-1.4e6, -2.0, 1e-3], [0.0, 0.0, 0.0]];
+        let (b, d) = balance(&m);
+        for i in 0..3 {
+            assert_eq!(d[i].log2().fract(), 0.0, "D is a power of two");
+            for j in 0..3 {
+                assert_eq!(b[i][j], m[i][j] * d[j] / d[i], "exact scaling");
+            }
+        }
+        let before = m[0][1].abs() + m[1][0].abs();
+        let after = b[0][1].abs() + b[1][0].abs();
+        assert!(after < 1e-2 * before, "{before} -> {after}");
     }
 
     /// The stack-allocated exponential equals the general one.
