@@ -76,7 +76,6 @@
 use std::collections::HashMap;
 use std::ops::ControlFlow;
 
-use faer::linalg::solvers::Solve;
 use nalgebra::{DMatrix, DVector};
 
 use crate::contact::{wheel_angle_and_drop, WheelRailContact, ROUND_WHEEL_ANGLE};
@@ -638,13 +637,8 @@ impl Exponential {
                     view += block;
                 }
             }
-            // faer's blocked LU (nalgebra's unblocked inverse was a quarter of the tables'
-            // cost). Row-major out: entry (r, c) at r · size + c.
             let size = s * n_s;
-            let pf = faer::Mat::<f64>::from_fn(size, size, |r, c| p[(r, c)]);
-            let inv = pf
-                .partial_piv_lu()
-                .solve(faer::Mat::<f64>::identity(size, size));
+            let inv = sequential_inverse(faer::Mat::<f64>::from_fn(size, size, |r, c| p[(r, c)]));
             let mut rows = vec![0.0; size * size];
             for r in 0..size {
                 for c in 0..size {
@@ -2038,6 +2032,31 @@ impl Exponential {
     }
 }
 
+/// A⁻¹ by faer's blocked LU with partial pivoting, on this thread only (the integration is
+/// single-threaded; nalgebra's unblocked inverse was a quarter of the step tables' cost).
+fn sequential_inverse(mut a: faer::Mat<f64>) -> faer::Mat<f64> {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::lu::partial_pivoting::{factor, solve};
+    let (n, par) = (a.nrows(), faer::Par::Seq);
+    let (mut perm, mut perm_inv) = (vec![0usize; n], vec![0usize; n]);
+    let mut buf = MemBuffer::new(
+        factor::lu_in_place_scratch::<usize, f64>(n, n, par, Default::default())
+            .or(solve::solve_in_place_scratch::<usize, f64>(n, n, par)),
+    );
+    let stack = MemStack::new(&mut buf);
+    let (_, row_perm) = factor::lu_in_place(
+        a.as_mut(),
+        &mut perm,
+        &mut perm_inv,
+        par,
+        stack,
+        Default::default(),
+    );
+    let mut x = faer::Mat::<f64>::identity(n, n);
+    solve::solve_in_place(a.as_ref(), a.as_ref(), row_perm, x.as_mut(), par, stack);
+    x
+}
+
 /// out = M v for the row-major square matrix M (SIMD row kernel).
 fn apply(m: &[f64], v: &[f64], out: &mut [f64], scratch: &mut [[f64; 1]]) {
     kernels::row_dots(m, v.len(), [v], scratch);
@@ -2232,4 +2251,37 @@ where
         stopped_early: false,
         stats: st,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The sequential LU inverse of a non-symmetric, row-pivoting matrix (a zero leading
+    /// entry) of the pad system's size: A A⁻¹ = I to 1e-13.
+    #[test]
+    fn sequential_inverse_inverts() {
+        let n = 102;
+        let a = faer::Mat::<f64>::from_fn(n, n, |r, c| {
+            if r == c {
+                if r == 0 {
+                    0.0
+                } else {
+                    2.0 + (r as f64).sin()
+                }
+            } else {
+                0.3 * ((3 * r + 7 * c) as f64).cos() / (1.0 + (r as f64 - c as f64).abs())
+            }
+        });
+        let x = sequential_inverse(a.clone());
+        let prod = &a * &x;
+        let mut worst = 0.0f64;
+        for r in 0..n {
+            for c in 0..n {
+                let want = if r == c { 1.0 } else { 0.0 };
+                worst = worst.max((prod[(r, c)] - want).abs());
+            }
+        }
+        assert!(worst < 1e-13, "|A A^-1 - I| = {worst:e}");
+    }
 }
