@@ -322,18 +322,29 @@ impl ModalPropagator {
         for k in 1..8 {
             factorial[k] = factorial[k - 1] * k as f64;
         }
+        let inner = &nodes.c()[1..];
         for m in 0..modes {
-            for (j, &cj) in nodes.c()[1..].iter().enumerate() {
-                // M(c) = c [[A h, b h e_0ᵀ], [0, N]] with A = [[−c, 1], [−ω², 0]], b = e_1.
-                let mut big = [[0.0; N]; N];
-                big[0][0] = -c[m] * h * cj;
-                big[0][1] = h * cj;
-                big[1][0] = -omega2[m] * h * cj;
-                big[1][2] = h * cj;
-                for k in 0..degree {
-                    big[2 + k][3 + k] = cj;
-                }
-                let e = expm_fixed(&big);
+            let mut previous: Option<[[f64; N]; N]> = None;
+            for (j, &cj) in inner.iter().enumerate() {
+                // M(c) = c [[A h, b h e_0ᵀ], [0, N]] with A = [[−c, 1], [−ω², 0]], b = e_1,
+                // linear in c: a node at twice the previous one (Lobatto 0, ½, 1) is the
+                // square of its exponential.
+                let doubled = j > 0 && (cj - 2.0 * inner[j - 1]).abs() <= 1e-15;
+                let e = match previous {
+                    Some(p) if doubled => mat_mul(&p, &p),
+                    _ => {
+                        let mut big = [[0.0; N]; N];
+                        big[0][0] = -c[m] * h * cj;
+                        big[0][1] = h * cj;
+                        big[1][0] = -omega2[m] * h * cj;
+                        big[1][2] = h * cj;
+                        for k in 0..degree {
+                            big[2 + k][3 + k] = cj;
+                        }
+                        expm_fixed(&big)
+                    }
+                };
+                previous = Some(e);
                 let tr: &mut [Vec<f64>; 4] = &mut transition[j];
                 tr[0][m] = e[0][0];
                 tr[1][m] = e[0][1];
@@ -676,10 +687,17 @@ mod tests {
     /// mode (ω = 0, c = 0), where the response is the input's integral in closed form.
     #[test]
     fn modal_weights_integrate_polynomial_inputs_exactly() {
-        let nodes = Nodes::lobatto(4);
+        // 3 nodes (whose node 1 is node ½ squared) and 4 (each node its own exponential).
+        for count in [3, 4] {
+            modal_weights_integrate_polynomial_inputs_exactly_on(Nodes::lobatto(count));
+        }
+    }
+
+    fn modal_weights_integrate_polynomial_inputs_exactly_on(nodes: Nodes) {
         let h = 3e-4;
+        let cubic = if nodes.degree() == 3 { 3.0 } else { 0.0 };
         let u =
-            |tau: f64| 1.0 - 2.0 * (tau / h) + 0.7 * (tau / h).powi(2) + 3.0 * (tau / h).powi(3);
+            |tau: f64| 1.0 - 2.0 * (tau / h) + 0.7 * (tau / h).powi(2) + cubic * (tau / h).powi(3);
         let values: Vec<f64> = nodes.c().iter().map(|&c| u(c * h)).collect();
         for &(c, w2) in &[
             (0.0, 0.0),
