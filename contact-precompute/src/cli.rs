@@ -624,7 +624,7 @@ fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), ContactError> {
                     out,
                     format!(
                         "wrote shard {shard} to {} ({} of {} angles x {} loads; {} cases solved, \
-                         {} resumed) in {:.1} s; once all {} shards are done: \
+                         {} resumed; {}) in {:.1} s; once all {} shards are done: \
                          contact-precompute merge PART... --out TABLE",
                         table.display(),
                         summary.angles,
@@ -632,6 +632,7 @@ fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), ContactError> {
                         plan.loads_n.len(),
                         summary.solved,
                         summary.resumed,
+                        summary.solves,
                         started.elapsed().as_secs_f64(),
                         shard.count()
                     ),
@@ -641,12 +642,13 @@ fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), ContactError> {
             w(
                 out,
                 format!(
-                    "wrote {} ({} angles x {} loads; {} cases solved, {} resumed) in {:.1} s",
+                    "wrote {} ({} angles x {} loads; {} cases solved, {} resumed; {}) in {:.1} s",
                     table.display(),
                     plan.angles_rad.len(),
                     plan.loads_n.len(),
                     summary.solved,
                     summary.resumed,
+                    summary.solves,
                     started.elapsed().as_secs_f64()
                 ),
             )

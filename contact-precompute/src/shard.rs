@@ -35,7 +35,7 @@ use crate::error::ContactError;
 use crate::lock::OutputLock;
 use crate::sweep::{
     assemble_table, check_output_path, check_records, checkpoint_path, give_up, solve_cases,
-    CaseRecord, CheckpointHeader, SweepOptions, SweepPlan, SOFTWARE_VERSION,
+    CaseRecord, CheckpointHeader, SolveCount, SweepOptions, SweepPlan, SOFTWARE_VERSION,
 };
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -145,6 +145,8 @@ pub struct ShardSummary {
     pub solved: usize,
     /// Cases taken from the checkpoint, or from a finished part file (`--resume`).
     pub resumed: usize,
+    /// Solves of the cases solved in this run.
+    pub solves: SolveCount,
 }
 
 /// Solve the cases of `shard` and write them to the part file `options.out`.
@@ -179,6 +181,7 @@ pub fn run_shard_sweep(
             cases,
             solved: 0,
             resumed: cases,
+            solves: SolveCount::default(),
         });
     }
     let done = solve_cases(plan, options, Some(shard)).map_err(|e| give_up(e, &options.out))?;
@@ -201,6 +204,7 @@ pub fn run_shard_sweep(
         cases: records.len(),
         solved: done.solved,
         resumed: done.resumed,
+        solves: done.solves,
     })
 }
 

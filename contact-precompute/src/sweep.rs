@@ -264,6 +264,40 @@ pub struct SweepSummary {
     pub solved: usize,
     /// Cases taken from the checkpoint.
     pub resumed: usize,
+    /// Solves of the cases solved in this run (locating, enlargements, re-meshes, final).
+    pub solves: SolveCount,
+}
+
+/// How many solves the cases of a run took: each case is one final solve, plus one per
+/// enlargement of its box or re-mesh (and the locating solve of a case without a prior).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SolveCount {
+    /// Cases counted.
+    pub cases: usize,
+    /// Solves in all.
+    pub total: usize,
+    /// Most solves of one case.
+    pub max: u32,
+}
+
+impl SolveCount {
+    /// Count one case that took `solves` solves.
+    pub fn add(&mut self, solves: u32) {
+        self.cases += 1;
+        self.total += solves as usize;
+        self.max = self.max.max(solves);
+    }
+
+    /// Mean solves per case (0 with no case).
+    pub fn mean(&self) -> f64 {
+        self.total as f64 / self.cases.max(1) as f64
+    }
+}
+
+impl std::fmt::Display for SolveCount {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:.2} solves a case, at most {}", self.mean(), self.max)
+    }
 }
 
 /// The header record of a checkpoint, and of a shard part file.
@@ -333,6 +367,7 @@ pub fn run_sweep(plan: &SweepPlan, options: &SweepOptions) -> Result<SweepSummar
         table,
         solved: done.solved,
         resumed: done.resumed,
+        solves: done.solves,
     })
 }
 
@@ -348,6 +383,8 @@ pub(crate) struct SolvedCases {
     pub(crate) solved: usize,
     /// Cases taken from the checkpoint.
     pub(crate) resumed: usize,
+    /// Solves of the cases solved in this run.
+    pub(crate) solves: SolveCount,
 }
 
 /// Solve the cases of `shard` (all cases if `None`) that the checkpoint `OUT.partial` does
@@ -384,6 +421,7 @@ pub(crate) fn solve_cases(
     };
     let progress = progress_bar(todo as u64, resumed as u64, &label, options.progress);
     let log_mutex = Mutex::new((&mut log, Instant::now()));
+    let solve_count = Mutex::new(SolveCount::default());
     let started = AtomicUsize::new(0);
     let finished = AtomicUsize::new(0);
     let interrupted = || {
@@ -437,6 +475,10 @@ pub(crate) fn solve_cases(
                         }
                     }
                     finished.fetch_add(1, Ordering::Relaxed);
+                    solve_count
+                        .lock()
+                        .unwrap_or_else(|p| p.into_inner())
+                        .add(case.solves);
                     progress.inc(1);
                     row[j] = Some(case.result);
                 }
@@ -461,12 +503,14 @@ pub(crate) fn solve_cases(
     }
     let solved_count = finished.load(Ordering::Relaxed);
     drop(log);
+    let solves = solve_count.into_inner().unwrap_or_else(|p| p.into_inner());
     Ok(SolvedCases {
         model,
         solver,
         results,
         solved: solved_count,
         resumed,
+        solves,
     })
 }
 
