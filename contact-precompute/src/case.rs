@@ -284,6 +284,13 @@ impl ContactModel {
     /// (`prior`): the box and mesh come straight from the predicted patch, without the coarse
     /// locating solve, and the solver starts from the matching pressure. With `None` the case
     /// is located from the Hertz approach by a coarse solve first.
+    ///
+    /// With a fixed cell size (`mesh.cell_size_m`) the mesh does not depend on the patch, so a
+    /// case without a prior is located from the Hertz approach of the round wheel for the same
+    /// load instead (the patch is the rigid interpenetration at half of it, exact for Hertz),
+    /// and solved once; the guard re-solves on an enlarged box only if pressure reaches its
+    /// edge. Its cells lie on a fixed lattice ([`Grid::aligned_on_lattice`]), so the answer
+    /// is that of [`ContactModel::solve_case_by_locating`] to the solver's tolerance.
     pub fn solve_case_from(
         &self,
         solver: &dyn ContactSolver,
@@ -293,6 +300,44 @@ impl ContactModel {
         prior: Option<&CasePrior>,
     ) -> Result<CaseSolution, ContactError> {
         self.check_load(load_n)?;
+        let hertz_prior;
+        let prior = match prior.filter(|p| p.approach_m > 0.0 && p.approach_m.is_finite()) {
+            None if settings.mesh.cell_size_m.is_some() => {
+                hertz_prior = CasePrior {
+                    approach_m: self.hertz.solve(load_n)?.approach_m,
+                    previous_patch: None,
+                };
+                Some(&hertz_prior)
+            }
+            other => other,
+        };
+        self.search_and_solve(solver, settings, alpha, load_n, prior)
+    }
+
+    /// Solve the case with the reference box search, whatever the mesh: a first solve on the
+    /// rigid interpenetration box at the Hertz approach locates the patch, then the final
+    /// mesh is solved (two solves at least). [`ContactModel::solve_case`] does the same for
+    /// the automatic mesh, and locates a fixed-size mesh without that first solve.
+    pub fn solve_case_by_locating(
+        &self,
+        solver: &dyn ContactSolver,
+        settings: &CaseSettings,
+        alpha: f64,
+        load_n: f64,
+    ) -> Result<CaseSolution, ContactError> {
+        self.check_load(load_n)?;
+        self.search_and_solve(solver, settings, alpha, load_n, None)
+    }
+
+    /// The adaptive box and mesh loop of [`ContactModel::solve_case_from`] (module docs).
+    fn search_and_solve(
+        &self,
+        solver: &dyn ContactSolver,
+        settings: &CaseSettings,
+        alpha: f64,
+        load_n: f64,
+        prior: Option<&CasePrior>,
+    ) -> Result<CaseSolution, ContactError> {
         if !alpha.is_finite() {
             return Err(ContactError::invalid(
                 "--angle-deg",
@@ -308,13 +353,17 @@ impl ContactModel {
                 let (patch, bbox) = self.predicted_patch(&touch, prior);
                 let (dx, dy) = mesh.final_cell_size(patch.extents(), holds_edge(&patch, &edges));
                 let bbox = symmetric_in_y(&bbox.grown(mesh.margin, dx, dy));
-                (Grid::aligned(&bbox, dx, dy, &edges), true, prior.approach_m)
+                (
+                    grid_of(mesh, &bbox, (dx, dy), &edges, &touch),
+                    true,
+                    prior.approach_m,
+                )
             }
             None => {
                 let d = self.hertz.solve(load_n)?.approach_m;
                 let located = self.geometry.interpenetration_box(&touch, d);
                 let (dx, dy) = mesh.coarse_cell_size(located.extents());
-                (Grid::aligned(&located, dx, dy, &edges), false, d)
+                (grid_of(mesh, &located, (dx, dy), &edges, &touch), false, d)
             }
         };
         let mut warm = prior.is_some();
@@ -348,11 +397,12 @@ impl ContactModel {
                         cells: grid.len(),
                     });
                 }
-                grid = Grid::aligned(
+                grid = grid_of(
+                    mesh,
                     &enlarged(&grid.bounds(), &patch.touches_boundary),
-                    grid.dx,
-                    grid.dy,
+                    (grid.dx, grid.dy),
                     &edges,
+                    &touch,
                 );
                 continue;
             }
@@ -368,7 +418,7 @@ impl ContactModel {
                 final_mesh = true;
                 let (dx, dy) = mesh.final_cell_size(patch.bbox.extents(), at_edge);
                 let bbox = patch.bbox.grown(mesh.margin, dx, dy);
-                grid = Grid::aligned(&symmetric_in_y(&bbox), dx, dy, &edges);
+                grid = grid_of(mesh, &symmetric_in_y(&bbox), (dx, dy), &edges, &touch);
                 continue;
             }
             let result = case_result(
@@ -386,6 +436,23 @@ impl ContactModel {
                 solves,
             });
         }
+    }
+}
+
+/// The grid of cells of about `cell` covering `bbox`, with boundaries on the sharp `edges`:
+/// for the automatic mesh centred on the box ([`Grid::aligned`]); for a fixed cell size on
+/// the lattice through the rigid contact point ([`Grid::aligned_on_lattice`]).
+fn grid_of(
+    mesh: &MeshSettings,
+    bbox: &BoundingBox,
+    (dx, dy): (f64, f64),
+    edges: &[f64],
+    touch: &RigidTouch,
+) -> Grid {
+    if mesh.cell_size_m.is_some() {
+        Grid::aligned_on_lattice(bbox, dx, dy, edges, (touch.x, 0.0))
+    } else {
+        Grid::aligned(bbox, dx, dy, edges)
     }
 }
 
@@ -523,7 +590,7 @@ fn case_result(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::solver::{QpSettings, QpSolver};
+    use crate::solver::{CgSettings, CgSolver, QpSettings, QpSolver};
     use tables::WheelSurface;
 
     /// The clarabel tests run on the coarse mesh rule.
@@ -559,6 +626,81 @@ mod tests {
             }
         }
         ((5.0 * sxx / s).sqrt(), (5.0 * syy / s).sqrt())
+    }
+
+    /// Differences of the pressures of two solutions of one case on grids of the same
+    /// lattice: [largest, relative to the peak; summed, relative to the summed pressure]. A
+    /// cell of `a` outside `b`'s grid counts against zero.
+    fn pressure_difference(a: &CaseSolution, b: &CaseSolution) -> [f64; 2] {
+        let (ga, gb) = (&a.problem.grid, &b.problem.grid);
+        let (pa, pb) = (&a.solution.pressure_pa, &b.solution.pressure_pa);
+        let at_b = |x: f64, y: f64| {
+            let (jx, jy) = (((x - gb.x0) / gb.dx).round(), ((y - gb.y0) / gb.dy).round());
+            let inside = jx >= 0.0 && jy >= 0.0 && jx < gb.nx as f64 && jy < gb.ny as f64;
+            if inside {
+                pb[jy as usize * gb.nx + jx as usize]
+            } else {
+                0.0
+            }
+        };
+        let pmax = pa.iter().fold(0.0f64, |m, &p| m.max(p));
+        let (mut worst, mut sum) = (0.0f64, 0.0);
+        for iy in 0..ga.ny {
+            for ix in 0..ga.nx {
+                let d = (pa[iy * ga.nx + ix] - at_b(ga.x(ix), ga.y(iy))).abs();
+                worst = worst.max(d / pmax);
+                sum += d;
+            }
+        }
+        [worst, sum / pa.iter().sum::<f64>()]
+    }
+
+    #[test]
+    fn predicted_box_gives_the_located_pressures_for_hertz_and_flat_edges() {
+        // Fixed cells: locating the box from the Hertz approach (one solve) and by a locating
+        // solve (two) solve the same cells, so they agree to the solver's tolerance.
+        let cg = CgSolver {
+            settings: CgSettings {
+                tolerance: 1e-10,
+                ..CgSettings::default()
+            },
+        };
+        let mut s = CaseSettings::default();
+        s.mesh.cell_size_m = Some([2.5e-4, 2e-4]);
+        let flat = WheelSurface::FreshFlat { length_m: 0.0927 };
+        for (surface, alpha_deg, load) in [
+            (WheelSurface::Round, 0.0, 1e5),
+            (flat.clone(), 0.0, 5e4),
+            (flat.clone(), 3.0, 1e5),
+            (flat, 5.3, 2e5),
+        ] {
+            let m = model(surface.clone());
+            let alpha = f64::to_radians(alpha_deg);
+            let new = m.solve_case(&cg, &s, alpha, load).unwrap();
+            let old = m.solve_case_by_locating(&cg, &s, alpha, load).unwrap();
+            let (dn, dl) = (new.solution.approach_m, old.solution.approach_m);
+            let [dp, dp1] = pressure_difference(&new, &old);
+            let [dq, dq1] = pressure_difference(&old, &new);
+            let (dp, dp1) = (dp.max(dq), dp1.max(dq1));
+            println!(
+                "{surface:?} {alpha_deg} deg {load} N: {} vs {} solves, {} vs {} cells, \
+                 delta {:.1e}, p max {dp:.1e}, p sum {dp1:.1e}",
+                new.solves,
+                old.solves,
+                new.result.cells,
+                old.result.cells,
+                dn / dl - 1.0,
+            );
+            assert!(new.solves <= old.solves, "{} vs {}", new.solves, old.solves);
+            assert!((dn / dl - 1.0).abs() < 1e-7, "approach {dn} vs {dl}");
+            assert!(
+                dp < 2e-5 && dp1 < 3e-6,
+                "pressures differ by {dp} of the peak, {dp1} in sum"
+            );
+        }
+        // The round wheel (Hertz) takes one solve instead of two.
+        let m = model(WheelSurface::Round);
+        assert_eq!(m.solve_case(&cg, &s, 0.0, 1e5).unwrap().solves, 1);
     }
 
     #[test]

@@ -42,16 +42,7 @@ impl Grid {
     /// grid; two edges also adjust dx so that both fall on boundaries. A cell straddling a
     /// sharp edge would otherwise gain or lose up to half a cell of contact length.
     pub fn aligned(bbox: &BoundingBox, dx: f64, dy: f64, edges: &[f64]) -> Grid {
-        let inside: Vec<f64> = edges
-            .iter()
-            .copied()
-            .filter(|&x| x > bbox.x[0] + 0.5 * dx && x < bbox.x[1] - 0.5 * dx)
-            .collect();
-        let mut dx = dx;
-        if let [a, b] = inside[..] {
-            let k = ((b - a).abs() / dx).round().max(1.0);
-            dx = (b - a).abs() / k;
-        }
+        let (inside, dx) = edges_inside(bbox, dx, edges);
         let mut grid = Grid::covering(bbox, dx, dy);
         if let Some(&edge) = inside.first() {
             // Move the first cell centre so that edge - (x0 - dx/2) is a whole number of cells,
@@ -67,6 +58,38 @@ impl Grid {
             }
         }
         grid
+    }
+
+    /// The grid of cells of (dx, dy) covering `bbox` whose cell centres lie on the lattice
+    /// through (`xa`, `ya`): x = xa + i dx, y = ya + j dy. The cells then do not depend on the
+    /// box, only on which of them it covers, so that solutions on two boxes that both hold the
+    /// patch agree to the solver's tolerance. A box symmetric about `ya` gives symmetric rows.
+    pub fn on_lattice(bbox: &BoundingBox, dx: f64, dy: f64, xa: f64, ya: f64) -> Grid {
+        let (x0, nx) = lattice_span(bbox.x, dx, xa);
+        let (y0, ny) = lattice_span(bbox.y, dy, ya);
+        Grid {
+            nx,
+            ny,
+            dx,
+            dy,
+            x0,
+            y0,
+        }
+    }
+
+    /// [`Grid::aligned`] on a fixed lattice ([`Grid::on_lattice`]): cell boundaries on the
+    /// sharp edges inside the box, and otherwise cell centres on the lattice through
+    /// (`xa`, `ya`). The grid of a fixed cell size: its cells do not depend on the box.
+    pub fn aligned_on_lattice(
+        bbox: &BoundingBox,
+        dx: f64,
+        dy: f64,
+        edges: &[f64],
+        (xa, ya): (f64, f64),
+    ) -> Grid {
+        let (inside, dx) = edges_inside(bbox, dx, edges);
+        let xa = inside.first().map_or(xa, |&e| e + 0.5 * dx);
+        Grid::on_lattice(bbox, dx, dy, xa, ya)
     }
 
     /// Number of cells.
@@ -101,6 +124,30 @@ impl Grid {
             y: [self.y0 - 0.5 * self.dy, self.y(self.ny - 1) + 0.5 * self.dy],
         }
     }
+}
+
+/// The sharp-edge positions inside `bbox` (more than half a cell from its ends), and the cell
+/// length: `dx`, or with two edges inside, the nearest length that puts both on boundaries.
+fn edges_inside(bbox: &BoundingBox, dx: f64, edges: &[f64]) -> (Vec<f64>, f64) {
+    let inside: Vec<f64> = edges
+        .iter()
+        .copied()
+        .filter(|&x| x > bbox.x[0] + 0.5 * dx && x < bbox.x[1] - 0.5 * dx)
+        .collect();
+    let mut dx = dx;
+    if let [a, b] = inside[..] {
+        let k = ((b - a).abs() / dx).round().max(1.0);
+        dx = (b - a).abs() / k;
+    }
+    (inside, dx)
+}
+
+/// First cell centre and cell count of the cells of size `d` centred on a + k d that cover
+/// [lo, hi]: the cell of centre c covers [c - d/2, c + d/2].
+fn lattice_span([lo, hi]: [f64; 2], d: f64, a: f64) -> (f64, usize) {
+    let first = ((lo - a) / d + 0.5).floor();
+    let last = ((hi - a) / d - 0.5).ceil().max(first);
+    (a + first * d, (last - first) as usize + 1)
 }
 
 /// An axis-aligned box [x0, x1] x [y0, y1] (m).
@@ -315,6 +362,44 @@ mod tests {
         assert!(
             (g.y(0) + g.y(g.ny - 1)).abs() < 1e-15,
             "a box symmetric in y gives symmetric rows"
+        );
+    }
+
+    #[test]
+    fn lattice_grids_of_two_boxes_share_their_cells_and_cover_them() {
+        let (dx, dy, xa) = (6e-5, 7e-5, 1.3e-4);
+        let small = BoundingBox {
+            x: [-0.0071, 0.0069],
+            y: [-0.0051, 0.0051],
+        };
+        let large = small.grown(0.37, 0.0, 0.0);
+        let (a, b) = (
+            Grid::on_lattice(&small, dx, dy, xa, 0.0),
+            Grid::on_lattice(&large, dx, dy, xa, 0.0),
+        );
+        for g in [a, b] {
+            let c = g.bounds();
+            let bx = if g == a { small } else { large };
+            // Covered to round-off (1e-12 of a cell).
+            let e = 1e-12 * dx;
+            assert!(
+                c.x[0] <= bx.x[0] + e && c.x[1] >= bx.x[1] - e,
+                "{c:?} {bx:?}"
+            );
+            assert!(
+                c.y[0] <= bx.y[0] + e && c.y[1] >= bx.y[1] - e,
+                "{c:?} {bx:?}"
+            );
+            // Centres on the lattice, and symmetric rows for a box symmetric in y.
+            let k = (g.x0 - xa) / dx;
+            assert!((k - k.round()).abs() < 1e-9, "x lattice offset {k}");
+            assert!((g.y(0) + g.y(g.ny - 1)).abs() < 1e-12);
+            assert!(g.nx as f64 <= ((bx.x[1] - bx.x[0]) / dx).ceil() + 1.0);
+        }
+        let shift = (a.x0 - b.x0) / dx;
+        assert!(
+            (shift - shift.round()).abs() < 1e-9,
+            "same cells, shifted by {shift}"
         );
     }
 
