@@ -158,3 +158,32 @@ fn cg_warm_start_converges_to_the_same_solution_in_fewer_iterations() {
         cold.iterations
     );
 }
+
+#[test]
+fn a_tighter_cg_tolerance_takes_more_iterations_and_lands_nearer_clarabel() {
+    // The CG's stopping tests are both relative: the force change per iteration and the rms
+    // deviation of the gap on the contact set (against the approach). Neither may stop a
+    // solve early by round-off, so the error against the exact QP falls with the tolerance.
+    let m = model(WheelSurface::FreshFlat { length_m: 0.0927 });
+    let p = problem(&m, 2.0, 1e5, 16);
+    let qp = QpSolver::default().solve(&p, None).unwrap();
+    let cg = |tolerance: f64| {
+        let settings = contact_precompute::solver::CgSettings {
+            tolerance,
+            ..Default::default()
+        };
+        CgSolver { settings }.solve(&p, None).unwrap()
+    };
+    let (loose, tight) = (cg(1e-5), cg(1e-10));
+    let err = |s: &ContactSolution| (s.approach_m / qp.approach_m - 1.0).abs();
+    println!(
+        "tolerance 1e-5: {} iterations, delta {:.1e}; 1e-10: {} iterations, delta {:.1e}",
+        loose.iterations,
+        err(&loose),
+        tight.iterations,
+        err(&tight)
+    );
+    assert!(tight.iterations > loose.iterations);
+    assert!(err(&tight) < 1e-7, "tight: {:e}", err(&tight));
+    assert!(err(&tight) <= err(&loose));
+}

@@ -12,7 +12,9 @@
 //! 3. step tau = <g, t> / <r, t> on I_c, with r = C t minus its mean on I_c;
 //! 4. f <- max(f - tau t, 0); cells with f = 0 and g < 0 (overlap) re-enter with f = -tau g,
 //!    which also resets the conjugacy;
-//! 5. rescale to sum(f) = F; stop when sum|f - f_old| / F < tolerance.
+//! 5. rescale to sum(f) = F; stop when sum|f - f_old| / F < tolerance, or when the gap is
+//!    level on the contact set, sqrt(G / n_c) < tolerance * delta, after a step that opened
+//!    no overlap.
 //!
 //! C f is not recomputed each iteration: f changes by -tau t (whose image C t is already
 //! known) plus the few cells the projection moved, so u = C f is updated from those, and
@@ -37,7 +39,9 @@ const MAX_SPARSE_CORRECTIONS: usize = 4;
 #[serde(deny_unknown_fields, default)]
 pub struct CgSettings {
     /// Stop when the relative change of the cell forces, sum|f - f_old| / F, falls below
-    /// this. Default 1e-8 (the approach then agrees with clarabel to ~1e-8).
+    /// this, or when the rms deviation of the gap on the contact set falls below this
+    /// fraction of the approach. Default 1e-8 (the approach then agrees with clarabel to
+    /// ~1e-8).
     pub tolerance: f64,
     /// Iteration limit. Default 20000.
     pub max_iter: u32,
@@ -118,6 +122,38 @@ fn cold_start(problem: &ContactProblem) -> Vec<f64> {
         .collect()
 }
 
+/// Interleaved partial sums of the vector loops: [`lane_sums`] keeps `LANES` accumulators per
+/// sum, so that the loop runs in f64 SIMD lanes (AVX: 4). The summation order is fixed, so the
+/// result depends on the data only (not on the thread count or the machine).
+const LANES: usize = 4;
+
+/// Sums over i in 0..n of the K terms `term(i)` (which may also write cell i), in
+/// [`LANES`] interleaved accumulators.
+#[inline(always)]
+fn lane_sums<const K: usize>(n: usize, mut term: impl FnMut(usize) -> [f64; K]) -> [f64; K] {
+    let mut acc = [[0.0f64; LANES]; K];
+    let full = n - n % LANES;
+    for i in (0..full).step_by(LANES) {
+        for (l, lane) in (i..i + LANES).enumerate() {
+            let t = term(lane);
+            for k in 0..K {
+                acc[k][l] += t[k];
+            }
+        }
+    }
+    let mut out = [0.0; K];
+    for k in 0..K {
+        out[k] = (acc[k][0] + acc[k][1]) + (acc[k][2] + acc[k][3]);
+    }
+    for i in full..n {
+        let t = term(i);
+        for k in 0..K {
+            out[k] += t[k];
+        }
+    }
+    out
+}
+
 fn scale_to_load(f: &mut [f64], load: f64) {
     let total: f64 = f.iter().sum();
     if total > 0.0 {
@@ -165,75 +201,79 @@ impl ContactSolver for CgSolver {
         conv.apply(&f, &mut u, &mut scratch);
         for iteration in 1..=self.settings.max_iter {
             // 1. Gap g = h + u, its mean over the contact set (the current approach) and
-            //    G = sum over I_c of (g - mean)^2 = sum g^2 - nc mean^2.
+            //    G = sum over I_c of (g - mean)^2, summed after the mean is taken off (the
+            //    one-pass sum g^2 - nc mean^2 cancels to round-off near convergence).
             // (Branch-free loops: `mask` is 1 on the contact set, 0 elsewhere.)
-            let (mut ncf, mut sum, mut sum_sq) = (0.0, 0.0, 0.0);
-            for i in 0..n {
+            let [ncf, sum] = lane_sums(n, |i| {
                 let m = if f[i] > 0.0 { 1.0 } else { 0.0 };
                 mask[i] = m;
                 g[i] = u[i] + h[i];
-                sum += m * g[i];
-                sum_sq += m * g[i] * g[i];
-                ncf += m;
-            }
+                [m, m * g[i]]
+            });
             let ncf = ncf.max(1.0);
             let mean = sum / ncf;
-            let big_g = (sum_sq - ncf * mean * mean).max(0.0);
+            let [big_g] = lane_sums(n, |i| {
+                g[i] -= mean;
+                [mask[i] * g[i] * g[i]]
+            });
             // 2. Conjugate direction on the contact set.
             let beta = if conjugate { big_g / g_old } else { 0.0 };
             g_old = big_g;
             for i in 0..n {
-                g[i] -= mean;
                 t[i] = mask[i] * (g[i] + beta * t[i]);
             }
             // 3. Step length tau = <g, t> / <r - mean(r), t> over I_c, r = C t.
             conv.apply(&t, &mut r, &mut scratch);
-            let (mut num, mut rt, mut r_sum, mut t_sum) = (0.0, 0.0, 0.0, 0.0);
-            for i in 0..n {
-                // t vanishes off the contact set.
-                num += g[i] * t[i];
-                rt += r[i] * t[i];
-                r_sum += mask[i] * r[i];
-                t_sum += t[i];
-            }
+            // t vanishes off the contact set.
+            let [num, rt, r_sum, t_sum] =
+                lane_sums(n, |i| [g[i] * t[i], r[i] * t[i], mask[i] * r[i], t[i]]);
             let den = rt - r_sum / ncf * t_sum;
-            if den <= 0.0 || big_g == 0.0 {
-                // The gap is exactly level on the contact set: converged.
+            let level = big_g <= ncf * (self.settings.tolerance * mean).powi(2);
+            if den <= 0.0 || (level && conjugate) {
+                // The gap is level on the contact set, whose last step opened no overlap:
+                // its rms deviation there, sqrt(G / nc), is below `tolerance` of the
+                // approach (the mean gap).
                 return Ok(finish(problem, f, &u, iteration));
             }
             let tau = num / den;
-            // 4. Projected step and overlap cells; remember where f departs from f - tau t.
+            // 4. Projected step and overlap cells; count the cells where f departs from
+            //    f - tau t (found again below only if few enough to correct u column-wise).
             f_old.copy_from_slice(&f);
-            corrections.clear();
-            let mut overlap = false;
-            let mut total = 0.0;
-            for i in 0..n {
+            let [total, moved, overlaps] = lane_sums(n, |i| {
                 let linear = f[i] - tau * t[i];
-                let mut next = linear.max(0.0);
-                if next == 0.0 && g[i] < 0.0 {
-                    next = -tau * g[i];
-                    overlap = true;
-                }
-                if next != linear {
-                    corrections.push((i, next - linear));
-                }
+                let clipped = linear.max(0.0);
+                let overlap = clipped == 0.0 && g[i] < 0.0;
+                let next = if overlap { -tau * g[i] } else { clipped };
                 f[i] = next;
-                total += next;
+                [
+                    next,
+                    if next != linear { 1.0 } else { 0.0 },
+                    if overlap { 1.0 } else { 0.0 },
+                ]
+            });
+            conjugate = overlaps == 0.0;
+            let sparse = iteration % 32 != 0 && moved <= MAX_SPARSE_CORRECTIONS as f64;
+            corrections.clear();
+            if sparse && moved > 0.0 {
+                for i in 0..n {
+                    let linear = f_old[i] - tau * t[i];
+                    if f[i] != linear {
+                        corrections.push((i, f[i] - linear));
+                    }
+                }
             }
-            conjugate = !overlap;
             // 5. Back to the load, and the displacement of the new forces: u - tau C t plus
             //    the few corrected cells (exactly recomputed every 32 iterations, or when
             //    more cells moved than a product costs).
             let scale = load / total;
-            let mut change = 0.0;
-            for i in 0..n {
+            let [change] = lane_sums(n, |i| {
                 f[i] *= scale;
-                change += (f[i] - f_old[i]).abs();
-            }
-            change /= load;
+                [(f[i] - f_old[i]).abs()]
+            });
+            let change = change / load;
             // Each corrected cell costs a full pass over u (a kernel column); beyond a few, one
             // FFT product is cheaper and also exact.
-            if iteration % 32 == 0 || corrections.len() > MAX_SPARSE_CORRECTIONS {
+            if !sparse {
                 conv.apply(&f, &mut u, &mut scratch);
             } else {
                 for &(j, df) in &corrections {
