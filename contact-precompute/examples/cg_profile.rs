@@ -1,11 +1,18 @@
 //! Profiling aid: 20 CG solves of the 256 x 256 Hertz problem (run under `perf record`);
 //! with `CG_ITERS=1` set it also prints the iterations of each solve.
+//! `cg_profile N REPEATS`: REPEATS solves on N x N instead (e.g. `cg_profile 1024 1`).
 use contact_precompute::case::ContactModel;
 use contact_precompute::mesh::{BoundingBox, Grid};
 use contact_precompute::problem::{ContactProblem, ContactSolver};
 use contact_precompute::solver::{CgSettings, CgSolver};
 use tables::{Geometry, WheelSurface};
 fn main() {
+    let arg = |i: usize, default: usize| {
+        std::env::args()
+            .nth(i)
+            .map_or(default, |a| a.parse().expect("N and REPEATS are integers"))
+    };
+    let (cells, repeats) = (arg(1, 256), arg(2, 20) as u32);
     let mut g = Geometry::paper();
     g.surface = WheelSurface::Round;
     let m = ContactModel::new(&g).unwrap();
@@ -17,8 +24,8 @@ fn main() {
     };
     let grid = Grid::covering(
         &bbox,
-        2.0 * a / 256.0 * (1.0 + 1e-12),
-        2.0 * b / 256.0 * (1.0 + 1e-12),
+        2.0 * a / cells as f64 * (1.0 + 1e-12),
+        2.0 * b / cells as f64 * (1.0 + 1e-12),
     );
     let touch = m.geometry().rigid_touch(0.0);
     let p = m.problem(&touch, grid, 1e5, h.approach_m);
@@ -29,7 +36,7 @@ fn main() {
         },
     };
     let t = std::time::Instant::now();
-    for _ in 0..20 {
+    for _ in 0..repeats {
         let fresh = ContactProblem::new(
             p.grid,
             p.gap_m.clone(),
@@ -43,5 +50,5 @@ fn main() {
         }
         std::hint::black_box(s);
     }
-    println!("{:?} per solve", t.elapsed() / 20);
+    println!("{:?} per solve", t.elapsed() / repeats);
 }

@@ -49,6 +49,8 @@ pub struct ConvolutionScratch {
     block: Vec<Complex<f64>>,
     spectrum: Vec<Complex<f64>>,
     fft_scratch: Vec<Complex<f64>>,
+    /// Row spectra, row-major (the parallel path).
+    rows: Vec<Complex<f64>>,
 }
 
 thread_local! {
@@ -60,6 +62,16 @@ thread_local! {
 
 /// Rows transposed together: 8 complex values are two 64-byte cache lines.
 const BLOCK: usize = 8;
+
+/// Grids of at least this many cells apply the operator on all cores (rayon over the rows of
+/// the x pass and the columns of the y pass); smaller ones on the calling thread, which in a
+/// sweep is one of the workers solving cases in parallel. Each row and column is transformed
+/// alone, so the result is the same whatever the thread count. 2^17: a 362 x 362 grid.
+pub const PARALLEL_CELLS: usize = 1 << 17;
+
+/// Columns (or rows) one parallel task transforms: 4 complex values fill a cache line, so
+/// the strided gathers between the two passes read whole lines.
+const TASK: usize = 4;
 
 /// Smallest even length >= n whose prime factors are 2, 3 and 5 (fast FFT sizes).
 fn fast_even_length(n: usize) -> usize {
@@ -189,6 +201,100 @@ impl FftConvolution {
         }
     }
 
+    /// Along y, every transposed column: zero its padding rows ny.. (the input's rows there
+    /// are zero, and so are their spectra), transform, multiply by the kernel spectrum and
+    /// transform back, while the column is in cache.
+    fn convolve_columns(&self, s: &mut ConvolutionScratch) {
+        let columns = s.spectrum.chunks_exact_mut(self.my);
+        for (column, k) in columns.zip(self.kernel_hat.chunks_exact(self.my)) {
+            self.convolve_column(column, k, &mut s.fft_scratch);
+        }
+    }
+
+    /// One column of [`Self::convolve_columns`]: rows 0..ny hold the row spectra.
+    fn convolve_column(&self, column: &mut [Complex<f64>], k: &[f64], work: &mut [Complex<f64>]) {
+        column[self.ny..].fill(Complex::default());
+        self.fft_y.process_with_scratch(column, work);
+        for (c, &k) in column.iter_mut().zip(k) {
+            *c *= k;
+        }
+        self.ifft_y.process_with_scratch(column, work);
+    }
+
+    /// Work space of one parallel task: a padded row and the FFT scratch.
+    fn task_scratch(&self) -> (Vec<f64>, Vec<Complex<f64>>) {
+        let need = self
+            .r2c
+            .get_scratch_len()
+            .max(self.c2r.get_scratch_len())
+            .max(self.fft_y.get_inplace_scratch_len())
+            .max(self.ifft_y.get_inplace_scratch_len());
+        (vec![0.0; self.mx], vec![Complex::default(); need])
+    }
+
+    /// [`Self::apply`] on all cores: the real FFTs of the rows in parallel into row-major
+    /// spectra, the columns (gathered [`TASK`] at a time) convolved in parallel, then the rows
+    /// gathered back and inverted in parallel. Every row and column is transformed exactly as
+    /// on one thread.
+    fn apply_parallel(&self, forces: &[f64], out: &mut [f64], s: &mut ConvolutionScratch) {
+        use rayon::prelude::*;
+        let (nx, ny, my) = (self.nx, self.ny, self.my);
+        let half = self.mx / 2 + 1;
+        s.rows.resize(ny * half, Complex::default());
+        s.spectrum.resize(half * my, Complex::default());
+        s.rows
+            .par_chunks_mut(half)
+            .zip(forces.par_chunks(nx))
+            .for_each_init(
+                || self.task_scratch(),
+                |(row, work), (spec, f)| {
+                    row[..nx].copy_from_slice(f);
+                    row[nx..].fill(0.0);
+                    self.r2c
+                        .process_with_scratch(row, spec, work)
+                        .expect("buffer lengths match the plan");
+                },
+            );
+        let rows = &s.rows;
+        s.spectrum
+            .par_chunks_mut(TASK * my)
+            .zip(self.kernel_hat.par_chunks(TASK * my))
+            .enumerate()
+            .for_each_init(
+                || self.task_scratch(),
+                |(_, work), (task, (columns, k))| {
+                    let columns = columns.chunks_exact_mut(my).zip(k.chunks_exact(my));
+                    for (c, (column, k)) in columns.enumerate() {
+                        let kx = task * TASK + c;
+                        for (iy, v) in column[..ny].iter_mut().enumerate() {
+                            *v = rows[iy * half + kx];
+                        }
+                        self.convolve_column(column, k, work);
+                    }
+                },
+            );
+        let spectrum = &s.spectrum;
+        s.rows
+            .par_chunks_mut(half)
+            .zip(out.par_chunks_mut(nx))
+            .enumerate()
+            .for_each_init(
+                || self.task_scratch(),
+                |(row, work), (iy, (spec, out))| {
+                    for (kx, v) in spec.iter_mut().enumerate() {
+                        *v = spectrum[kx * my + iy];
+                    }
+                    // A real signal has real DC and Nyquist bins; drop the round-off.
+                    spec[0].im = 0.0;
+                    spec[half - 1].im = 0.0;
+                    self.c2r
+                        .process_with_scratch(spec, row, work)
+                        .expect("buffer lengths match the plan");
+                    out.copy_from_slice(&row[..nx]);
+                },
+            );
+    }
+
     /// out = C f, the displacement (m) at every cell for cell forces f (N); `f` and `out`
     /// have nx ny entries numbered `iy * nx + ix`. Equal to
     /// [`InfluenceKernel::apply_dense`] to round-off.
@@ -198,14 +304,18 @@ impl FftConvolution {
             forces.len() == nx * ny && out.len() == nx * ny,
             "field size must match the grid"
         );
+        if nx * ny >= PARALLEL_CELLS && rayon::current_num_threads() > 1 {
+            self.apply_parallel(forces, out, s);
+        } else {
+            self.apply_serial(forces, out, s);
+        }
+    }
+
+    /// [`Self::apply`] on the calling thread.
+    fn apply_serial(&self, forces: &[f64], out: &mut [f64], s: &mut ConvolutionScratch) {
+        let (nx, ny) = (self.nx, self.ny);
         self.ensure(s);
         let half = self.mx / 2 + 1;
-        // Rows ny.. of the padded input are zero, and so are their spectra.
-        for column in s.spectrum.chunks_exact_mut(self.my) {
-            column[ny..]
-                .iter_mut()
-                .for_each(|c| *c = Complex::default());
-        }
         for jy0 in (0..ny).step_by(BLOCK) {
             let rows = BLOCK.min(ny - jy0);
             for r in 0..rows {
@@ -216,11 +326,7 @@ impl FftConvolution {
             }
             self.store_block(s, jy0, rows);
         }
-        self.transform_columns(s, false);
-        for (c, &k) in s.spectrum.iter_mut().zip(&self.kernel_hat) {
-            *c *= k;
-        }
-        self.transform_columns(s, true);
+        self.convolve_columns(s);
         for jy0 in (0..ny).step_by(BLOCK) {
             let rows = BLOCK.min(ny - jy0);
             self.load_block(s, jy0, rows);
@@ -253,6 +359,40 @@ mod tests {
             x0: 0.0,
             y0: 0.0,
         }
+    }
+
+    #[test]
+    fn the_parallel_product_equals_the_serial_one_bit_for_bit() {
+        // Above PARALLEL_CELLS, on an awkward (odd, non-square) grid.
+        let (nx, ny) = (367, 359);
+        assert!(nx * ny >= PARALLEL_CELLS);
+        let k = InfluenceKernel::new(&grid(nx, ny), 1.15e11);
+        let conv = FftConvolution::new(&k);
+        let f: Vec<f64> = (0..nx * ny).map(|i| ((i * 7919) % 13) as f64).collect();
+        let (mut serial, mut parallel) = (vec![0.0; nx * ny], vec![0.0; nx * ny]);
+        conv.apply_serial(&f, &mut serial, &mut ConvolutionScratch::default());
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(3)
+            .build()
+            .unwrap();
+        pool.install(|| conv.apply_parallel(&f, &mut parallel, &mut ConvolutionScratch::default()));
+        assert!(serial == parallel, "the thread count changed the product");
+        // And one cell against the dense sum.
+        let j = 1000;
+        let dense: f64 = (0..nx * ny)
+            .map(|i| {
+                let (di, dj) = (
+                    (i % nx) as isize - (j % nx) as isize,
+                    (i / nx) as isize - (j / nx) as isize,
+                );
+                f[i] * k.value(di, dj)
+            })
+            .sum();
+        assert!(
+            (serial[j] / dense - 1.0).abs() < 1e-11,
+            "{} vs {dense}",
+            serial[j]
+        );
     }
 
     #[test]
