@@ -6,6 +6,11 @@
 //! resolves the located patch with `cells_across` cells across its narrowest dimension, inside
 //! a margin. Whenever pressure reaches the box boundary, the box is enlarged and the case is
 //! solved again; if the final patch is narrower than planned, it is re-meshed.
+//!
+//! Without the locating solve: a case with a prior (the finished lower loads of its angle, in
+//! a sweep) takes its box and mesh from the predicted patch; so does a case with a fixed cell
+//! size (`--cell-size-m`), from the Hertz approach, on cells of a fixed lattice. Either is
+//! solved once unless pressure reaches the box edge. [`CaseSolution::solves`] counts them.
 
 use crate::error::ContactError;
 use crate::geometry::{ContactGeometry, RigidTouch};
