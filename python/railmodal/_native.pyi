@@ -107,8 +107,9 @@ def _library_run_seconds(scenario: Any, flags: List[str]) -> float:
 def _last_library_seconds() -> float:
     """Wall seconds of the library call inside the last ``simulate`` (the rest of that call
     is the binding's overhead)."""
-def _panic_in_library_code(message: str) -> None:
-    """For the tests: a panic in library code; raises ``RuntimeError``."""
+def _panic_in_library_code(message: str, detached: bool = True) -> None:
+    """For the tests: a panic in library code, run detached from the GIL or with it held;
+    raises ``RuntimeError`` either way."""
 def frf(
     scenario: Any = None,
     x_m: Optional[float] = None,

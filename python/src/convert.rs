@@ -89,11 +89,24 @@ where
     let (result, interrupted) = outcome?;
     match result {
         Ok(value) => Ok(Detached { value, interrupted }),
-        Err(panic) => Err(PyRuntimeError::new_err(format!(
-            "internal error in railmodal (please report it): {}",
-            panic_message(panic.as_ref())
-        ))),
+        Err(panic) => Err(internal_error(panic.as_ref())),
     }
+}
+
+/// Run `work` (library code called with the GIL held: conversions, table lookups, the
+/// closed-form Hertz) with a panic in it turned into a `RuntimeError`, as [`detached`] does
+/// for the long calls; without it PyO3 would raise its `PanicException`, a `BaseException`
+/// that `except Exception` does not catch.
+pub fn guarded<T>(work: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(work))
+        .unwrap_or_else(|panic| Err(internal_error(panic.as_ref())))
+}
+
+fn internal_error(panic: &(dyn std::any::Any + Send)) -> PyErr {
+    PyRuntimeError::new_err(format!(
+        "internal error in railmodal (please report it): {}",
+        panic_message(panic)
+    ))
 }
 
 fn panic_message(panic: &(dyn std::any::Any + Send)) -> String {

@@ -52,13 +52,18 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
-/// For the tests: library code that panics, run as every binding runs library code
-/// ([`convert::detached`]). Raises `RuntimeError` with the panic's message.
+/// For the tests: library code that panics, run as the bindings run library code, detached
+/// from the GIL ([`convert::detached`], the long calls) or with it held
+/// ([`convert::guarded`]). Raises `RuntimeError` with the panic's message either way.
 #[pyfunction]
-#[pyo3(name = "_panic_in_library_code")]
-fn panic_in_library_code(py: Python<'_>, message: String) -> PyResult<()> {
+#[pyo3(name = "_panic_in_library_code", signature = (message, detached=true))]
+fn panic_in_library_code(py: Python<'_>, message: String, detached: bool) -> PyResult<()> {
     let never = std::sync::atomic::AtomicBool::new(false);
     let work = || -> u8 { panic!("{message}") };
-    convert::detached(py, &never, work)?;
+    if detached {
+        convert::detached(py, &never, work)?;
+    } else {
+        convert::guarded(|| Ok(work()))?;
+    }
     Ok(())
 }

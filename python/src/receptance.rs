@@ -11,7 +11,7 @@ use sim_core::fe::track::TrackFe;
 use sim_core::receptance::{modal_receptance, FrequencyGrid, ModalTrack, ReceptanceSettings};
 use sim_core::SimError;
 
-use crate::convert::{detached, keyboard_interrupt};
+use crate::convert::{detached, guarded, keyboard_interrupt};
 use crate::errors;
 use crate::simulation::load_scenario;
 
@@ -38,83 +38,86 @@ pub fn frf<'py>(
     elements_per_bay: usize,
     rail: usize,
 ) -> PyResult<Receptance<'py>> {
-    let mut scenario = load_scenario(scenario)?;
-    if let Some(n) = rail_modes {
-        // Parsed and applied by the CLI's own code (`--rail-modes` of `railmodal simulate`,
-        // which `railmodal frf` shares), so every value it accepts works here, with its
-        // messages.
-        scenario = sim_core::cli::apply_simulate_flags(scenario, [format!("--rail-modes={n}")])
-            .map_err(errors::sim)?;
-    }
-    let track = &scenario.track;
-    track.validate().map_err(errors::sim)?;
-    let settings = ReceptanceSettings {
-        rail,
-        x_m,
-        rail_modes: None,
-        grid: FrequencyGrid {
-            fmin_hz,
-            fmax_hz,
-            df_hz,
-        },
-    };
-    let frequencies: Vec<f64> = match &f_hz {
-        Some(f) => {
-            let f = f.as_slice()?.to_vec();
-            if let Some(bad) = f.iter().find(|f| !(f.is_finite() && **f >= 0.0)) {
-                return Err(errors::invalid(
-                    "f_hz",
-                    format!("{bad} Hz; every frequency must be finite and >= 0"),
-                ));
-            }
-            f
+    guarded(|| {
+        let mut scenario = load_scenario(scenario)?;
+        if let Some(n) = rail_modes {
+            // Parsed and applied by the CLI's own code (`--rail-modes` of `railmodal simulate`,
+            // which `railmodal frf` shares), so every value it accepts works here, with its
+            // messages.
+            scenario = sim_core::cli::apply_simulate_flags(scenario, [format!("--rail-modes={n}")])
+                .map_err(errors::sim)?;
         }
-        None => {
-            settings.grid.validate().map_err(errors::sim)?;
-            settings.grid.frequencies_hz()
-        }
-    };
-    let x = settings.point_on(track).map_err(errors::sim)?;
-    let on_grid = f_hz.is_none();
-    let work = || -> Result<Vec<Complex64>, SimError> {
-        match method {
-            "modal" if on_grid => Ok(modal_receptance(track, &settings)?.h_m_per_n),
-            "modal" => {
-                let modes = ModalTrack::new(track, settings.rail_modes_on(track)?)?.decompose()?;
-                let h = modes.point_receptance(rail, x)?;
-                Ok(frequencies.iter().map(|&f| h.at_hz(f)).collect())
-            }
-            "fe" => {
-                let fe = TrackFe::new(track, elements_per_bay)?;
-                let point = FeReceptance::new(&fe, rail, x)?;
-                let mut h = Vec::with_capacity(frequencies.len());
-                for &f in &frequencies {
-                    if INTERRUPTED.load(Ordering::Relaxed) {
-                        break;
-                    }
-                    h.push(point.at_omega(2.0 * PI * f));
+        let track = &scenario.track;
+        track.validate().map_err(errors::sim)?;
+        let settings = ReceptanceSettings {
+            rail,
+            x_m,
+            rail_modes: None,
+            grid: FrequencyGrid {
+                fmin_hz,
+                fmax_hz,
+                df_hz,
+            },
+        };
+        let frequencies: Vec<f64> = match &f_hz {
+            Some(f) => {
+                let f = f.as_slice()?.to_vec();
+                if let Some(bad) = f.iter().find(|f| !(f.is_finite() && **f >= 0.0)) {
+                    return Err(errors::invalid(
+                        "f_hz",
+                        format!("{bad} Hz; every frequency must be finite and >= 0"),
+                    ));
                 }
-                Ok(h)
+                f
             }
-            m => Err(SimError::invalid(
-                "--method",
-                format!("{m:?}; allowed modal or fe"),
-            )),
-        }
-    };
-    let ran = detached(py, &INTERRUPTED, work)?;
-    let h = match ran.interrupted {
-        Some(_) => {
-            let done = ran.value.map_or(0, |h| h.len());
-            return Err(keyboard_interrupt(format!(
-                "receptance interrupted after {done} of {} frequencies",
-                frequencies.len()
-            )));
-        }
-        None => ran.value.map_err(errors::sim)?,
-    };
-    Ok((
-        PyArray1::from_vec(py, frequencies),
-        PyArray1::from_vec(py, h),
-    ))
+            None => {
+                settings.grid.validate().map_err(errors::sim)?;
+                settings.grid.frequencies_hz()
+            }
+        };
+        let x = settings.point_on(track).map_err(errors::sim)?;
+        let on_grid = f_hz.is_none();
+        let work = || -> Result<Vec<Complex64>, SimError> {
+            match method {
+                "modal" if on_grid => Ok(modal_receptance(track, &settings)?.h_m_per_n),
+                "modal" => {
+                    let modes =
+                        ModalTrack::new(track, settings.rail_modes_on(track)?)?.decompose()?;
+                    let h = modes.point_receptance(rail, x)?;
+                    Ok(frequencies.iter().map(|&f| h.at_hz(f)).collect())
+                }
+                "fe" => {
+                    let fe = TrackFe::new(track, elements_per_bay)?;
+                    let point = FeReceptance::new(&fe, rail, x)?;
+                    let mut h = Vec::with_capacity(frequencies.len());
+                    for &f in &frequencies {
+                        if INTERRUPTED.load(Ordering::Relaxed) {
+                            break;
+                        }
+                        h.push(point.at_omega(2.0 * PI * f));
+                    }
+                    Ok(h)
+                }
+                m => Err(SimError::invalid(
+                    "--method",
+                    format!("{m:?}; allowed modal or fe"),
+                )),
+            }
+        };
+        let ran = detached(py, &INTERRUPTED, work)?;
+        let h = match ran.interrupted {
+            Some(_) => {
+                let done = ran.value.map_or(0, |h| h.len());
+                return Err(keyboard_interrupt(format!(
+                    "receptance interrupted after {done} of {} frequencies",
+                    frequencies.len()
+                )));
+            }
+            None => ran.value.map_err(errors::sim)?,
+        };
+        Ok((
+            PyArray1::from_vec(py, frequencies),
+            PyArray1::from_vec(py, h),
+        ))
+    })
 }

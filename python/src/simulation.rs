@@ -13,7 +13,7 @@ use pyo3::types::PyDict;
 use sim_core::scenario::Scenario;
 use sim_core::simulate::{run, run_in_memory, RunOptions, RunResult};
 
-use crate::convert::{detached, from_python, keyboard_interrupt, to_python};
+use crate::convert::{detached, from_python, guarded, keyboard_interrupt, to_python};
 use crate::errors;
 
 /// A scenario from `None` (the built-in benchmark), a dict (the keys of the scenario file)
@@ -39,15 +39,17 @@ fn scenario_with(scenario: Option<&Bound<'_, PyAny>>, flags: Vec<String>) -> PyR
 /// The built-in benchmark scenario (`railmodal scenario --default`) as a dict.
 #[pyfunction]
 pub fn default_scenario(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
-    to_python(py, &Scenario::benchmark())
+    guarded(|| to_python(py, &Scenario::benchmark()))
 }
 
 /// A scenario (dict, path or `None`) as TOML text that `railmodal simulate` reads.
 #[pyfunction]
 #[pyo3(signature = (scenario=None))]
 pub fn scenario_toml(scenario: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
-    let s = load_scenario(scenario)?;
-    toml::to_string(&s).map_err(|e| errors::invalid("scenario", e))
+    guarded(|| {
+        let s = load_scenario(scenario)?;
+        toml::to_string(&s).map_err(|e| errors::invalid("scenario", e))
+    })
 }
 
 /// The scenario with the flags applied, as a dict (what `simulate` would run).
@@ -58,9 +60,11 @@ pub fn resolve_scenario<'py>(
     scenario: Option<&Bound<'py, PyAny>>,
     flags: Vec<String>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let s = scenario_with(scenario, flags)?;
-    s.validate().map_err(errors::sim)?;
-    to_python(py, &s)
+    guarded(|| {
+        let s = scenario_with(scenario, flags)?;
+        s.validate().map_err(errors::sim)?;
+        to_python(py, &s)
+    })
 }
 
 /// Run a simulation; returns (history column names, history (samples x columns), summary).
@@ -74,57 +78,61 @@ pub fn simulate<'py>(
     out: Option<PathBuf>,
     progress: bool,
 ) -> PyResult<(Vec<String>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let s = scenario_with(scenario, flags)?;
-    let flag = &sim_core::simulate::INTERRUPTED;
-    let ran = detached(py, flag, || {
-        let start = Instant::now();
-        let r = match &out {
-            Some(dir) => run(
-                &s,
-                &RunOptions {
-                    out: dir.clone(),
-                    progress,
-                },
-            ),
-            None => run_in_memory(&s, progress),
-        };
-        LAST_LIBRARY_SECONDS.store(start.elapsed().as_secs_f64().to_bits(), Ordering::Relaxed);
-        // The history as one row-major block, still without the GIL.
-        r.map(|mut result| {
-            let flat: Vec<f64> = std::mem::take(&mut result.history.rows)
-                .into_iter()
-                .flatten()
-                .collect();
-            (result, flat)
-        })
-    })?;
-    let (result, flat): (RunResult, Vec<f64>) = match (ran.value, ran.interrupted) {
-        (Ok(done), None) => done,
-        (Err(e), None) => return Err(errors::sim(e)),
-        (Err(_), Some(interrupt)) => return Err(interrupt),
-        (Ok((result, _)), Some(_)) => {
-            let at = result.summary.simulated_s;
-            let kept = match &out {
-                Some(dir) => format!("history.csv and summary.json in {} hold it", dir.display()),
-                None => "pass out=DIR to keep partial runs".to_string(),
+    guarded(|| {
+        let s = scenario_with(scenario, flags)?;
+        let flag = &sim_core::simulate::INTERRUPTED;
+        let ran = detached(py, flag, || {
+            let start = Instant::now();
+            let r = match &out {
+                Some(dir) => run(
+                    &s,
+                    &RunOptions {
+                        out: dir.clone(),
+                        progress,
+                    },
+                ),
+                None => run_in_memory(&s, progress),
             };
-            return Err(keyboard_interrupt(format!(
-                "simulation interrupted at t = {at} s; {kept}"
-            )));
-        }
-    };
-    let columns = result.history.columns.clone();
-    let cols = columns.len();
-    let rows = if cols == 0 { 0 } else { flat.len() / cols };
-    let data = PyArray1::from_vec(py, flat)
-        .reshape([rows, cols])?
-        .into_any();
-    // Through JSON, so that the summary is what summary.json holds (fixed-size arrays as
-    // lists, not tuples).
-    let summary = serde_json::to_value(&result.summary)
-        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
-    let summary = to_python(py, &summary)?;
-    Ok((columns, data, summary))
+            LAST_LIBRARY_SECONDS.store(start.elapsed().as_secs_f64().to_bits(), Ordering::Relaxed);
+            // The history as one row-major block, still without the GIL.
+            r.map(|mut result| {
+                let flat: Vec<f64> = std::mem::take(&mut result.history.rows)
+                    .into_iter()
+                    .flatten()
+                    .collect();
+                (result, flat)
+            })
+        })?;
+        let (result, flat): (RunResult, Vec<f64>) = match (ran.value, ran.interrupted) {
+            (Ok(done), None) => done,
+            (Err(e), None) => return Err(errors::sim(e)),
+            (Err(_), Some(interrupt)) => return Err(interrupt),
+            (Ok((result, _)), Some(_)) => {
+                let at = result.summary.simulated_s;
+                let kept = match &out {
+                    Some(dir) => {
+                        format!("history.csv and summary.json in {} hold it", dir.display())
+                    }
+                    None => "pass out=DIR to keep partial runs".to_string(),
+                };
+                return Err(keyboard_interrupt(format!(
+                    "simulation interrupted at t = {at} s; {kept}"
+                )));
+            }
+        };
+        let columns = result.history.columns.clone();
+        let cols = columns.len();
+        let rows = flat.len().checked_div(cols).unwrap_or(0);
+        let data = PyArray1::from_vec(py, flat)
+            .reshape([rows, cols])?
+            .into_any();
+        // Through JSON, so that the summary is what summary.json holds (fixed-size arrays as
+        // lists, not tuples).
+        let summary = serde_json::to_value(&result.summary)
+            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+        let summary = to_python(py, &summary)?;
+        Ok((columns, data, summary))
+    })
 }
 
 /// Seconds the library call of the last [`simulate`] took (`f64` bits).
@@ -149,12 +157,14 @@ pub fn library_run_seconds(
     scenario: Option<&Bound<'_, PyAny>>,
     flags: Vec<String>,
 ) -> PyResult<f64> {
-    let s = scenario_with(scenario, flags)?;
-    let (seconds, r) = py.detach(|| {
-        let start = Instant::now();
-        let r = run_in_memory(&s, false);
-        (start.elapsed().as_secs_f64(), r)
-    });
-    r.map_err(errors::sim)?;
-    Ok(seconds)
+    guarded(|| {
+        let s = scenario_with(scenario, flags)?;
+        let (seconds, r) = py.detach(|| {
+            let start = Instant::now();
+            let r = run_in_memory(&s, false);
+            (start.elapsed().as_secs_f64(), r)
+        });
+        r.map_err(errors::sim)?;
+        Ok(seconds)
+    })
 }

@@ -10,6 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use tables::{CaseResult, ContactLaw, ContactTable, ForceModel};
 
+use crate::convert::guarded;
 use crate::errors;
 
 /// A named column of a table: its key in the dict and how to read it from one record.
@@ -27,11 +28,13 @@ pub struct Table {
 /// Read and validate a table file.
 #[pyfunction]
 pub fn read_table(py: Python<'_>, path: PathBuf) -> PyResult<Table> {
-    let table = py
-        .detach(|| tables::read_file(&path))
-        .map_err(errors::table)?;
-    Ok(Table {
-        table: Arc::new(table),
+    guarded(|| {
+        let table = py
+            .detach(|| tables::read_file(&path))
+            .map_err(errors::table)?;
+        Ok(Table {
+            table: Arc::new(table),
+        })
     })
 }
 
@@ -47,84 +50,90 @@ impl Table {
     /// `iterations` and `cells` (int64); per angle 1-D, per case (angles, loads), pairs
     /// (angles, loads, 2).
     fn arrays<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let t = &self.table;
-        let (n, m) = (t.angles_rad.len(), t.loads_n.len());
-        let d = PyDict::new(py);
-        d.set_item("angles_rad", PyArray1::from_slice(py, &t.angles_rad))?;
-        d.set_item("loads_n", PyArray1::from_slice(py, &t.loads_n))?;
-        d.set_item(
-            "rigid_drop_fine_angles_rad",
-            PyArray1::from_slice(py, &t.rigid_drop.angles_rad),
-        )?;
-        d.set_item(
-            "rigid_drop_fine_m",
-            PyArray1::from_slice(py, &t.rigid_drop.rigid_drop_m),
-        )?;
-        let per_angle: [Column<tables::AngleFit, f64>; 6] = [
-            ("rigid_drop_m", |f| f.rigid_drop_m),
-            ("rigid_contact_x_m", |f| f.rigid_contact_x_m),
-            ("k", |f| f.k),
-            ("gamma", |f| f.gamma),
-            ("k_hertz", |f| f.k_hertz),
-            ("fit_residual", |f| f.fit_residual),
-        ];
-        for (name, field) in per_angle {
-            let v: Vec<f64> = t.angle_fits.iter().map(field).collect();
-            d.set_item(name, PyArray1::from_vec(py, v))?;
-        }
-        let per_case: [Column<CaseResult, f64>; 7] = [
-            ("elastic_approach_m", |c| c.elastic_approach_m),
-            ("total_approach_m", |c| c.total_approach_m),
-            ("pressure_centre_x_m", |c| c.pressure_centre_x_m),
-            ("pressure_centre_y_m", |c| c.pressure_centre_y_m),
-            ("contact_area_m2", |c| c.contact_area_m2),
-            ("max_pressure_pa", |c| c.max_pressure_pa),
-            ("complementarity_violation", |c| c.complementarity_violation),
-        ];
-        for (name, field) in per_case {
-            let v: Vec<f64> = t.cases.iter().map(field).collect();
-            d.set_item(name, array(py, v, &[n, m])?)?;
-        }
-        let per_case_int: [Column<CaseResult, i64>; 2] = [
-            ("iterations", |c| i64::from(c.iterations)),
-            ("cells", |c| i64::from(c.cells)),
-        ];
-        for (name, field) in per_case_int {
-            let v: Vec<i64> = t.cases.iter().map(field).collect();
-            d.set_item(name, PyArray1::from_vec(py, v).reshape([n, m])?)?;
-        }
-        let pairs: [Column<CaseResult, [f64; 2]>; 3] = [
-            ("patch_x_m", |c| c.patch_x_m),
-            ("patch_y_m", |c| c.patch_y_m),
-            ("cell_size_m", |c| c.cell_size_m),
-        ];
-        for (name, field) in pairs {
-            let v: Vec<f64> = t.cases.iter().flat_map(field).collect();
-            d.set_item(name, array(py, v, &[n, m, 2])?)?;
-        }
-        Ok(d)
+        guarded(|| {
+            let t = &self.table;
+            let (n, m) = (t.angles_rad.len(), t.loads_n.len());
+            let d = PyDict::new(py);
+            d.set_item("angles_rad", PyArray1::from_slice(py, &t.angles_rad))?;
+            d.set_item("loads_n", PyArray1::from_slice(py, &t.loads_n))?;
+            d.set_item(
+                "rigid_drop_fine_angles_rad",
+                PyArray1::from_slice(py, &t.rigid_drop.angles_rad),
+            )?;
+            d.set_item(
+                "rigid_drop_fine_m",
+                PyArray1::from_slice(py, &t.rigid_drop.rigid_drop_m),
+            )?;
+            let per_angle: [Column<tables::AngleFit, f64>; 6] = [
+                ("rigid_drop_m", |f| f.rigid_drop_m),
+                ("rigid_contact_x_m", |f| f.rigid_contact_x_m),
+                ("k", |f| f.k),
+                ("gamma", |f| f.gamma),
+                ("k_hertz", |f| f.k_hertz),
+                ("fit_residual", |f| f.fit_residual),
+            ];
+            for (name, field) in per_angle {
+                let v: Vec<f64> = t.angle_fits.iter().map(field).collect();
+                d.set_item(name, PyArray1::from_vec(py, v))?;
+            }
+            let per_case: [Column<CaseResult, f64>; 7] = [
+                ("elastic_approach_m", |c| c.elastic_approach_m),
+                ("total_approach_m", |c| c.total_approach_m),
+                ("pressure_centre_x_m", |c| c.pressure_centre_x_m),
+                ("pressure_centre_y_m", |c| c.pressure_centre_y_m),
+                ("contact_area_m2", |c| c.contact_area_m2),
+                ("max_pressure_pa", |c| c.max_pressure_pa),
+                ("complementarity_violation", |c| c.complementarity_violation),
+            ];
+            for (name, field) in per_case {
+                let v: Vec<f64> = t.cases.iter().map(field).collect();
+                d.set_item(name, array(py, v, &[n, m])?)?;
+            }
+            let per_case_int: [Column<CaseResult, i64>; 2] = [
+                ("iterations", |c| i64::from(c.iterations)),
+                ("cells", |c| i64::from(c.cells)),
+            ];
+            for (name, field) in per_case_int {
+                let v: Vec<i64> = t.cases.iter().map(field).collect();
+                d.set_item(name, PyArray1::from_vec(py, v).reshape([n, m])?)?;
+            }
+            let pairs: [Column<CaseResult, [f64; 2]>; 3] = [
+                ("patch_x_m", |c| c.patch_x_m),
+                ("patch_y_m", |c| c.patch_y_m),
+                ("cell_size_m", |c| c.cell_size_m),
+            ];
+            for (name, field) in pairs {
+                let v: Vec<f64> = t.cases.iter().flat_map(field).collect();
+                d.set_item(name, array(py, v, &[n, m, 2])?)?;
+            }
+            Ok(d)
+        })
     }
 
     /// The header as `header.json` of the exports has it (an infinite value is `None`).
     fn header<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let json = tables::header_json(&self.table).map_err(errors::table)?;
-        crate::convert::to_python(py, &json)
+        guarded(|| {
+            let json = tables::header_json(&self.table).map_err(errors::table)?;
+            crate::convert::to_python(py, &json)
+        })
     }
 
     /// The contact law with force model `fit` or `raw`.
     fn law(&self, model: &str) -> PyResult<Law> {
-        let force_model = match model {
-            "fit" => ForceModel::Fit,
-            "raw" => ForceModel::Raw,
-            m => {
-                return Err(errors::invalid(
-                    "model",
-                    format!("{m:?}; allowed \"fit\" or \"raw\""),
-                ))
-            }
-        };
-        let law = ContactLaw::new(&self.table, force_model).map_err(errors::table)?;
-        Ok(Law { law: Arc::new(law) })
+        guarded(|| {
+            let force_model = match model {
+                "fit" => ForceModel::Fit,
+                "raw" => ForceModel::Raw,
+                m => {
+                    return Err(errors::invalid(
+                        "model",
+                        format!("{m:?}; allowed \"fit\" or \"raw\""),
+                    ))
+                }
+            };
+            let law = ContactLaw::new(&self.table, force_model).map_err(errors::table)?;
+            Ok(Law { law: Arc::new(law) })
+        })
     }
 
     /// Angles x loads.
@@ -164,18 +173,20 @@ impl Law {
         alpha_rad: PyReadonlyArray1<'py, f64>,
         delta_m: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<ArrayPair<'py>> {
-        let (alpha, delta) = pair(&alpha_rad, &delta_m)?;
-        let law = &self.law;
-        // Evaluated with the GIL held (50 ns a point): the arrays stay numpy's.
-        let (f, k): (Vec<f64>, Vec<f64>) = alpha
-            .iter()
-            .zip(delta)
-            .map(|(&a, &d)| {
-                let e = law.force(a, d);
-                (e.force_n, e.stiffness_n_per_m)
-            })
-            .unzip();
-        Ok((PyArray1::from_vec(py, f), PyArray1::from_vec(py, k)))
+        guarded(|| {
+            let (alpha, delta) = pair(&alpha_rad, &delta_m)?;
+            let law = &self.law;
+            // Evaluated with the GIL held (50 ns a point): the arrays stay numpy's.
+            let (f, k): (Vec<f64>, Vec<f64>) = alpha
+                .iter()
+                .zip(delta)
+                .map(|(&a, &d)| {
+                    let e = law.force(a, d);
+                    (e.force_n, e.stiffness_n_per_m)
+                })
+                .unzip();
+            Ok((PyArray1::from_vec(py, f), PyArray1::from_vec(py, k)))
+        })
     }
 
     /// e (m) at each (alpha (rad), F (N)).
@@ -185,14 +196,16 @@ impl Law {
         alpha_rad: PyReadonlyArray1<'py, f64>,
         force_n: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (alpha, force) = pair(&alpha_rad, &force_n)?;
-        let law = &self.law;
-        let e: Vec<f64> = alpha
-            .iter()
-            .zip(force)
-            .map(|(&a, &f)| law.pressure_centre_offset(a, f))
-            .collect();
-        Ok(PyArray1::from_vec(py, e))
+        guarded(|| {
+            let (alpha, force) = pair(&alpha_rad, &force_n)?;
+            let law = &self.law;
+            let e: Vec<f64> = alpha
+                .iter()
+                .zip(force)
+                .map(|(&a, &f)| law.pressure_centre_offset(a, f))
+                .collect();
+            Ok(PyArray1::from_vec(py, e))
+        })
     }
 
     /// eta (m) at each alpha (rad).
@@ -201,10 +214,12 @@ impl Law {
         py: Python<'py>,
         alpha_rad: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let alpha = alpha_rad.as_slice()?;
-        let law = &self.law;
-        let eta: Vec<f64> = alpha.iter().map(|&a| law.rigid_drop(a)).collect();
-        Ok(PyArray1::from_vec(py, eta))
+        guarded(|| {
+            let alpha = alpha_rad.as_slice()?;
+            let law = &self.law;
+            let eta: Vec<f64> = alpha.iter().map(|&a| law.rigid_drop(a)).collect();
+            Ok(PyArray1::from_vec(py, eta))
+        })
     }
 
     /// The out-of-range counts since the law was made or last reset.

@@ -48,9 +48,12 @@ def test_a_bad_force_model_names_the_argument(small_table_path):
         railmodal.read_table(small_table_path).law("spline")
 
 
-def test_a_panic_in_library_code_is_a_runtime_error_not_a_crash():
+@pytest.mark.parametrize("detached", [True, False])
+def test_a_panic_in_library_code_is_a_runtime_error_not_a_crash(detached):
+    # Long calls run detached from the GIL, short ones with it held: a panic in either is a
+    # RuntimeError (an Exception), not PyO3's PanicException (a BaseException).
     with pytest.raises(RuntimeError, match="internal error in railmodal.*boom"):
-        railmodal._native._panic_in_library_code("boom")
+        railmodal._native._panic_in_library_code("boom", detached)
     # The package still works afterwards.
     assert railmodal.hertz(1e4)["max_pressure_pa"] > 0
 

@@ -584,10 +584,8 @@ fn balance<const N: usize>(m: &[[f64; N]; N]) -> ([[f64; N]; N], [f64; N]) {
             if (cc + r) / f < 0.95 * total {
                 converged = false;
                 d[i] *= f;
-                for j in 0..N {
-                    a[i][j] /= f;
-                    a[j][i] *= f;
-                }
+                a[i].iter_mut().for_each(|v| *v /= f);
+                a.iter_mut().for_each(|row| row[i] *= f);
             }
         }
         if converged {
