@@ -27,6 +27,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::quadrature::gauss_legendre;
 use crate::SimError;
 
 /// Ballast pressure law under one sleeper.
@@ -211,45 +212,6 @@ fn check_void((i, v): (usize, &VoidedSleeper)) -> Result<(), SimError> {
 
 /// Largest number of Gauss–Legendre points per segment.
 pub const MAX_GAUSS_POINTS: usize = 16;
-
-/// Gauss–Legendre nodes and weights on [-1, 1] (n >= 1), by Newton's method on P_n with
-/// the three-term recurrence (Abramowitz & Stegun 25.4.29; Golub–Welsch would do as well).
-pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
-    let mut x = vec![0.0; n];
-    let mut w = vec![0.0; n];
-    for i in 0..n.div_ceil(2) {
-        // Tricomi's initial guess for the i-th largest root.
-        let mut z = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
-        for _ in 0..100 {
-            let (p, d) = legendre(n, z);
-            let dz = p / d;
-            z -= dz;
-            if dz.abs() < 1e-16 {
-                break;
-            }
-        }
-        let dp = legendre(n, z).1;
-        let wi = 2.0 / ((1.0 - z * z) * dp * dp);
-        (x[i], x[n - 1 - i]) = (z, -z);
-        (w[i], w[n - 1 - i]) = (wi, wi);
-    }
-    (x, w)
-}
-
-/// P_n(z) and P_n'(z).
-fn legendre(n: usize, z: f64) -> (f64, f64) {
-    let (mut p0, mut p1) = (1.0, z);
-    if n == 0 {
-        return (1.0, 0.0);
-    }
-    for k in 2..=n {
-        let k = k as f64;
-        let p2 = ((2.0 * k - 1.0) * z * p1 - (k - 1.0) * p0) / k;
-        (p0, p1) = (p1, p2);
-    }
-    let nf = n as f64;
-    (p1, nf * (z * p1 - p0) / (z * z - 1.0))
-}
 
 /// A quadrature rule along the sleeper: points y_j (m) and weights w_j (m).
 #[derive(Clone, Debug, PartialEq)]
@@ -486,17 +448,6 @@ mod tests {
                 assert!((fd - k).abs() < 1e-5 * K, "{law:?} u {u}: {fd} vs {k}");
             }
         }
-    }
-
-    #[test]
-    fn gauss_legendre_has_the_known_two_and_three_point_rules() {
-        let (x, w) = gauss_legendre(2);
-        let r = 1.0 / 3f64.sqrt();
-        assert!((x[0] - r).abs() < 1e-15 && (x[1] + r).abs() < 1e-15);
-        assert!((w[0] - 1.0).abs() < 1e-15 && (w[1] - 1.0).abs() < 1e-15);
-        let (x, w) = gauss_legendre(3);
-        assert!((x[0] - 0.6f64.sqrt()).abs() < 1e-15 && x[1].abs() < 1e-15);
-        assert!((w[0] - 5.0 / 9.0).abs() < 1e-15 && (w[1] - 8.0 / 9.0).abs() < 1e-15);
     }
 
     #[test]

@@ -63,10 +63,11 @@
 //! Every function here allocates (a state-sized buffer) and calls the right-hand side: they
 //! are for tests and diagnostics, not for the time loop.
 
-use crate::ballast::{gauss_legendre, BallastLaw};
+use crate::ballast::BallastLaw;
 use crate::contact::{WheelRailContact, ROUND_WHEEL_ANGLE};
 use crate::integrate::OdeSystem;
 use crate::model::Model;
+use crate::quadrature::gauss_legendre;
 
 /// The terms of the energy of one state (J). See the module docs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

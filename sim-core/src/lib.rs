@@ -53,6 +53,7 @@ pub mod kernels;
 pub mod mode_table;
 pub mod model;
 pub mod plots;
+pub mod quadrature;
 pub mod rail_modes;
 pub mod railpad;
 pub mod receptance;

@@ -1134,7 +1134,8 @@ fn uncertified(s: &BeamSection, length_m: f64, asked: usize, why: &str) -> SimEr
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fe::{self, quadrature::integrate};
+    use crate::fe;
+    use crate::quadrature::integrate;
 
     const L: f64 = 32.5;
 

@@ -41,8 +41,8 @@
 
 use nalgebra::DMatrix;
 
-use crate::fe::quadrature::gauss_legendre;
 use crate::mode_table::ModeTable;
+use crate::quadrature::gauss_legendre;
 use crate::rail_modes::RailModes;
 
 /// Gauss points per segment for the projection integrals (degree ≤ 6: 4 are exact).

@@ -304,7 +304,8 @@ fn check(v: f64, what: &str, unit: &str, zero_ok: bool) -> Result<(), SimError> 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fe::{self, quadrature::integrate};
+    use crate::fe;
+    use crate::quadrature::integrate;
 
     const LEN: f64 = 2.36;
     const KW: f64 = 67.8e6;

@@ -21,7 +21,9 @@ pub mod dynamic;
 pub mod eigen;
 pub mod element;
 pub mod harmonic;
-pub mod quadrature;
+/// The crate's Gauss–Legendre rule (shared with the modal track; it lives in
+/// [`crate::quadrature`]).
+pub use crate::quadrature;
 pub mod track;
 
 pub use band::{BandLdlt, ComplexSymBand, SymBandMatrix};

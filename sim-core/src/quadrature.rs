@@ -1,4 +1,6 @@
-//! Gauss–Legendre quadrature, for element integrals and for checking analytic integrals.
+//! Gauss–Legendre quadrature: the one rule of the crate, for the ballast's bed along the
+//! sleeper, the energy audit, the residual flexibility's projections, the FE element
+//! integrals and checks of analytic integrals.
 
 /// Nodes and weights of the `n`-point Gauss–Legendre rule on [-1, 1] (exact for polynomials of
 /// degree ≤ 2n − 1). Nodes by Newton's method on P_n from the first guess
@@ -82,6 +84,19 @@ mod tests {
                 assert!((got - exact).abs() < 1e-14, "n {n} k {k}: {got} vs {exact}");
             }
         }
+    }
+
+    /// The two- and three-point rules in closed form (nodes ascending).
+    #[test]
+    fn gauss_legendre_has_the_known_two_and_three_point_rules() {
+        let (x, w) = gauss_legendre(2);
+        let r = 1.0 / 3f64.sqrt();
+        assert!((x[0] + r).abs() < 1e-15 && (x[1] - r).abs() < 1e-15);
+        assert!((w[0] - 1.0).abs() < 1e-15 && (w[1] - 1.0).abs() < 1e-15);
+        let (x, w) = gauss_legendre(3);
+        let s = 0.6f64.sqrt();
+        assert!((x[0] + s).abs() < 1e-15 && x[1].abs() < 1e-15 && (x[2] - s).abs() < 1e-15);
+        assert!((w[0] - 5.0 / 9.0).abs() < 1e-15 && (w[1] - 8.0 / 9.0).abs() < 1e-15);
     }
 
     /// Composite rule on a smooth oscillatory integrand: ∫_0^π sin = 2 to 1e-13.
