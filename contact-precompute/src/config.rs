@@ -9,10 +9,9 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use tables::{Geometry, Material, SolverKind, WheelSurface};
 
-/// Length of the paper's fresh flat (m), which also sets the default rounded-flat depth.
-pub const PAPER_FLAT_LENGTH_M: f64 = 0.0927;
-/// Default rounded-flat length (m).
-pub const ROUNDED_FLAT_LENGTH_M: f64 = 0.15;
+/// The paper's flat lengths (the fresh one also sets the default rounded-flat depth) and the
+/// fresh flat's depth, shared with the simulator (`tables::model`).
+pub use tables::model::{fresh_flat_depth, PAPER_FRESH_FLAT_LENGTH_M, PAPER_ROUNDED_FLAT_LENGTH_M};
 
 /// Tread kinds selectable with `--flat`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -145,23 +144,17 @@ impl GeometryInput {
                     ));
                 }
                 WheelSurface::FreshFlat {
-                    length_m: self.flat_length_m.unwrap_or(PAPER_FLAT_LENGTH_M),
+                    length_m: self.flat_length_m.unwrap_or(PAPER_FRESH_FLAT_LENGTH_M),
                 }
             }
             FlatKind::Rounded => WheelSurface::RoundedFlat {
-                length_m: self.flat_length_m.unwrap_or(ROUNDED_FLAT_LENGTH_M),
+                length_m: self.flat_length_m.unwrap_or(PAPER_ROUNDED_FLAT_LENGTH_M),
                 depth_m: self
                     .flat_depth_m
-                    .unwrap_or_else(|| fresh_flat_depth(radius, PAPER_FLAT_LENGTH_M)),
+                    .unwrap_or_else(|| fresh_flat_depth(radius, PAPER_FRESH_FLAT_LENGTH_M)),
             },
         })
     }
-}
-
-/// Depth of a fresh flat of chord `length` on a wheel of `radius`: R (1 - cos(asin(l / 2R))).
-pub fn fresh_flat_depth(radius: f64, length: f64) -> f64 {
-    let half = (0.5 * length / radius).clamp(-1.0, 1.0);
-    radius * (1.0 - (1.0 - half * half).sqrt())
 }
 
 /// The angle x load grid as given by the user.

@@ -35,10 +35,7 @@ use crate::SimError;
 
 use std::f64::consts::{PI, TAU};
 
-/// The paper's fresh-flat length (m), Fig. 4: 92.7 mm.
-pub const PAPER_FRESH_FLAT_LENGTH_M: f64 = 0.0927;
-/// The paper's rounded-flat length (m), Fig. 4: 150 mm.
-pub const PAPER_ROUNDED_FLAT_LENGTH_M: f64 = 0.15;
+pub use tables::model::{fresh_flat_depth, PAPER_FRESH_FLAT_LENGTH_M, PAPER_ROUNDED_FLAT_LENGTH_M};
 
 /// Compression delta = (v + r) - (w + eta) (m): rail displacement `rail_z` and irregularity
 /// `rail_r` at the contact, wheel-centre displacement `wheel_z` and wheel drop `eta` (SPEC §3,
@@ -50,13 +47,6 @@ pub fn compression(rail_z: f64, rail_r: f64, wheel_z: f64, eta: f64) -> f64 {
 /// Wrap an angle into (-pi, pi].
 pub fn wrap_angle(a: f64) -> f64 {
     PI - (PI - a).rem_euclid(TAU)
-}
-
-/// Depth of a fresh flat of chord `length` on a wheel of radius `radius`: R (1 - cos beta),
-/// beta = asin(L / 2R) (about L² / 8R).
-pub fn fresh_flat_depth(radius: f64, length: f64) -> f64 {
-    let beta = (0.5 * length / radius).asin();
-    2.0 * radius * (0.5 * beta).sin().powi(2)
 }
 
 /// Exact rigid drop of a fresh flat (a chord of half-angle beta = asin(L / 2R)) at wheel angle

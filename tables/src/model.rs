@@ -93,6 +93,19 @@ pub struct Geometry {
     pub rail_material: Material,
 }
 
+/// The paper's fresh-flat length (m), Fig. 4: a chord of 92.7 mm.
+pub const PAPER_FRESH_FLAT_LENGTH_M: f64 = 0.0927;
+/// The paper's rounded-flat length (m), Fig. 4: an arc of 150 mm.
+pub const PAPER_ROUNDED_FLAT_LENGTH_M: f64 = 0.15;
+
+/// Depth d of a fresh flat of chord `length` on a wheel of radius `radius`: the sagitta
+/// R (1 − cos β) = 2R sin²(β/2), β = asin(L / 2R) (about L² / 8R; the sine form has no
+/// cancellation for short flats). A chord longer than the diameter is taken as the diameter.
+pub fn fresh_flat_depth(radius: f64, length: f64) -> f64 {
+    let beta = (0.5 * length / radius).clamp(-1.0, 1.0).asin();
+    2.0 * radius * (0.5 * beta).sin().powi(2)
+}
+
 impl Geometry {
     /// The paper's geometry: R = 0.5 m, fresh flat 92.7 mm, rail crown 0.3 m, steel on steel.
     pub fn paper() -> Self {
@@ -100,7 +113,9 @@ impl Geometry {
             wheel_radius_m: 0.5,
             wheel_transverse_radius_m: f64::INFINITY,
             rail_crown_radius_m: 0.3,
-            surface: WheelSurface::FreshFlat { length_m: 0.0927 },
+            surface: WheelSurface::FreshFlat {
+                length_m: PAPER_FRESH_FLAT_LENGTH_M,
+            },
             wheel_material: Material::STEEL,
             rail_material: Material::STEEL,
         }
@@ -236,5 +251,26 @@ impl ContactTable {
     /// Case (angle index i, load index j).
     pub fn case(&self, i: usize, j: usize) -> &CaseResult {
         &self.cases[i * self.loads_n.len() + j]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fresh flat's depth is the sagitta R − √(R² − (L/2)²): against that form for the
+    /// paper's flat (where its cancellation is harmless), against the series
+    /// L²/8R + L⁴/128R³ for a 0.1 mm flat (where the square-root form would lose 8 digits),
+    /// and the diameter for a chord longer than it.
+    #[test]
+    fn fresh_flat_depth_is_the_sagitta() {
+        let r = 0.5;
+        let l = PAPER_FRESH_FLAT_LENGTH_M;
+        let sagitta = r - (r * r - 0.25 * l * l).sqrt();
+        assert!((fresh_flat_depth(r, l) / sagitta - 1.0).abs() < 1e-12);
+        let l = 1e-4;
+        let series = l * l / (8.0 * r) + l.powi(4) / (128.0 * r.powi(3));
+        assert!((fresh_flat_depth(r, l) / series - 1.0).abs() < 1e-14);
+        assert!((fresh_flat_depth(r, 3.0 * r) - r).abs() < 1e-15);
     }
 }
