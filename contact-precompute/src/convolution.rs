@@ -152,13 +152,17 @@ impl FftConvolution {
         s.row.resize(self.mx, 0.0);
         s.block.resize(BLOCK * half, Complex::default());
         s.spectrum.resize(half * self.my, Complex::default());
-        let need = self
-            .r2c
+        s.fft_scratch
+            .resize(self.fft_scratch_len(), Complex::default());
+    }
+
+    /// The FFT scratch every plan of this convolution needs (the largest of theirs).
+    fn fft_scratch_len(&self) -> usize {
+        self.r2c
             .get_scratch_len()
             .max(self.c2r.get_scratch_len())
             .max(self.fft_y.get_inplace_scratch_len())
-            .max(self.ifft_y.get_inplace_scratch_len());
-        s.fft_scratch.resize(need, Complex::default());
+            .max(self.ifft_y.get_inplace_scratch_len())
     }
 
     /// Real FFT of `s.row` into row `slot` of the block buffer.
@@ -223,13 +227,10 @@ impl FftConvolution {
 
     /// Work space of one parallel task: a padded row and the FFT scratch.
     fn task_scratch(&self) -> (Vec<f64>, Vec<Complex<f64>>) {
-        let need = self
-            .r2c
-            .get_scratch_len()
-            .max(self.c2r.get_scratch_len())
-            .max(self.fft_y.get_inplace_scratch_len())
-            .max(self.ifft_y.get_inplace_scratch_len());
-        (vec![0.0; self.mx], vec![Complex::default(); need])
+        (
+            vec![0.0; self.mx],
+            vec![Complex::default(); self.fft_scratch_len()],
+        )
     }
 
     /// [`Self::apply`] on all cores: the real FFTs of the rows in parallel into row-major

@@ -8,13 +8,10 @@ use std::sync::Arc;
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use tables::{CaseResult, ContactLaw, ContactTable, ForceModel};
+use tables::{ContactLaw, ContactTable, ForceModel};
 
 use crate::convert::guarded;
 use crate::errors;
-
-/// A named column of a table: its key in the dict and how to read it from one record.
-type Column<R, T> = (&'static str, fn(&R) -> T);
 
 /// Two numpy arrays of f64 (a pair of results of the same shape).
 type ArrayPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
@@ -64,45 +61,21 @@ impl Table {
                 "rigid_drop_fine_m",
                 PyArray1::from_slice(py, &t.rigid_drop.rigid_drop_m),
             )?;
-            let per_angle: [Column<tables::AngleFit, f64>; 6] = [
-                ("rigid_drop_m", |f| f.rigid_drop_m),
-                ("rigid_contact_x_m", |f| f.rigid_contact_x_m),
-                ("k", |f| f.k),
-                ("gamma", |f| f.gamma),
-                ("k_hertz", |f| f.k_hertz),
-                ("fit_residual", |f| f.fit_residual),
-            ];
-            for (name, field) in per_angle {
+            // The export's own column lists, so that the two cannot drift apart.
+            use tables::export::{NPY_PAIRS, NPY_PER_ANGLE, NPY_PER_CASE, NPY_PER_CASE_INT};
+            for (name, field) in NPY_PER_ANGLE {
                 let v: Vec<f64> = t.angle_fits.iter().map(field).collect();
                 d.set_item(name, PyArray1::from_vec(py, v))?;
             }
-            let per_case: [Column<CaseResult, f64>; 7] = [
-                ("elastic_approach_m", |c| c.elastic_approach_m),
-                ("total_approach_m", |c| c.total_approach_m),
-                ("pressure_centre_x_m", |c| c.pressure_centre_x_m),
-                ("pressure_centre_y_m", |c| c.pressure_centre_y_m),
-                ("contact_area_m2", |c| c.contact_area_m2),
-                ("max_pressure_pa", |c| c.max_pressure_pa),
-                ("complementarity_violation", |c| c.complementarity_violation),
-            ];
-            for (name, field) in per_case {
+            for (name, field) in NPY_PER_CASE {
                 let v: Vec<f64> = t.cases.iter().map(field).collect();
                 d.set_item(name, array(py, v, &[n, m])?)?;
             }
-            let per_case_int: [Column<CaseResult, i64>; 2] = [
-                ("iterations", |c| i64::from(c.iterations)),
-                ("cells", |c| i64::from(c.cells)),
-            ];
-            for (name, field) in per_case_int {
+            for (name, field) in NPY_PER_CASE_INT {
                 let v: Vec<i64> = t.cases.iter().map(field).collect();
                 d.set_item(name, PyArray1::from_vec(py, v).reshape([n, m])?)?;
             }
-            let pairs: [Column<CaseResult, [f64; 2]>; 3] = [
-                ("patch_x_m", |c| c.patch_x_m),
-                ("patch_y_m", |c| c.patch_y_m),
-                ("cell_size_m", |c| c.cell_size_m),
-            ];
-            for (name, field) in pairs {
+            for (name, field) in NPY_PAIRS {
                 let v: Vec<f64> = t.cases.iter().flat_map(field).collect();
                 d.set_item(name, array(py, v, &[n, m, 2])?)?;
             }

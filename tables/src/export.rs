@@ -279,7 +279,41 @@ fn write_header_json(table: &ContactTable, path: &Path) -> Result<(), TableError
 }
 
 /// A named column of an export: its file name and how to get its value from a record.
-type Column<T, V> = (&'static str, fn(&T) -> V);
+pub type Column<T, V> = (&'static str, fn(&T) -> V);
+
+/// The `.npy` arrays per angle (shape (angles,)), by file name.
+pub const NPY_PER_ANGLE: [Column<crate::AngleFit, f64>; 6] = [
+    ("rigid_drop_m", |f| f.rigid_drop_m),
+    ("rigid_contact_x_m", |f| f.rigid_contact_x_m),
+    ("k", |f| f.k),
+    ("gamma", |f| f.gamma),
+    ("k_hertz", |f| f.k_hertz),
+    ("fit_residual", |f| f.fit_residual),
+];
+
+/// The float64 `.npy` arrays per case (shape (angles, loads)), by file name.
+pub const NPY_PER_CASE: [Column<CaseResult, f64>; 7] = [
+    ("elastic_approach_m", |c| c.elastic_approach_m),
+    ("total_approach_m", |c| c.total_approach_m),
+    ("pressure_centre_x_m", |c| c.pressure_centre_x_m),
+    ("pressure_centre_y_m", |c| c.pressure_centre_y_m),
+    ("contact_area_m2", |c| c.contact_area_m2),
+    ("max_pressure_pa", |c| c.max_pressure_pa),
+    ("complementarity_violation", |c| c.complementarity_violation),
+];
+
+/// The int64 `.npy` arrays per case (shape (angles, loads)), by file name.
+pub const NPY_PER_CASE_INT: [Column<CaseResult, i64>; 2] = [
+    ("iterations", |c| i64::from(c.iterations)),
+    ("cells", |c| i64::from(c.cells)),
+];
+
+/// The `.npy` pairs per case (shape (angles, loads, 2)), by file name.
+pub const NPY_PAIRS: [Column<CaseResult, [f64; 2]>; 3] = [
+    ("patch_x_m", |c| c.patch_x_m),
+    ("patch_y_m", |c| c.patch_y_m),
+    ("cell_size_m", |c| c.cell_size_m),
+];
 
 /// Write the `.npy` files and `header.json` (see the module docs) into `dir`, creating it if
 /// needed. Existing files of the same names are replaced.
@@ -290,14 +324,6 @@ pub fn export_npy(table: &ContactTable, dir: impl AsRef<Path>) -> Result<(), Tab
     let n = table.angles_rad.len() as u64;
     let m = table.loads_n.len() as u64;
     let fits = &table.angle_fits;
-    let per_angle: [Column<crate::AngleFit, f64>; 6] = [
-        ("rigid_drop_m", |f| f.rigid_drop_m),
-        ("rigid_contact_x_m", |f| f.rigid_contact_x_m),
-        ("k", |f| f.k),
-        ("gamma", |f| f.gamma),
-        ("k_hertz", |f| f.k_hertz),
-        ("fit_residual", |f| f.fit_residual),
-    ];
     let vectors: [(&str, &[f64]); 4] = [
         ("angles_rad", &table.angles_rad),
         ("loads_n", &table.loads_n),
@@ -307,35 +333,17 @@ pub fn export_npy(table: &ContactTable, dir: impl AsRef<Path>) -> Result<(), Tab
     for (name, values) in vectors {
         write_f64(dir, name, &[values.len() as u64], values.iter().copied())?;
     }
-    for (name, field) in per_angle {
+    for (name, field) in NPY_PER_ANGLE {
         write_f64(dir, name, &[n], fits.iter().map(field))?;
     }
-    let per_case: [Column<CaseResult, f64>; 7] = [
-        ("elastic_approach_m", |c| c.elastic_approach_m),
-        ("total_approach_m", |c| c.total_approach_m),
-        ("pressure_centre_x_m", |c| c.pressure_centre_x_m),
-        ("pressure_centre_y_m", |c| c.pressure_centre_y_m),
-        ("contact_area_m2", |c| c.contact_area_m2),
-        ("max_pressure_pa", |c| c.max_pressure_pa),
-        ("complementarity_violation", |c| c.complementarity_violation),
-    ];
     let cases = &table.cases;
-    for (name, field) in per_case {
+    for (name, field) in NPY_PER_CASE {
         write_f64(dir, name, &[n, m], cases.iter().map(field))?;
     }
-    let per_case_int: [Column<CaseResult, i64>; 2] = [
-        ("iterations", |c| i64::from(c.iterations)),
-        ("cells", |c| i64::from(c.cells)),
-    ];
-    for (name, field) in per_case_int {
+    for (name, field) in NPY_PER_CASE_INT {
         write_npy(dir, name, "<i8", &[n, m], cases.iter().map(field))?;
     }
-    let pairs: [Column<CaseResult, [f64; 2]>; 3] = [
-        ("patch_x_m", |c| c.patch_x_m),
-        ("patch_y_m", |c| c.patch_y_m),
-        ("cell_size_m", |c| c.cell_size_m),
-    ];
-    for (name, field) in pairs {
+    for (name, field) in NPY_PAIRS {
         write_f64(dir, name, &[n, m, 2], cases.iter().flat_map(field))?;
     }
     write_header_json(table, &dir.join("header.json"))

@@ -332,17 +332,7 @@ impl ModalPropagator {
                 let doubled = j > 0 && (cj - 2.0 * inner[j - 1]).abs() <= 1e-15;
                 let e = match previous {
                     Some(p) if doubled => mat_mul(&p, &p),
-                    _ => {
-                        let mut big = [[0.0; N]; N];
-                        big[0][0] = -c[m] * h * cj;
-                        big[0][1] = h * cj;
-                        big[1][0] = -omega2[m] * h * cj;
-                        big[1][2] = h * cj;
-                        for k in 0..degree {
-                            big[2 + k][3 + k] = cj;
-                        }
-                        expm_fixed(&big)
-                    }
+                    _ => expm_fixed(&augmented::<N>(c[m], omega2[m], h, cj, degree)),
                 };
                 previous = Some(e);
                 let tr: &mut [Vec<f64>; 4] = &mut transition[j];
@@ -382,6 +372,28 @@ impl ModalPropagator {
             trapezoid,
         }
     }
+}
+
+/// The augmented matrix of one modal oscillator over the fraction `theta` of a step `h`:
+/// θ [[A h, b h e_0ᵀ], [0, N]] with A = [[−c, 1], [−ω², 0]], b = e_1 and N the nilpotent shift
+/// of the `degree` monomial inputs; its exponential holds the transition and the responses
+/// to the monomials (module docs).
+fn augmented<const N: usize>(
+    c: f64,
+    omega2: f64,
+    h: f64,
+    theta: f64,
+    degree: usize,
+) -> [[f64; N]; N] {
+    let mut big = [[0.0; N]; N];
+    big[0][0] = -c * h * theta;
+    big[0][1] = h * theta;
+    big[1][0] = -omega2 * h * theta;
+    big[1][2] = h * theta;
+    for k in 0..degree {
+        big[2 + k][3 + k] = theta;
+    }
+    big
 }
 
 /// The displacement part of a [`ModalPropagator`] at the sub-points θ_k = k/K (k = 1..K−1)
@@ -430,15 +442,7 @@ impl DenseModal {
         }
         let th = 1.0 / count as f64;
         for m in 0..modes {
-            let mut big = [[0.0; N]; N];
-            big[0][0] = -c[m] * h * th;
-            big[0][1] = h * th;
-            big[1][0] = -omega2[m] * h * th;
-            big[1][2] = h * th;
-            for k in 0..degree {
-                big[2 + k][3 + k] = th;
-            }
-            let step = expm_fixed(&big);
+            let step = expm_fixed(&augmented::<N>(c[m], omega2[m], h, th, degree));
             let mut e = step;
             for k in 0..count - 1 {
                 if k > 0 {
