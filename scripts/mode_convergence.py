@@ -12,7 +12,7 @@ Usage:
     python3 scripts/mode_convergence.py OUT [--quick] [--fe] [--jobs 2]
 
 OUT gets runs/ (every run's output), results.csv (one row a run) and summary.md (the tables).
-Needs a release build: cargo build --release -p sim-core -p contact-precompute. The fresh-flat
+Needs a release build: cargo build --release -p railmodal -p contact-precompute. The fresh-flat
 cases need the paper's contact table, built into OUT/paper.rmct on the first run.
 """
 import argparse

@@ -24,7 +24,7 @@ fi
 OUT=${1:-paper-figures}
 mkdir -p "$OUT"/{tables,scenarios,runs,fig}
 
-cargo build --release -p contact-precompute -p sim-core -p railmodal-plot
+cargo build --release -p contact-precompute -p railmodal -p railmodal-plot
 CP=target/release/contact-precompute
 RM=target/release/railmodal
 PLOT=target/release/railmodal-plot

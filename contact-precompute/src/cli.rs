@@ -8,7 +8,7 @@
 //! silently: each command's help lists only the flags it uses.
 
 use crate::case::{CaseSettings, ContactModel};
-use crate::config::{parse_angles_deg, parse_solver, FlatKind, GeometryInput, SweepConfig};
+use crate::config::{FlatKind, GeometryInput, SweepConfig};
 use crate::error::ContactError;
 use crate::shard::{merge_parts, run_shard_sweep, ShardSpec};
 use crate::sweep::{run_sweep, SolverSpec, SweepOptions, SweepPlan};
@@ -482,16 +482,6 @@ impl GeometryArgs {
     }
 }
 
-fn solver_spec(config: &SweepConfig) -> Result<SolverSpec, ContactError> {
-    let spec = SolverSpec {
-        kind: parse_solver(config.solver.kind.as_deref().unwrap_or("cg"))?,
-        qp: config.solver.qp.clone(),
-        cg: config.solver.cg.clone(),
-    };
-    spec.validate()?;
-    Ok(spec)
-}
-
 /// The `contact-precompute` program: run the command line, print a user error to stderr and
 /// exit 1. Diagnostics never panic, even when stderr cannot be written (a full disk,
 /// `2>/dev/full`).
@@ -602,7 +592,7 @@ fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), ContactError> {
             if let Some(l) = loads_n {
                 config.sweep.loads_n = Some(l.clone());
             }
-            let plan = plan_of(&config)?;
+            let plan = SweepPlan::from_config(&config)?;
             let started = std::time::Instant::now();
             let options = SweepOptions {
                 out: table.clone(),
@@ -715,7 +705,7 @@ fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), ContactError> {
         Command::Config { config, geometry } => {
             let base = base_config(config.as_ref(), None)?;
             let config = geometry.or(top).apply(base);
-            plan_of(&config)?;
+            SweepPlan::from_config(&config)?;
             w(out, crate::config::render_toml(&config)?)
         }
     }
@@ -730,29 +720,6 @@ fn base_config(file: Option<&PathBuf>, preset: Option<&str>) -> Result<SweepConf
             format!("'{other}'; the built-in preset is `paper`"),
         )),
     }
-}
-
-fn plan_of(config: &SweepConfig) -> Result<SweepPlan, ContactError> {
-    // The settings first: a config file's mistakes are reported whatever else is missing.
-    let solver = solver_spec(config)?;
-    config.case.validate()?;
-    let geometry = config.geometry.resolve()?;
-    let angles = config.sweep.angles_deg.as_deref().ok_or_else(|| {
-        ContactError::invalid(
-            "--angles-deg",
-            "no angles given (flag or [sweep] angles_deg)",
-        )
-    })?;
-    let loads = config.sweep.loads_n.clone().ok_or_else(|| {
-        ContactError::invalid("--loads-n", "no loads given (flag or [sweep] loads_n)")
-    })?;
-    Ok(SweepPlan {
-        geometry,
-        angles_rad: parse_angles_deg(angles)?,
-        loads_n: loads,
-        case: config.case.clone(),
-        solver,
-    })
 }
 
 /// Where `solve` writes the pressure field, if anywhere.
@@ -784,7 +751,7 @@ fn solve(
     let geometry = config.geometry.resolve()?;
     let settings: CaseSettings = config.case.clone();
     settings.validate()?;
-    let solver = solver_spec(&config)?.build()?;
+    let solver = SolverSpec::from_config(&config)?.build()?;
     let model = ContactModel::new(&geometry)?;
     if !angle_deg.is_finite() || angle_deg.abs() > 360.0 {
         return Err(ContactError::invalid(

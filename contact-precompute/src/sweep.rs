@@ -50,6 +50,17 @@ pub struct SolverSpec {
 }
 
 impl SolverSpec {
+    /// The solver of a configuration (`[solver]`, default cg), checked.
+    pub fn from_config(config: &crate::config::SweepConfig) -> Result<Self, ContactError> {
+        let spec = SolverSpec {
+            kind: crate::config::parse_solver(config.solver.kind.as_deref().unwrap_or("cg"))?,
+            qp: config.solver.qp.clone(),
+            cg: config.solver.cg.clone(),
+        };
+        spec.validate()?;
+        Ok(spec)
+    }
+
     /// Check both solvers' settings (both are part of the plan) before any work.
     pub fn validate(&self) -> Result<(), ContactError> {
         self.qp.validate()?;
@@ -85,6 +96,31 @@ pub struct SweepPlan {
 }
 
 impl SweepPlan {
+    /// The plan of a configuration (a `--config` file, a preset, with the flags applied): its
+    /// settings checked first, so that a file's mistakes are reported whatever else is
+    /// missing; the angles and loads must be given.
+    pub fn from_config(config: &crate::config::SweepConfig) -> Result<Self, ContactError> {
+        let solver = SolverSpec::from_config(config)?;
+        config.case.validate()?;
+        let geometry = config.geometry.resolve()?;
+        let angles = config.sweep.angles_deg.as_deref().ok_or_else(|| {
+            ContactError::invalid(
+                "--angles-deg",
+                "no angles given (flag or [sweep] angles_deg)",
+            )
+        })?;
+        let loads = config.sweep.loads_n.clone().ok_or_else(|| {
+            ContactError::invalid("--loads-n", "no loads given (flag or [sweep] loads_n)")
+        })?;
+        Ok(SweepPlan {
+            geometry,
+            angles_rad: crate::config::parse_angles_deg(angles)?,
+            loads_n: loads,
+            case: config.case.clone(),
+            solver,
+        })
+    }
+
     /// Number of cases.
     pub fn case_count(&self) -> usize {
         self.angles_rad.len() * self.loads_n.len()

@@ -1,5 +1,7 @@
-//! The `railmodal` command line (SPEC §10): `simulate`, `frf`, `modes-needed` and
-//! `scenario --default`.
+//! The simulator's commands of the `railmodal` command line (SPEC §10): `simulate`, `frf`,
+//! `modes-needed` and `scenario --default`, as a clap [`Command`] that the `railmodal` crate's
+//! program (which adds `study`, the command that also needs the contact solver) flattens into
+//! its own, and [`run_command`] that runs one.
 //!
 //! Flags override the scenario file, which overrides the built-in benchmark. SI units in every
 //! flag unless its name says otherwise (`--speed-kmh`).
@@ -21,24 +23,18 @@ use crate::truncation::{self, ModesNeeded, TruncationSettings};
 use crate::vehicle::VehicleKind;
 use crate::SimError;
 
-/// railmodal: modal-substructuring vehicle–track simulation (wheel flats, corrugation).
+/// The simulator's commands alone, as a program: how [`apply_simulate_flags`] and [`run`]
+/// parse their words.
 #[derive(Debug, Parser)]
-#[command(
-    name = "railmodal",
-    version,
-    about,
-    long_about = "railmodal: modal-substructuring vehicle–track simulation (wheel flats, \
-                  corrugation), after L. Baeza, A. Roda and J.C.O. Nielsen, \"Railway \
-                  vehicle/track interaction analysis using a modal substructuring approach\", \
-                  Journal of Sound and Vibration 293 (2006) 112–124."
-)]
+#[command(name = "railmodal", version, about)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
 }
 
+/// The simulator's commands (SPEC §10).
 #[derive(Debug, Subcommand)]
-enum Command {
+pub enum Command {
     /// Run a simulation: history.csv, summary.json and plots in --out.
     Simulate(Box<SimulateArgs>),
     /// Track receptance H(f) at a rail point (paper section 4.2): frf.csv and a plot in --out.
@@ -53,9 +49,10 @@ enum Command {
     },
 }
 
+/// The flags of `simulate`.
 #[derive(Debug, clap::Args)]
 #[command(allow_negative_numbers = true)]
-struct SimulateArgs {
+pub struct SimulateArgs {
     /// Scenario file (TOML) [default: the built-in benchmark, `railmodal scenario --default`]
     scenario: Option<PathBuf>,
     /// Output directory
@@ -145,9 +142,10 @@ struct SimulateArgs {
     quiet: bool,
 }
 
+/// The flags of `frf`.
 #[derive(Debug, clap::Args)]
 #[command(allow_negative_numbers = true)]
-struct FrfArgs {
+pub struct FrfArgs {
     /// Scenario file (TOML) [default: the built-in benchmark]; its [track] is used
     scenario: Option<PathBuf>,
     /// Rail point where the unit force acts and the displacement is taken (m from the rail's
@@ -185,9 +183,10 @@ struct FrfArgs {
     quiet: bool,
 }
 
+/// The flags of `modes-needed`.
 #[derive(Debug, clap::Args)]
 #[command(allow_negative_numbers = true)]
-struct ModesNeededArgs {
+pub struct ModesNeededArgs {
     /// Scenario file (TOML) [default: the built-in benchmark]; its [track] gives the
     /// properties of the study's tracks
     scenario: Option<PathBuf>,
@@ -214,36 +213,13 @@ struct ModesNeededArgs {
     quiet: bool,
 }
 
-/// The `railmodal` program: Ctrl-C, SIGTERM and SIGHUP stop a run at the next output sample
-/// (it still writes what it computed, then exits with status 1 and says so, as
-/// `contact-precompute sweep` does); a user error goes to stderr with exit status 1.
-/// Diagnostics never panic, even when stderr cannot be written.
-pub fn main() -> std::process::ExitCode {
-    let _ = ctrlc::set_handler(|| {
-        crate::simulate::INTERRUPTED.store(true, std::sync::atomic::Ordering::Relaxed);
-    });
-    let mut out = std::io::stdout();
-    match run(std::env::args_os(), &mut out) {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        // A reader that stops early (`railmodal scenario --default | head`) is not an error.
-        Err(SimError::Io { path, source, .. })
-            if source.kind() == std::io::ErrorKind::BrokenPipe && path.as_os_str() == "stdout" =>
-        {
-            std::process::ExitCode::SUCCESS
-        }
-        Err(e) => {
-            note(&format!("railmodal: {e}"));
-            std::process::ExitCode::from(1)
-        }
-    }
-}
-
 /// Write one diagnostic line to stderr, ignoring a failure to write it.
 pub fn note(line: &str) {
     let _ = writeln!(std::io::stderr().lock(), "{line}");
 }
 
-/// Parse `args` and run; output goes to `out`. Errors are user errors (exit status 1).
+/// Parse `args` as one of the simulator's commands and run it; output goes to `out`. Errors
+/// are user errors (exit status 1). The `railmodal` program itself is `railmodal::run`.
 pub fn run<I, T>(args: I, out: &mut dyn Write) -> Result<(), SimError>
 where
     I: IntoIterator<Item = T>,
@@ -257,7 +233,13 @@ where
             return Ok(());
         }
     };
-    match cli.command {
+    run_command(cli.command, out)
+}
+
+/// Run one of the simulator's commands; output goes to `out`. Errors are user errors (exit
+/// status 1).
+pub fn run_command(command: Command, out: &mut dyn Write) -> Result<(), SimError> {
+    match command {
         Command::Scenario { default: _ } => write!(out, "{BENCHMARK_TOML}").map_err(stdout_error),
         Command::Simulate(args) => simulate(&args, out),
         Command::Frf(args) => frf(&args, out),
@@ -274,7 +256,7 @@ fn load_scenario(path: Option<&Path>) -> Result<Scenario, SimError> {
 }
 
 /// A progress bar of `len` steps labelled `what`, or none.
-fn progress_bar(show: bool, len: usize, what: &str) -> Option<indicatif::ProgressBar> {
+pub fn progress_bar(show: bool, len: usize, what: &str) -> Option<indicatif::ProgressBar> {
     if !show {
         return None;
     }

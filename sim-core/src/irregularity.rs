@@ -372,6 +372,19 @@ fn check_harmonic(i: usize, h: &Harmonic, radius: f64) -> Result<(), SimError> {
 }
 
 impl WheelFlatSettings {
+    /// The flat's length L and depth d (m), its defaults resolved for a wheel of radius `r`
+    /// (m) (a fresh flat's depth is its sagitta, [`fresh_flat_depth`]), or None for no flat.
+    pub fn dimensions(&self, r: f64) -> Result<Option<(f64, f64)>, SimError> {
+        Ok(match FlatShape::new(self, r)? {
+            None => None,
+            Some(FlatShape::Fresh { half_angle }) => {
+                let l = 2.0 * r * half_angle.sin();
+                Some((l, fresh_flat_depth(r, l)))
+            }
+            Some(FlatShape::Rounded { length, depth }) => Some((length, depth)),
+        })
+    }
+
     /// The flat in words, its defaults resolved for a wheel of radius `r` (m): `"rounded
     /// flat 150 x 2.15 mm"`, `"fresh flat 92.7 mm (2.15 mm deep)"` or `"no flat"`.
     pub fn describe(&self, r: f64) -> Result<String, SimError> {

@@ -589,6 +589,31 @@ mod avx {
     }
 }
 
+/// X = A⁻¹ B by faer's blocked LU with partial pivoting, on this thread only. faer's
+/// parallel LU rounds differently with each thread count; this gives the same bits on every
+/// machine and inside any thread pool (a study's runs are bit-identical to `simulate`'s).
+pub fn sequential_lu_solve(mut a: faer::Mat<f64>, mut b: faer::Mat<f64>) -> faer::Mat<f64> {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::lu::partial_pivoting::{factor, solve};
+    let (n, k, par) = (a.nrows(), b.ncols(), faer::Par::Seq);
+    let (mut perm, mut perm_inv) = (vec![0usize; n], vec![0usize; n]);
+    let mut buf = MemBuffer::new(
+        factor::lu_in_place_scratch::<usize, f64>(n, n, par, Default::default())
+            .or(solve::solve_in_place_scratch::<usize, f64>(n, k, par)),
+    );
+    let stack = MemStack::new(&mut buf);
+    let (_, row_perm) = factor::lu_in_place(
+        a.as_mut(),
+        &mut perm,
+        &mut perm_inv,
+        par,
+        stack,
+        Default::default(),
+    );
+    solve::solve_in_place(a.as_ref(), a.as_ref(), row_perm, b.as_mut(), par, stack);
+    b
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -20,8 +20,6 @@
 //! η(α) and the pressure-centre offset e(α, F) come from the table and the contact point is
 //! x_c = x_wheel + e; e is evaluated with the force at x_wheel, then the force again at x_c.
 
-use faer::linalg::solvers::Solve;
-
 use crate::ballast::Ballast;
 use crate::contact::{flat_drop, wheel_angle_and_drop, WheelRailContact, ROUND_WHEEL_ANGLE};
 use crate::integrate::OdeSystem;
@@ -354,10 +352,16 @@ impl Model {
             }
             let jac = self.static_jacobian(&y, &unknowns, &g);
             // faer's blocked LU: a thousand unknowns at the defaults, where an unblocked
-            // factorisation took half a second of the set-up.
-            let step = jac
-                .partial_piv_lu()
-                .solve(faer::col::ColRef::from_slice(&g));
+            // factorisation took half a second of the set-up. On one thread: the same bits
+            // for every thread count.
+            let step: Vec<f64> = crate::kernels::sequential_lu_solve(
+                jac,
+                faer::Mat::from_fn(g.len(), 1, |i, _| g[i]),
+            )
+            .col(0)
+            .iter()
+            .copied()
+            .collect();
             if !step.iter().all(|v| v.is_finite()) {
                 return Err(SimError::invalid(
                     "static equilibrium",

@@ -1,24 +1,26 @@
 //! The FE reference model in the time domain against the modal model (SPEC §7: "time domain:
 //! modal vs FE reference, rounded flat at several speeds: peak force within 2 %"), through
-//! `simulate::run` (the same outputs) and the `railmodal` command line.
+//! `simulate::run` (the same outputs; the command line's `--model fe` is tested in the
+//! `railmodal` crate's `tests/cli.rs`).
 //!
 //! Default suite (cheap): a level-rail run of both models, the FE's convergence on the rounded
-//! flat's impact, the command line. Ignored: the modal-vs-FE agreement checks, which **fail**
+//! flat's impact. Ignored: the modal-vs-FE agreement checks, which **fail**
 //! with the benchmark's 90 rail modes (measured in the tests' docs and in
 //! [`sim_core::fe::dynamic`]); run them with
 //! `cargo test -p sim-core --release --test fe_time -- --ignored --nocapture`.
 
-mod common;
-
 use std::path::PathBuf;
-use std::process::Command;
 
 use sim_core::irregularity::FlatKind;
 use sim_core::scenario::{Scenario, TrackModel};
 use sim_core::simulate::{run, RunOptions, RunResult};
 
+/// A fresh, empty scratch folder for test `name`.
 fn scratch(name: &str) -> PathBuf {
-    common::scratch("fe-time", name)
+    let d = std::env::temp_dir().join(format!("railmodal-fe-time-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
 }
 
 /// Run `scenario` with `model`, no plots, into a scratch folder.
@@ -299,49 +301,4 @@ fn defaults_match_fe_over_the_strike_speed_flat_sweep() {
         "worst modal/FE deviation {:.2} %",
         100.0 * worst
     );
-}
-
-/// `railmodal simulate --model fe` writes the contract's history columns and summary keys.
-#[test]
-fn cli_model_fe_writes_the_contract_outputs() {
-    let out = scratch("cli");
-    let o = Command::new(env!("CARGO_BIN_EXE_railmodal"))
-        .args([
-            "simulate",
-            "--model",
-            "fe",
-            "--flat",
-            "none",
-            "--start-m",
-            "15",
-            "--duration-s",
-            "0.002",
-            "--quiet",
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(0), "{err}");
-    let csv = std::fs::read_to_string(out.join("history.csv")).unwrap();
-    let header = csv.lines().next().unwrap();
-    assert_eq!(
-        header,
-        "t_s,x_m_1,force_n_1,wheel_z_m_1,rail_z_m_1,x_m_2,force_n_2,wheel_z_m_2,rail_z_m_2,\
-         rail_seat_force_n_s26_r1,rail_seat_force_n_s26_r2"
-    );
-    assert_eq!(csv.lines().count(), 1 + 41, "0.002 s at 20 kHz");
-    let summary = common::summary_with_contract_keys(&out);
-    assert_eq!(summary["model"], "fe");
-    assert_eq!(summary["status"], "finished");
-    assert_eq!(
-        summary["steps"],
-        40 * 3,
-        "3 steps of 16.7 us per 50 us sample"
-    );
-    for plot in ["contact_force_vs_x.svg", "contact_force_vs_t.png"] {
-        assert!(out.join(plot).exists(), "{plot}");
-    }
-    let _ = std::fs::remove_dir_all(&out);
 }

@@ -4,7 +4,7 @@
 //! names the flag, key or file (SPEC §10).
 //!
 //! The programs are this package's `e2e-contact-precompute` and `e2e-railmodal`, whose `main`
-//! is the real binaries' (`contact_precompute::cli::main`, `sim_core::cli::main`), so that the
+//! is the real binaries' (`contact_precompute::cli::main`, `railmodal::cli::main`), so that the
 //! catalogue always runs the current code. `{dir}` in an argument is the scratch folder with
 //! the fixtures (tables, configs, a damaged checkpoint, a held lock) made by [`fixtures`].
 //!

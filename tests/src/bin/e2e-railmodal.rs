@@ -2,5 +2,5 @@
 //! `e2e-contact-precompute`): the real binary's `main` is this same call.
 
 fn main() -> std::process::ExitCode {
-    sim_core::cli::main()
+    railmodal::cli::main()
 }

@@ -257,3 +257,48 @@ fn simulate_help_shows_the_defaults() {
     );
     assert!(!stdout.contains("SPEC"), "{stdout}");
 }
+
+/// `railmodal simulate --model fe` writes the contract's history columns and summary keys.
+#[test]
+fn cli_model_fe_writes_the_contract_outputs() {
+    let out = scratch("model-fe");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_railmodal"))
+        .args([
+            "simulate",
+            "--model",
+            "fe",
+            "--flat",
+            "none",
+            "--start-m",
+            "15",
+            "--duration-s",
+            "0.002",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    let csv = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert_eq!(
+        header,
+        "t_s,x_m_1,force_n_1,wheel_z_m_1,rail_z_m_1,x_m_2,force_n_2,wheel_z_m_2,rail_z_m_2,\
+         rail_seat_force_n_s26_r1,rail_seat_force_n_s26_r2"
+    );
+    assert_eq!(csv.lines().count(), 1 + 41, "0.002 s at 20 kHz");
+    let summary = common::summary_with_contract_keys(&out);
+    assert_eq!(summary["model"], "fe");
+    assert_eq!(summary["status"], "finished");
+    assert_eq!(
+        summary["steps"],
+        40 * 3,
+        "3 steps of 16.7 us per 50 us sample"
+    );
+    for plot in ["contact_force_vs_x.svg", "contact_force_vs_t.png"] {
+        assert!(out.join(plot).exists(), "{plot}");
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
