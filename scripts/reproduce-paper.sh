@@ -132,24 +132,55 @@ for v in plain corrected; do
     done
 done
 
-echo "== Fig. 13: contact force, rounded flat and corrugation, several speeds"
-for v in 50 100; do
-    $RM simulate --speed-kmh $v --flat rounded --out "$OUT/runs/fig13-flat-$v" --quiet
-    $RM simulate --model fe --speed-kmh $v --flat rounded --out "$OUT/runs/fig13-flat-fe-$v" --quiet
-    $RM simulate --speed-kmh $v --flat none --corrugation-wavelength-m 0.05 \
-        --corrugation-amplitude-m 50e-6 --corrugation-from-m 14 --corrugation-to-m 20 \
-        --out "$OUT/runs/fig13-corrugation-$v" --quiet
-done
+echo "== Fig. 13: contact force, rounded flat and corrugation, several speeds (railmodal study)"
+# The rounded flat: one study of 2 speeds x 2 track models, the strike over the middle
+# sleeper, each run past one passage with its history kept (runs/run-NNNN, in the study's
+# order: the model outermost, then speed). results.csv has the peaks, the figure the histories.
+cat > "$OUT/scenarios/fig13-flat-study.toml" <<'TOML'
+[grid]
+speed_kmh = [50, 100]
+strike_phase = [0.0]
+model = ["modal", "fe"]
+[[grid.flat]]
+kind = "rounded"
+length_m = [0.15]
+depth_m = [2.15e-3]
+[output]
+keep_histories = true
+TOML
+# The corrugation: a base scenario with it and no flat (a run without a flat is the base
+# scenario's whole run, here over the corrugated 14-20 m).
+cat > "$OUT/scenarios/fig13-corrugation.toml" <<'TOML'
+[irregularity.flat]
+kind = "none"
+[[irregularity.corrugation]]
+wavelength_m = 0.05
+amplitude_m = 50e-6
+from_m = 14.0
+to_m = 20.0
+TOML
+cat > "$OUT/scenarios/fig13-corrugation-study.toml" <<'TOML'
+base = "fig13-corrugation.toml"
+[grid]
+speed_kmh = [50, 100]
+[output]
+keep_histories = true
+TOML
+rm -rf "$OUT/runs/fig13-flat" "$OUT/runs/fig13-corrugation"
+$RM study "$OUT/scenarios/fig13-flat-study.toml" --out "$OUT/runs/fig13-flat" --quiet
+$RM study "$OUT/scenarios/fig13-corrugation-study.toml" --out "$OUT/runs/fig13-corrugation" --quiet
+F13=$OUT/runs/fig13-flat/runs
+C13=$OUT/runs/fig13-corrugation/runs
 $PLOT --x x_m_1 --y force_n_1 --y-scale 1e-3 --x-min 15.5 --x-max 17.5 \
     --title "Fig. 13: rounded flat 150 mm x 2.15 mm" --x-label "wheel position [m]" \
     --y-label "contact force [kN]" --out "$OUT/fig/fig13-flat" \
-    "$OUT/runs/fig13-flat-50/history.csv=50 km/h, modal" "$OUT/runs/fig13-flat-fe-50/history.csv=50 km/h, FE" \
-    "$OUT/runs/fig13-flat-100/history.csv=100 km/h, modal" "$OUT/runs/fig13-flat-fe-100/history.csv=100 km/h, FE"
+    "$F13/run-0001/history.csv=50 km/h, modal" "$F13/run-0003/history.csv=50 km/h, FE" \
+    "$F13/run-0002/history.csv=100 km/h, modal" "$F13/run-0004/history.csv=100 km/h, FE"
 $PLOT --x x_m_1 --y force_n_1 --y-scale 1e-3 --x-min 13.5 --x-max 20.5 \
     --title "Fig. 13: corrugation 50 mm, 50 um peak to peak" --x-label "wheel position [m]" \
     --y-label "contact force [kN]" --out "$OUT/fig/fig13-corrugation" \
-    "$OUT/runs/fig13-corrugation-50/history.csv=50 km/h" \
-    "$OUT/runs/fig13-corrugation-100/history.csv=100 km/h"
+    "$C13/run-0001/history.csv=50 km/h" \
+    "$C13/run-0002/history.csv=100 km/h"
 
 echo "== validation.md"
 python3 scripts/validation_table.py "$OUT" > "$OUT/validation.md"

@@ -1154,6 +1154,84 @@ fn catalogue() -> Vec<Case> {
         rm(&["modes-needed", "--tolerance-pct", "-1"], 1, "tolerance"),
         rm(&["teleport"], 1, "unrecognized"),
         rm(&["--version"], 0, "railmodal"),
+        // Studies: every mistake is found before the first run.
+        rm(&["study", "--out", "{dir}/s"], 1, "STUDY"),
+        rm(&["study", "{dir}/study-speed.toml"], 1, "--out"),
+        rm(
+            &["study", "{dir}/missing.toml", "--out", "{dir}/s"],
+            1,
+            "missing.toml",
+        ),
+        rm(
+            &["study", "{dir}/study-speed.toml", "--out", "{dir}/s"],
+            1,
+            "grid.speed_kmh[1]",
+        ),
+        rm(
+            &["study", "{dir}/study-phase.toml", "--out", "{dir}/s"],
+            1,
+            "grid.strike_phase[0]",
+        ),
+        rm(
+            &["study", "{dir}/study-key.toml", "--out", "{dir}/s"],
+            1,
+            "speeds",
+        ),
+        rm(
+            &["study", "{dir}/study-flat.toml", "--out", "{dir}/s"],
+            1,
+            "grid.flat[0].kind",
+        ),
+        rm(
+            &["study", "{dir}/study-base.toml", "--out", "{dir}/s"],
+            1,
+            "sleeperz",
+        ),
+        rm(
+            &["study", "{dir}/study-fit.toml", "--out", "{dir}/s"],
+            1,
+            "track.sleepers",
+        ),
+        rm(
+            &["study", "{dir}/study-huge.toml", "--out", "{dir}/s"],
+            1,
+            "at most",
+        ),
+        rm(
+            &[
+                "study",
+                "{dir}/study-speed.toml",
+                "--out",
+                "{dir}/s",
+                "--shard",
+                "3/2",
+            ],
+            1,
+            "--shard",
+        ),
+        rm(
+            &[
+                "study",
+                "{dir}/study-speed.toml",
+                "--out",
+                "{dir}/s",
+                "--threads",
+                "0",
+            ],
+            1,
+            "--threads",
+        ),
+        rm(
+            &["study", "{dir}/study-ok.toml", "--out", "{dir}/a-file"],
+            1,
+            "a-file",
+        ),
+        rm(
+            &["study-merge", "{dir}/adir", "--out", "{dir}/m"],
+            1,
+            "checkpoint",
+        ),
+        rm(&["study-merge", "--out", "{dir}/m"], 1, "PARTS"),
     ]
 }
 
@@ -1176,6 +1254,25 @@ fn fixtures(dir: &Path) {
     write("unknown-scenario-key.toml", "[track]\nsleeperz = 3\n");
     write("bad-contact.toml", "[contact]\nyoung_pa = 1e30\n");
     write("crown.toml", &format!("{}\n", crown_scenario()));
+    write("study-ok.toml", "[grid]\nspeed_kmh = [50]\n");
+    write("study-speed.toml", "[grid]\nspeed_kmh = [50, 1e9]\n");
+    write("study-phase.toml", "[grid]\nstrike_phase = [1.5]\n");
+    write("study-key.toml", "[grid]\nspeeds = [50]\n");
+    write("study-flat.toml", "[[grid.flat]]\nkind = \"square\"\n");
+    write("study-base.toml", "base = \"unknown-scenario-key.toml\"\n");
+    write("study-fit.toml", "[run]\nrun_in_m = 1e6\n");
+    let many: Vec<String> = (1..=1001).map(|v| format!("{}", v as f64 * 0.1)).collect();
+    write(
+        "study-huge.toml",
+        &format!(
+            "[grid]\nspeed_kmh = [{}]\nstrike_phase = [{}]\n",
+            many.join(", "),
+            (0..1000)
+                .map(|k| format!("{}", k as f64 / 1000.0))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    );
     write(
         "garbage.rmct",
         "this is not a table, just text that is long enough\n",

@@ -12,6 +12,7 @@
 use std::path::{Path, PathBuf};
 
 use contact_precompute::config::{FlatKind as ContactFlat, GeometryInput, SweepConfig};
+use contact_precompute::lock::OutputLock;
 use contact_precompute::sweep::{run_sweep, SweepOptions, SweepPlan};
 use contact_precompute::ContactError;
 use sim_core::scenario::Scenario;
@@ -87,6 +88,11 @@ pub fn ensure_table(
     threads: Option<usize>,
     progress: bool,
 ) -> Result<(), ContactError> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| ContactError::io("creating", dir, e))?;
+    }
+    // One builder per table: the shards of a study that share a cache wait for each other.
+    let _builder = wait_for_builder_lock(path, progress)?;
     if path.exists() {
         let table = tables::read_file(path).map_err(ContactError::from)?;
         if table.header.geometry == plan.geometry
@@ -104,9 +110,6 @@ pub fn ensure_table(
             ),
         ));
     }
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(|e| ContactError::io("creating", dir, e))?;
-    }
     run_sweep(
         plan,
         &SweepOptions {
@@ -118,6 +121,41 @@ pub fn ensure_table(
         },
     )?;
     Ok(())
+}
+
+/// How long a study waits between two tries for a table another process is building.
+const BUILDER_POLL: std::time::Duration = std::time::Duration::from_secs(2);
+
+/// Take the lock `TABLE.build` (distinct from the sweep's own `TABLE.lock`), waiting while
+/// another process holds it: that process is building this table, which this one then reads.
+fn wait_for_builder_lock(path: &Path, progress: bool) -> Result<OutputLock, ContactError> {
+    let mut name = path.as_os_str().to_owned();
+    name.push(".build");
+    let guard = PathBuf::from(name);
+    let mut said = false;
+    loop {
+        match OutputLock::acquire(&guard, "railmodal study table build") {
+            Ok(lock) => return Ok(lock),
+            Err(e) if e.to_string().contains("is being written by") => {
+                if progress && !said {
+                    sim_core::cli::note(&format!(
+                        "railmodal study: waiting for another process to build {}",
+                        path.display()
+                    ));
+                    said = true;
+                }
+                if contact_precompute::sweep::INTERRUPTED.load(std::sync::atomic::Ordering::Relaxed)
+                {
+                    return Err(ContactError::invalid(
+                        "the table cache",
+                        format!("interrupted while waiting for {}", path.display()),
+                    ));
+                }
+                std::thread::sleep(BUILDER_POLL);
+            }
+            Err(e) => return Err(e),
+        }
+    }
 }
 
 #[cfg(test)]
