@@ -95,6 +95,49 @@ fn num(v: &serde_json::Value) -> f64 {
     v.as_f64().unwrap()
 }
 
+/// The default run-in has settled: the impact's peak moves less than 0.3 % when the run-in
+/// grows by 5 m (120 km/h, where the settling is slowest; see `study::placement`).
+#[test]
+fn the_default_run_in_has_settled() {
+    use railmodal::study::definition::{RunPoint, RunWindow};
+    use railmodal::study::placement::{run_scenario, DEFAULT_RUN_IN_M};
+    let mut base = sim_core::scenario::Scenario::benchmark();
+    base.output.plots = false;
+    let p = RunPoint {
+        speed_kmh: 120.0,
+        flat_kind: "rounded".into(),
+        flat_length_m: Some(0.15),
+        flat_depth_m: Some(2.15e-3),
+        strike_phase: Some(0.0),
+        wheel_radius_m: 0.5,
+        vehicle: "wheelset".into(),
+        contact: "hertz".into(),
+        model: "modal".into(),
+        flat_entry: 0,
+    };
+    let peak = |run_in: Option<f64>| {
+        let window = RunWindow {
+            run_in_m: run_in,
+            run_out_m: Some(0.5),
+        };
+        let (s, placement) = run_scenario(&base, &p, &window, None, false).unwrap();
+        let r = sim_core::simulate::run_in_memory(&s, false).unwrap();
+        let x_f = placement.flat_position_m.unwrap();
+        let impacts: Vec<_> = r.summary.impacts.iter().filter(|i| i.wheel == 1).collect();
+        let strike = impacts
+            .iter()
+            .find(|i| (i.strike_x_m - x_f).abs() < 1e-9)
+            .unwrap();
+        strike.peak_contact_force_n
+    };
+    let (default, longer) = (peak(None), peak(Some(DEFAULT_RUN_IN_M + 5.0)));
+    let change = default / longer - 1.0;
+    assert!(
+        change.abs() < 3e-3,
+        "{default} N vs {longer} N with 5 m more: {change:e}"
+    );
+}
+
 #[test]
 fn each_run_is_bit_identical_to_the_same_simulate() {
     let dir = scratch("vs-simulate");
@@ -118,6 +161,7 @@ fn each_run_is_bit_identical_to_the_same_simulate() {
             ("--flat", "flat_kind"),
             ("--flat-length-m", "flat_length_m"),
             ("--flat-position-m", "flat_position_m"),
+            ("--flat-strikes-from-m", "flat_strikes_from_m"),
             ("--start-m", "start_m"),
             ("--to-m", "to_m"),
         ] {
@@ -367,6 +411,8 @@ plots = false
         "0.06",
         "--flat-position-m",
         field(row, "flat_position_m"),
+        "--flat-strikes-from-m",
+        field(row, "flat_strikes_from_m"),
         "--start-m",
         field(row, "start_m"),
         "--to-m",

@@ -91,6 +91,10 @@ pub struct SimulateArgs {
     /// flat strikes again every 2 pi R (m) [default: 16.25, over the middle sleeper]
     #[arg(long)]
     flat_position_m: Option<f64>,
+    /// Track x from which the flat strikes (m): the wheel is round while its centre is before
+    /// it [default: the flat strikes at every x_f + k 2 pi R]
+    #[arg(long)]
+    flat_strikes_from_m: Option<f64>,
     /// Wheels with the flat: first (wheelset 1's right wheel) or all [default: first]
     #[arg(long, value_name = "first|all")]
     flat_wheels: Option<String>,
@@ -675,6 +679,9 @@ fn apply_flags(mut s: Scenario, a: &SimulateArgs) -> Result<Scenario, SimError> 
     }
     if let Some(x) = a.flat_position_m {
         s.irregularity.flat.position_m = x;
+    }
+    if a.flat_strikes_from_m.is_some() {
+        s.irregularity.flat.strikes_from_m = a.flat_strikes_from_m;
     }
     if let Some(w) = &a.flat_wheels {
         s.irregularity.flat.wheels = match w.as_str() {

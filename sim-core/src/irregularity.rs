@@ -212,6 +212,11 @@ pub struct WheelFlatSettings {
     pub position_m: f64,
     /// Wheels with the flat [default: "first"].
     pub wheels: WheelSelection,
+    /// Where the flat starts to strike (m): the wheel is round while its centre is at
+    /// x < this, so the strikes x_f + k 2 pi R before it are left out [default: none, the flat
+    /// strikes at every x_f + k 2 pi R]. An impact study sets it to x_f - pi R, so that its
+    /// run-in, however long, meets no earlier passage.
+    pub strikes_from_m: Option<f64>,
 }
 
 impl Default for WheelFlatSettings {
@@ -222,6 +227,7 @@ impl Default for WheelFlatSettings {
             depth_m: None,
             position_m: 16.25,
             wheels: WheelSelection::First,
+            strikes_from_m: None,
         }
     }
 }
@@ -424,6 +430,12 @@ impl FlatShape {
             return Err(SimError::invalid(
                 "irregularity.flat.position_m",
                 format!("{}; must be finite", s.position_m),
+            ));
+        }
+        if let Some(x) = s.strikes_from_m.filter(|x| !x.is_finite()) {
+            return Err(SimError::invalid(
+                "irregularity.flat.strikes_from_m",
+                format!("{x}; must be finite (or left out: the flat strikes everywhere)"),
             ));
         }
         match s.kind {
@@ -666,6 +678,8 @@ struct RailIrregularity {
 pub struct Irregularities {
     radius: f64,
     flat_position: f64,
+    /// The wheel is round for x below this (`flat.strikes_from_m`, else -inf).
+    flat_from: f64,
     wheels: Vec<WheelIrregularity>,
     rails: [RailIrregularity; 2],
 }
@@ -712,6 +726,7 @@ impl Irregularities {
         Ok(Irregularities {
             radius: r,
             flat_position: settings.flat.position_m,
+            flat_from: settings.flat.strikes_from_m.unwrap_or(f64::NEG_INFINITY),
             wheels,
             rails,
         })
@@ -730,6 +745,9 @@ impl Irregularities {
     /// Flat angle alpha = wrap((x - x_f) / R) (rad) of wheel `wheel` at centre position `x`,
     /// or None without a flat; this is the angle to query a contact table with.
     pub fn flat_angle(&self, wheel: usize, x: f64) -> Option<f64> {
+        if x < self.flat_from {
+            return None;
+        }
         self.wheels[wheel]
             .flat
             .map(|_| wrap_angle((x - self.flat_position) / self.radius))
@@ -739,7 +757,7 @@ impl Irregularities {
     /// exact chord drop of a fresh flat, the cosine of a rounded one, 0 without a flat. With a
     /// contact table, take eta(alpha) from the table instead.
     pub fn flat_drop(&self, wheel: usize, x: f64) -> f64 {
-        let Some(shape) = self.wheels[wheel].flat else {
+        let Some(shape) = self.wheels[wheel].flat.filter(|_| x >= self.flat_from) else {
             return 0.0;
         };
         let alpha = wrap_angle((x - self.flat_position) / self.radius);
@@ -892,6 +910,29 @@ mod tests {
         let none = with(IrregularitySettings::default(), 2);
         assert_eq!(none.flat_angle(0, 16.25), None);
         assert_eq!(none.wheel_drop(0, 16.25), 0.0);
+    }
+
+    #[test]
+    fn a_flat_strikes_only_from_strikes_from_m_on() {
+        let mut settings = IrregularitySettings::default();
+        settings.flat.kind = FlatKind::Rounded;
+        settings.flat.position_m = 10.0;
+        let circumference = std::f64::consts::TAU * settings.wheel_radius_m;
+        let everywhere = Irregularities::new(&settings, 2).unwrap();
+        settings.flat.strikes_from_m = Some(10.0 - 0.5 * circumference);
+        let once = Irregularities::new(&settings, 2).unwrap();
+        // The strike at x_f is the same; the one before it is gone, the wheel round there.
+        for x in [9.95, 10.0, 10.03, 10.0 + circumference] {
+            assert_eq!(once.flat_drop(0, x), everywhere.flat_drop(0, x), "{x}");
+            assert_eq!(once.flat_angle(0, x), everywhere.flat_angle(0, x), "{x}");
+        }
+        let before = 10.0 - circumference + 0.01;
+        assert!(everywhere.flat_drop(0, before) > 0.0);
+        assert_eq!(once.flat_drop(0, before), 0.0);
+        assert_eq!(once.flat_angle(0, before), None);
+        settings.flat.strikes_from_m = Some(f64::NAN);
+        let e = Irregularities::new(&settings, 2).unwrap_err().to_string();
+        assert!(e.contains("irregularity.flat.strikes_from_m"), "{e}");
     }
 
     #[test]

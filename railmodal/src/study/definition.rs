@@ -82,8 +82,9 @@ pub struct FlatEntry {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RunWindow {
-    /// Run-in before the strike (m) [default: 2πR − 2L, the longest run-in that keeps the
-    /// flat's previous passage, one circumference earlier, at least 1.5 L behind the start].
+    /// Run-in before the strike (m) [default: 5 m or 0.15 s of travel, whichever is longer:
+    /// the static start has settled by then, [`super::placement`]]. The wheel is round over
+    /// it: the flat strikes from half a circumference before the strike on.
     pub run_in_m: Option<f64>,
     /// Run-out after the strike (m) [default: πR, the end of the impact's window].
     pub run_out_m: Option<f64>,

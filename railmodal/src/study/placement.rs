@@ -7,8 +7,27 @@
 //! k is the middle sleeper of the track, or the first one after it from which the vehicle
 //! (whose rearmost wheelset must start in the third bay, as every run does) has the whole
 //! run-in before the strike. The run starts `run_in_m` before the strike and stops `run_out_m`
-//! after it (the flat wheel's x); the flat strikes again every 2πR, so the default run-in,
-//! 2πR − 2L, is the longest that leaves the previous passage behind the start.
+//! after it (the flat wheel's x). The flat strikes only from x_f − πR on
+//! (`irregularity.flat.strikes_from_m`): the wheel is round over the run-in, so the run-in can
+//! be as long as the static start needs to settle, and the run's impact is the flat's first.
+//!
+//! # The default run-in: [`DEFAULT_RUN_IN_M`] or [`DEFAULT_RUN_IN_S`] of travel
+//!
+//! The start is the static equilibrium; the moving wheel then settles into its periodic state
+//! over the sleepers, ringing at the wheel-on-track resonance. Measured on the benchmark
+//! wheelset (150 mm x 2.15 mm rounded flat over a sleeper, 2026-12-21), the impact's peak
+//! against the run-in:
+//!
+//! | run-in | 1.42 m | 2.84 m | 5 m | 7 m | 10 m | 14 m |
+//! | --- | --- | --- | --- | --- | --- | --- |
+//! | 40 km/h [kN] | 232.2 | 232.1 | 232.1 | 232.2 | 232.1 | 232.0 |
+//! | 120 km/h [kN] | 394.9 | 399.1 | 404.4 | 405.3 | 404.6 | 404.3 |
+//! | 200 km/h [kN] | 469.0 | 468.2 | 472.9 | 472.9 | 472.9 | 472.6 |
+//!
+//! From 5 m on the peak stays within 0.25 % of the 14 m run's; at 2.84 m, the longest a
+//! flat striking every 2πR allows, it is 1.3 % low at 120 km/h. The settling takes about as
+//! long in time as in distance at low speed (0.13 s at 40 km/h), hence the time bound for
+//! fast runs: 0.15 s is 12.5 m at 300 km/h.
 
 use std::f64::consts::PI;
 use std::path::Path;
@@ -23,9 +42,16 @@ use sim_core::SimError;
 
 use super::definition::{flat_kind, track_model, vehicle_kind, RunPoint, RunWindow};
 
+/// The default run-in's distance (m); see the module docs.
+pub const DEFAULT_RUN_IN_M: f64 = 5.0;
+
+/// The default run-in's time of travel (s), if longer; see the module docs.
+pub const DEFAULT_RUN_IN_S: f64 = 0.15;
+
 /// Where a run's flat strikes and where the run starts and stops (the `results.csv` columns
-/// `flat_position_m`, `start_m`, `to_m`: `railmodal simulate --flat-position-m X --start-m S
-/// --to-m E` with the run's grid values repeats the run).
+/// `flat_position_m`, `flat_strikes_from_m`, `start_m`, `to_m`: `railmodal simulate
+/// --flat-position-m X --flat-strikes-from-m Y --start-m S --to-m E` with the run's grid values
+/// repeats the run).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Placement {
     /// x_f (m); None without a flat.
@@ -34,6 +60,9 @@ pub struct Placement {
     pub start_m: f64,
     /// The front wheelset's stop x (m).
     pub to_m: f64,
+    /// Where the flat starts to strike (`irregularity.flat.strikes_from_m`, m): x_f − πR;
+    /// None without a flat.
+    pub strikes_from_m: Option<f64>,
     /// The wheel whose strike is the run's impact (0-based); None without a flat.
     pub flat_wheel: Option<usize>,
 }
@@ -74,7 +103,7 @@ pub fn run_scenario(
 /// Place the strike of `s`'s flat (see the module docs) and set the run's start and stop.
 fn place(s: &mut Scenario, p: &RunPoint, window: &RunWindow) -> Result<Placement, SimError> {
     let vehicle = Vehicle::new(&s.vehicle)?;
-    let (Some(phase), Some(length)) = (p.strike_phase, p.flat_length_m) else {
+    let (Some(phase), Some(_)) = (p.strike_phase, p.flat_length_m) else {
         // No flat: the base scenario's own start and stop.
         let start = start_position(s, &vehicle);
         let to = match s.run.duration_s {
@@ -85,6 +114,7 @@ fn place(s: &mut Scenario, p: &RunPoint, window: &RunWindow) -> Result<Placement
             flat_position_m: None,
             start_m: start,
             to_m: to,
+            strikes_from_m: None,
             flat_wheel: None,
         });
     };
@@ -96,7 +126,9 @@ fn place(s: &mut Scenario, p: &RunPoint, window: &RunWindow) -> Result<Placement
     let w = wheels[0];
     let offset = vehicle.wheels()[w].x_offset_m;
     let r = p.wheel_radius_m;
-    let run_in = window.run_in_m.unwrap_or(2.0 * PI * r - 2.0 * length);
+    let run_in = window
+        .run_in_m
+        .unwrap_or(DEFAULT_RUN_IN_M.max(DEFAULT_RUN_IN_S * s.speed_m_s()));
     let run_out = window.run_out_m.unwrap_or(PI * r);
     let t = &s.track;
     let spacing = t.sleeper_spacing_m;
@@ -124,7 +156,9 @@ fn place(s: &mut Scenario, p: &RunPoint, window: &RunWindow) -> Result<Placement
             ),
         ));
     }
+    let strikes_from = x_f - PI * r;
     s.irregularity.flat.position_m = x_f;
+    s.irregularity.flat.strikes_from_m = Some(strikes_from);
     s.run.start_m = Some(start);
     s.run.to_m = Some(to);
     s.run.duration_s = None;
@@ -132,6 +166,7 @@ fn place(s: &mut Scenario, p: &RunPoint, window: &RunWindow) -> Result<Placement
         flat_position_m: Some(x_f),
         start_m: start,
         to_m: to,
+        strikes_from_m: Some(strikes_from),
         flat_wheel: Some(w),
     })
 }
@@ -169,8 +204,8 @@ mod tests {
             .unwrap();
             let x_f = 16.25 + phase * 0.65;
             assert!((p.flat_position_m.unwrap() - x_f).abs() < 1e-12);
-            let run_in = 2.0 * PI * 0.5 - 0.3;
-            assert!((p.start_m - (x_f - run_in)).abs() < 1e-12);
+            assert!((p.start_m - (x_f - DEFAULT_RUN_IN_M)).abs() < 1e-12);
+            assert_eq!(s.irregularity.flat.strikes_from_m, Some(x_f - PI * 0.5));
             assert!((p.to_m - (x_f + PI * 0.5)).abs() < 1e-12);
             assert_eq!(s.irregularity.flat.position_m, x_f);
             s.validate().unwrap();
