@@ -7,12 +7,23 @@
 //! output sample of a flat wheel belongs to the impact of the nearest strike point, so the
 //! impacts' windows tile the track: each is one wheel circumference long, centred on its
 //! strike point, and the per-impact contact-loss times add up to the wheel's total.
+//!
+//! Each impact also carries the design quantities of [`crate::bending`] over its window: the
+//! largest railpad force over every rail seat of the wheel's rail and its sleeper, the
+//! largest ballast force under that sleeper, the extremes of the rail bending moment under the
+//! wheel and of that sleeper's moments at the wheel's rail seat and at its centre (sagging
+//! positive, so the max is the sagging peak and the min the hogging one). A sleeper's
+//! quantities are sampled while it is one of the [`crate::bending::NEAR_SLEEPERS`] around the
+//! wheel; one never sampled there (not expected: the peak railpad force is next to the wheel)
+//! reports null.
 
 use std::f64::consts::TAU;
 
 use serde::Serialize;
 
+use crate::bending::NEAR_SLEEPERS;
 use crate::irregularity::FlatKind;
+use crate::model::Forces;
 use crate::scenario::Scenario;
 use crate::vehicle::wheel_name;
 use crate::SimError;
@@ -34,6 +45,106 @@ pub struct Impact {
     pub min_contact_force_n: f64,
     /// Time without contact within the window (s), summed over the output samples.
     pub loss_of_contact_s: f64,
+    /// Largest railpad force within the window over every rail seat of the wheel's rail (N,
+    /// compression +).
+    pub peak_rail_seat_force_n: f64,
+    /// The sleeper of that rail seat (1-based).
+    pub peak_rail_seat_sleeper: usize,
+    /// Largest ballast force under that sleeper within the window (N, compression +; the
+    /// linear Winkler law's force, k_w ∫u + c_w ∫u̇).
+    pub peak_ballast_force_n: f64,
+    /// Largest rail bending moment at the wheel's contact point (N m, sagging +).
+    pub max_rail_bending_moment_nm: f64,
+    /// Smallest (most hogging) rail bending moment there (N m).
+    pub min_rail_bending_moment_nm: f64,
+    /// Largest bending moment of that sleeper at the wheel's rail seat (N m, sagging +).
+    pub max_sleeper_seat_moment_nm: f64,
+    /// Smallest (most hogging) one there (N m).
+    pub min_sleeper_seat_moment_nm: f64,
+    /// Largest bending moment of that sleeper at its centre (N m, sagging +).
+    pub max_sleeper_centre_moment_nm: f64,
+    /// Smallest (most hogging) one there (N m): the centre's design value.
+    pub min_sleeper_centre_moment_nm: f64,
+}
+
+/// The wheels with the flat of `scenario` on a vehicle of `wheel_count` wheels (0-based; none
+/// without a flat).
+pub fn flat_wheels(scenario: &Scenario, wheel_count: usize) -> Result<Vec<usize>, SimError> {
+    let flat = &scenario.irregularity.flat;
+    match flat.kind {
+        FlatKind::None => Ok(Vec::new()),
+        _ => flat
+            .wheels
+            .resolve(wheel_count, "irregularity.flat.wheels"),
+    }
+}
+
+/// One sleeper's extremes within an impact's window: ballast max, seat moment max and min,
+/// centre moment max and min.
+type SleeperExtremes = [f64; 5];
+
+const NO_EXTREMES: SleeperExtremes = [
+    f64::NEG_INFINITY,
+    f64::NEG_INFINITY,
+    f64::INFINITY,
+    f64::NEG_INFINITY,
+    f64::INFINITY,
+];
+
+/// An impact being collected: the impact, the first and last wheel x sampled in its window,
+/// and its sleepers' extremes.
+#[derive(Clone, Debug)]
+struct OpenImpact {
+    impact: Impact,
+    first_x: f64,
+    last_x: f64,
+    sleepers: Vec<SleeperExtremes>,
+}
+
+impl OpenImpact {
+    fn new(w: usize, strike_x_m: f64, x: f64, sleepers: usize) -> Self {
+        OpenImpact {
+            impact: Impact {
+                wheel: w + 1,
+                wheel_name: wheel_name(w),
+                strike_x_m,
+                peak_contact_force_n: f64::NEG_INFINITY,
+                peak_x_m: x,
+                min_contact_force_n: f64::INFINITY,
+                loss_of_contact_s: 0.0,
+                peak_rail_seat_force_n: f64::NEG_INFINITY,
+                peak_rail_seat_sleeper: 0,
+                peak_ballast_force_n: f64::NAN,
+                max_rail_bending_moment_nm: f64::NEG_INFINITY,
+                min_rail_bending_moment_nm: f64::INFINITY,
+                max_sleeper_seat_moment_nm: f64::NAN,
+                min_sleeper_seat_moment_nm: f64::NAN,
+                max_sleeper_centre_moment_nm: f64::NAN,
+                min_sleeper_centre_moment_nm: f64::NAN,
+            },
+            first_x: x,
+            last_x: x,
+            sleepers: vec![NO_EXTREMES; sleepers],
+        }
+    }
+
+    /// The impact with its peak sleeper's extremes (NaN, i.e. null, if never sampled).
+    fn finished(&self) -> Impact {
+        let mut i = self.impact.clone();
+        let e = i
+            .peak_rail_seat_sleeper
+            .checked_sub(1)
+            .and_then(|s| self.sleepers.get(s))
+            .filter(|e| e[0] > f64::NEG_INFINITY)
+            .copied()
+            .unwrap_or([f64::NAN; 5]);
+        i.peak_ballast_force_n = e[0];
+        i.max_sleeper_seat_moment_nm = e[1];
+        i.min_sleeper_seat_moment_nm = e[2];
+        i.max_sleeper_centre_moment_nm = e[3];
+        i.min_sleeper_centre_moment_nm = e[4];
+        i
+    }
 }
 
 /// Collects the [`Impact`]s of a run from its output samples.
@@ -47,23 +158,20 @@ pub struct ImpactTracker {
     wheels: Vec<usize>,
     /// Per tracked wheel, its current impact (index into `impacts`) and that impact's k.
     current: Vec<Option<(usize, i64)>>,
-    /// The impacts so far, with the first and last wheel x sampled in each window.
-    impacts: Vec<(Impact, f64, f64)>,
+    /// The impacts so far.
+    impacts: Vec<OpenImpact>,
+    /// Sleepers on the track.
+    sleepers: usize,
 }
 
 impl ImpactTracker {
     /// The tracker of `scenario` on a vehicle of `wheel_count` wheels: no wheels tracked
     /// without a flat.
     pub fn new(scenario: &Scenario, wheel_count: usize) -> Result<Self, SimError> {
-        let flat = &scenario.irregularity.flat;
-        let wheels = match flat.kind {
-            FlatKind::None => Vec::new(),
-            _ => flat
-                .wheels
-                .resolve(wheel_count, "irregularity.flat.wheels")?,
-        };
+        let wheels = flat_wheels(scenario, wheel_count)?;
         Ok(ImpactTracker {
-            position_m: flat.position_m,
+            sleepers: scenario.track.sleepers,
+            position_m: scenario.irregularity.flat.position_m,
             circumference_m: TAU * scenario.irregularity.wheel_radius_m,
             current: vec![None; wheels.len()],
             wheels,
@@ -76,34 +184,26 @@ impl ImpactTracker {
         &self.wheels
     }
 
-    /// Record one output sample: wheel centres `wheel_x` (m), contact forces `contact_n`
-    /// (N), sample interval `dt` (s).
-    pub fn sample(&mut self, wheel_x: &[f64], contact_n: &[f64], dt: f64) {
+    /// Record one output sample: wheel centres `wheel_x` (m), the sample's forces (contact,
+    /// railpad and, when sampled, the flat wheels' [`Forces::design`] in the order of
+    /// [`Self::wheels`]), sample interval `dt` (s).
+    pub fn sample(&mut self, wheel_x: &[f64], forces: &Forces, dt: f64) {
         for (slot, &w) in self.wheels.iter().enumerate() {
-            let (x, f) = (wheel_x[w], contact_n[w]);
+            let (x, f) = (wheel_x[w], forces.contact_n[w]);
             let k = ((x - self.position_m) / self.circumference_m).round() as i64;
             let index = match self.current[slot] {
                 Some((i, current_k)) if current_k == k => i,
                 _ => {
-                    self.impacts.push((
-                        Impact {
-                            wheel: w + 1,
-                            wheel_name: wheel_name(w),
-                            strike_x_m: self.position_m + k as f64 * self.circumference_m,
-                            peak_contact_force_n: f64::NEG_INFINITY,
-                            peak_x_m: x,
-                            min_contact_force_n: f64::INFINITY,
-                            loss_of_contact_s: 0.0,
-                        },
-                        x,
-                        x,
-                    ));
+                    let strike = self.position_m + k as f64 * self.circumference_m;
+                    self.impacts
+                        .push(OpenImpact::new(w, strike, x, self.sleepers));
                     self.current[slot] = Some((self.impacts.len() - 1, k));
                     self.impacts.len() - 1
                 }
             };
-            let (impact, _, last_x) = &mut self.impacts[index];
-            *last_x = x;
+            let open = &mut self.impacts[index];
+            open.last_x = x;
+            let impact = &mut open.impact;
             if f > impact.peak_contact_force_n {
                 impact.peak_contact_force_n = f;
                 impact.peak_x_m = x;
@@ -111,6 +211,29 @@ impl ImpactTracker {
             impact.min_contact_force_n = impact.min_contact_force_n.min(f);
             if f <= 0.0 {
                 impact.loss_of_contact_s += dt;
+            }
+            let Some(d) = forces.design.get(slot) else {
+                continue;
+            };
+            let n_s = self.sleepers;
+            let pads = &forces.railpad_n[d.rail * n_s..(d.rail + 1) * n_s];
+            for (s, &p) in pads.iter().enumerate() {
+                if p > impact.peak_rail_seat_force_n {
+                    impact.peak_rail_seat_force_n = p;
+                    impact.peak_rail_seat_sleeper = s + 1;
+                }
+            }
+            impact.max_rail_bending_moment_nm = impact.max_rail_bending_moment_nm.max(d.rail_moment_nm);
+            impact.min_rail_bending_moment_nm = impact.min_rail_bending_moment_nm.min(d.rail_moment_nm);
+            for k in 0..NEAR_SLEEPERS {
+                let v = &d.sleepers[k];
+                let e = &mut open.sleepers[d.first_sleeper + k];
+                let seat = v.seat_moment_nm[d.rail];
+                e[0] = e[0].max(v.ballast_n);
+                e[1] = e[1].max(seat);
+                e[2] = e[2].min(seat);
+                e[3] = e[3].max(v.centre_moment_nm);
+                e[4] = e[4].min(v.centre_moment_nm);
             }
         }
     }
@@ -122,8 +245,8 @@ impl ImpactTracker {
         let mut out: Vec<Impact> = self
             .impacts
             .iter()
-            .filter(|(i, first, last)| *first <= i.strike_x_m && i.strike_x_m <= *last)
-            .map(|(i, _, _)| i.clone())
+            .filter(|o| o.first_x <= o.impact.strike_x_m && o.impact.strike_x_m <= o.last_x)
+            .map(OpenImpact::finished)
             .collect();
         // Stable: one wheel's impacts stay in the order they happened.
         out.sort_by_key(|i| i.wheel);
@@ -167,7 +290,11 @@ mod tests {
             if f <= 0.0 {
                 total_loss += dt;
             }
-            t.sample(&[x, x], &[f, 1e5], dt);
+            let forces = Forces {
+                contact_n: vec![f, 1e5],
+                ..Forces::default()
+            };
+            t.sample(&[x, x], &forces, dt);
             x += v * dt;
             steps += 1;
         }
@@ -202,7 +329,11 @@ mod tests {
         let mut s = Scenario::benchmark();
         s.irregularity.flat.kind = FlatKind::None;
         let mut t = ImpactTracker::new(&s, 2).unwrap();
-        t.sample(&[16.25, 16.25], &[0.0, 0.0], 1e-4);
+        let forces = Forces {
+            contact_n: vec![0.0, 0.0],
+            ..Forces::default()
+        };
+        t.sample(&[16.25, 16.25], &forces, 1e-4);
         assert!(t.impacts().is_empty());
         let s = scenario_with_flat(WheelSelection::All);
         assert_eq!(

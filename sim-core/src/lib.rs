@@ -13,6 +13,7 @@
 //! | sleeper modes: analytic free-free Euler beam on Winkler foundation | [`sleeper_modes`] |
 //! | mode shapes tabulated for evaluation at moving points | [`mode_table`] |
 //! | the static flexibility of the rail modes left out | [`residual_flexibility`] |
+//! | design quantities: rail and sleeper bending moments, ballast force | [`bending`] |
 //! | finite-element beams (the reference model) | [`fe`] |
 //! | railpad force laws, eq. (10) | [`railpad`] |
 //! | ballast: linear Winkler, tension-less, voided sleepers | [`ballast`] |
@@ -40,6 +41,7 @@
 
 pub mod ballast;
 pub mod beam;
+pub mod bending;
 pub mod cli;
 pub mod contact;
 pub mod energy;

@@ -23,6 +23,7 @@
 use faer::linalg::solvers::Solve;
 
 use crate::ballast::Ballast;
+use crate::bending::{near_sleepers, DesignSample, RailBending, SleeperBending, SleeperValues};
 use crate::contact::{flat_drop, wheel_angle_and_drop, WheelRailContact, ROUND_WHEEL_ANGLE};
 use crate::integrate::OdeSystem;
 use crate::irregularity::{compression, Irregularities};
@@ -50,6 +51,9 @@ pub struct Forces {
     pub compression_m: Vec<f64>,
     /// Railpad force, `[r * N_s + s]` (N, compression > 0).
     pub railpad_n: Vec<f64>,
+    /// The design quantities of each flat wheel ([`crate::impacts::flat_wheels`]), at output
+    /// samples only (empty after a right-hand side; [`Model::evaluate_design`]).
+    pub design: Vec<DesignSample>,
 }
 
 /// The model, built once from a [`Scenario`].
@@ -103,6 +107,12 @@ pub struct Model {
     pub forces: Forces,
     /// Branches the non-smooth laws took at the last right-hand side (see [`OdeSystem::regime`]).
     regime: u64,
+    /// The rail's bending moments ([`crate::bending`]).
+    pub(crate) rail_bending: RailBending,
+    /// The sleepers' bending moments and ballast force.
+    pub(crate) sleeper_bending: SleeperBending,
+    /// The wheels with the flat, whose design quantities are sampled (0-based).
+    pub(crate) design_wheels: Vec<usize>,
 }
 
 #[derive(Default)]
@@ -224,9 +234,16 @@ impl Model {
             wheel_z_m: vec![0.0; nw],
             compression_m: vec![0.0; nw],
             railpad_n: vec![0.0; 2 * n_s],
+            design: Vec::new(),
         };
         let seat_psi_weights = seat_psi_weights(&seat_psi, &sleeper_c);
+        let rail_bending = RailBending::new(&rail, crate::bending::DYNAMIC_MOMENT_MAX_HZ)?;
+        let sleeper_bending = SleeperBending::new(&sleeper, [t.rail_y_m(0), t.rail_y_m(1)]);
+        let design_wheels = crate::impacts::flat_wheels(scenario, nw)?;
         let model = Model {
+            rail_bending,
+            sleeper_bending,
+            design_wheels,
             rail_mode_count: nr,
             sleeper_mode_count: ns,
             sleeper_count: n_s,
@@ -346,6 +363,7 @@ impl Model {
         for iteration in 0..40 {
             if norm <= 1e-10 * scale {
                 self.rhs(0.0, &y.clone(), &mut vec![0.0; n]);
+                self.evaluate_design(&y);
                 return Ok(StaticSolution {
                     state: y,
                     iterations: iteration,
@@ -731,6 +749,73 @@ impl Model {
         let mut sc = std::mem::take(&mut self.scratch);
         self.interaction_forces(t, y, &mut sc);
         self.scratch = sc;
+    }
+
+    /// The design quantities of every flat wheel at state `y` into [`Forces::design`], from
+    /// the forces of the last evaluation at `y` ([`Model::evaluate_forces`]): output samples
+    /// only.
+    pub fn evaluate_design(&mut self, y: &[f64]) {
+        let design = (0..self.design_wheels.len())
+            .map(|k| self.design_sample(y, self.design_wheels[k]))
+            .collect();
+        self.forces.design = design;
+    }
+
+    /// Wheel `w`'s design quantities at `y` (forces of [`Model::forces`]).
+    fn design_sample(&self, y: &[f64], w: usize) -> DesignSample {
+        let first = near_sleepers(self.forces.contact_x_m[w], &self.seat_x);
+        DesignSample {
+            rail: self.wheel_rail[w],
+            rail_moment_nm: self.rail_moment(y, w),
+            first_sleeper: first,
+            sleepers: std::array::from_fn(|k| self.sleeper_values(y, first + k)),
+        }
+    }
+
+    /// The rail bending moment (N m, sagging +) at wheel `w`'s contact point in state `y`
+    /// with the forces of [`Model::forces`] ([`crate::bending`]).
+    pub fn rail_moment(&self, y: &[f64], w: usize) -> f64 {
+        let (nr, n_s) = (self.rail_mode_count, self.sleeper_count);
+        let n = self.rail_bending.modes();
+        let r = self.wheel_rail[w];
+        let mut f = vec![0.0; n];
+        let pads = &self.forces.railpad_n[r * n_s..(r + 1) * n_s];
+        for (s, &p) in pads.iter().enumerate() {
+            let row = &self.seat_phi[s * nr..s * nr + n];
+            f.iter_mut().zip(row).for_each(|(f, phi)| *f += p * phi);
+        }
+        let mut phi = vec![0.0; nr];
+        let on_rail: Vec<usize> = (0..self.wheel_count())
+            .filter(|&v| self.wheel_rail[v] == r && self.forces.contact_n[v] != 0.0)
+            .collect();
+        for &v in &on_rail {
+            self.rail_table.eval_all(self.forces.contact_x_m[v], &mut phi);
+            let force = self.forces.contact_n[v];
+            f.iter_mut().zip(&phi).for_each(|(f, p)| *f -= force * p);
+        }
+        let o = self.rail_offset(r);
+        let loads = self.seat_x.iter().zip(pads).map(|(&b, &p)| (b, p));
+        let contacts = on_rail
+            .iter()
+            .map(|&v| (self.forces.contact_x_m[v], -self.forces.contact_n[v]));
+        self.rail_bending.moment(
+            self.forces.contact_x_m[w],
+            &y[o..o + n],
+            &f,
+            loads.chain(contacts),
+            &mut phi,
+        )
+    }
+
+    /// Sleeper `s`'s moments and ballast force in state `y` with the pad forces of
+    /// [`Model::forces`].
+    fn sleeper_values(&self, y: &[f64], s: usize) -> SleeperValues {
+        let (ns, n_s) = (self.sleeper_mode_count, self.sleeper_count);
+        let o = self.sleeper_offset(s);
+        let (q, p) = (&y[o..o + ns], &y[o + ns..o + 2 * ns]);
+        let qd: Vec<f64> = (0..ns).map(|n| p[n] - self.sleeper_c[n] * q[n]).collect();
+        let pads = [self.forces.railpad_n[s], self.forces.railpad_n[n_s + s]];
+        self.sleeper_bending.values(q, &qd, pads)
     }
 
     /// The pad and contact forces (and the regime) at (t, y): the part of the right-hand side

@@ -233,13 +233,21 @@ impl Shape {
     /// dψ/dx at ξ (the bending moment over EI), analytically.
     #[cfg(test)]
     fn rotation_slope(&self, xi: f64, h: f64) -> f64 {
-        let p2 = self.r2 * self.beta;
+        self.rotation_derivatives(xi, h).0
+    }
+
+    /// (dψ/dx, d²ψ/dx²) at ξ: the bending moment over EI and its slope (the shear force of
+    /// the bending part over EI), from the shapes of the module docs with ĉ' = α² ŝ/α,
+    /// (ŝ/α)' = ĉ (C' = a S, S' = C above ω_c).
+    fn rotation_derivatives(&self, xi: f64, h: f64) -> (f64, f64) {
+        let (be, p2) = (self.beta, self.r2 * self.beta);
         let (c, s, a2) = self.alpha_functions(xi, h);
-        let (sb, cb) = (self.beta * xi).sin_cos();
+        let (sb, cb) = (be * xi).sin_cos();
+        let (a, b, p1) = (self.a, self.b, self.p1);
         match self.kind {
-            Kind::Translation | Kind::Rotation => 0.0,
-            Kind::Symmetric => self.a * self.p1 * c - self.b * p2 * cb,
-            Kind::Antisymmetric => self.a * self.p1 * a2 * s - self.b * p2 * sb,
+            Kind::Translation | Kind::Rotation => (0.0, 0.0),
+            Kind::Symmetric => (a * p1 * c - b * p2 * cb, a * p1 * a2 * s + b * p2 * be * sb),
+            Kind::Antisymmetric => (a * p1 * a2 * s - b * p2 * sb, a * p1 * a2 * c - b * p2 * be * cb),
         }
     }
 
@@ -1072,6 +1080,13 @@ impl RailModes {
     fn eval(&self, mode: usize, x: f64) -> (f64, f64, f64) {
         let h = 0.5 * self.length;
         self.shapes[mode].eval(x - h, h)
+    }
+
+    /// (dψ_mode/dx, d²ψ_mode/dx²) at x: EI times the first is the mode's bending moment
+    /// M = EI dψ/dx (sagging positive with z up; [`crate::bending`]).
+    pub fn rotation_derivatives(&self, mode: usize, x: f64) -> (f64, f64) {
+        let h = 0.5 * self.length;
+        self.shapes[mode].rotation_derivatives(x - h, h)
     }
 
     /// Upper bound of the cubic Hermite interpolation error of mode `mode` on a grid of spacing

@@ -91,8 +91,11 @@ pub struct Summary {
     /// The wheels with the flat (1-based).
     pub flat_wheels: Vec<usize>,
     /// Each passage of the flat under its wheel ([`crate::impacts`]): peak, minimum and
-    /// contact-loss time per impact.
+    /// contact-loss time per impact, and the design quantities over its window (peak
+    /// rail-seat force and its sleeper, ballast force, rail and sleeper bending moments).
     pub impacts: Vec<Impact>,
+    /// Static rail bending moment under each wheel (N m, sagging +; [`crate::bending`]).
+    pub static_rail_bending_moment_nm: Vec<f64>,
 }
 
 /// Contact forces outside the contact table's load range, as counted over the output samples
@@ -328,6 +331,9 @@ fn run_modal(
     model.check_wheels_on_the_track(t1)?;
     create_out(out)?;
     let st = model.static_equilibrium()?;
+    let static_moments = (0..model.wheel_count())
+        .map(|w| model.rail_moment(&st.state, w))
+        .collect();
     let mut solver = scenario.solver.clone();
     solver.method = resolved_method(&model, solver.method);
     let track = &scenario.track;
@@ -353,6 +359,7 @@ fn run_modal(
             sleeper_modes: track.sleeper_mode_count()?,
             track_discretisation: track.describe_modes()?,
             integrator: solver.method.to_string(),
+            static_rail_bending_moment_nm: static_moments,
             ..Summary::default()
         },
         t1,
@@ -370,6 +377,7 @@ fn run_modal(
         let mut observer = |m: &mut Model, t: f64, y: &[f64]| {
             // Evaluate the forces at exactly this state.
             m.evaluate_forces(t, y);
+            m.evaluate_design(y);
             let x: Vec<f64> = (0..m.wheel_count()).map(|w| m.wheel_x(w, t)).collect();
             rec.sample(t, &x, &m.forces)
         };
@@ -423,6 +431,7 @@ fn run_fe(
     sim.check_wheels_on_the_track(t1)?;
     create_out(out)?;
     let st = sim.static_equilibrium()?;
+    let static_moments = (0..sim.wheel_count()).map(|w| sim.rail_moment(w)).collect();
     let mut rec = Recording::start(
         scenario,
         out,
@@ -438,6 +447,7 @@ fn run_fe(
                 scenario.fe.elements_per_bay, scenario.fe.sleeper_elements
             ),
             integrator: "hht-alpha".into(),
+            static_rail_bending_moment_nm: static_moments,
             ..Summary::default()
         },
         t1,
@@ -582,7 +592,7 @@ impl Recording {
                 s.loss_of_contact_s[w] += self.dt;
             }
         }
-        self.impacts.sample(wheel_x, &forces.contact_n, self.dt);
+        self.impacts.sample(wheel_x, forces, self.dt);
         for &(sl, r) in &self.seats {
             let f = forces.railpad_n[r * self.sleepers + sl].abs();
             s.peak_rail_seat_force_n = s.peak_rail_seat_force_n.max(f);

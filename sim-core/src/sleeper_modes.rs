@@ -88,6 +88,20 @@ impl Shape {
     }
 }
 
+impl Shape {
+    /// d²u/dy² at y (the bending moment over EI).
+    fn curvature(&self, y: f64, h: f64) -> f64 {
+        let (b, s) = (self.beta, self.amp);
+        match self.kind {
+            Kind::Bounce | Kind::Rocking => 0.0,
+            Kind::Symmetric => s * b * b * (self.a * c_hat(b, y, h) - (b * y).cos()),
+            Kind::Antisymmetric => {
+                s * b * b * (self.a * b * s_hat_over_alpha(b, y, h) - (b * y).sin())
+            }
+        }
+    }
+}
+
 /// Root βh of elastic free-free Euler mode j ≥ 1 (odd j symmetric, even j antisymmetric).
 fn euler_root(j: usize) -> f64 {
     let k = j.div_ceil(2) as f64;
@@ -271,6 +285,12 @@ impl SleeperModes {
     /// Slope du_mode/dy at y.
     pub fn slope(&self, mode: usize, y: f64) -> f64 {
         self.shapes[mode].eval(y, 0.5 * self.length).1
+    }
+
+    /// Curvature d²u_mode/dy² at y: EI times it is the mode's bending moment (sagging
+    /// positive with z up; [`crate::bending`]).
+    pub fn curvature(&self, mode: usize, y: f64) -> f64 {
+        self.shapes[mode].curvature(y, 0.5 * self.length)
     }
 }
 

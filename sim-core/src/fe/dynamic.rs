@@ -125,6 +125,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::contact::{flat_drop, wheel_angle_and_drop, WheelRailContact, ROUND_WHEEL_ANGLE};
 use crate::fe::band::SymBandMatrix;
+use crate::bending::{near_sleepers, DesignSample, SleeperValues};
 use crate::fe::track::DEFAULT_SLEEPER_ELEMENTS;
 use crate::fe::track::{RailLoad, RailPoint, TrackFe, DEFAULT_ELEMENTS_PER_BAY};
 use crate::irregularity::{compression, Irregularities};
@@ -752,6 +753,8 @@ pub struct FeSimulation {
     force: Vec<f64>,
     stats: FeStats,
     force_scale: f64,
+    /// The wheels with the flat, whose design quantities are sampled (0-based).
+    design_wheels: Vec<usize>,
 }
 
 impl FeSimulation {
@@ -822,6 +825,7 @@ impl FeSimulation {
             force: vec![0.0; nw],
             stats: FeStats::default(),
             force_scale,
+            design_wheels: crate::impacts::flat_wheels(scenario, nw)?,
         };
         sim.check_wheels_on_the_track(0.0)?;
         sim.wheels = (0..nw).map(|w| sim.wheel_contact(w, 0.0, 0.0)).collect();
@@ -1312,7 +1316,43 @@ impl FeSimulation {
         f.railpad_n = (0..2 * n_s)
             .map(|i| self.railpad_force(i / n_s, i % n_s))
             .collect();
+        f.design = self
+            .design_wheels
+            .iter()
+            .map(|&w| self.design_sample(w))
+            .collect();
         f
+    }
+
+    /// The rail bending moment (N m, sagging +) at wheel `w`'s contact point
+    /// ([`TrackFe::rail_moment`] with every contact force on its rail).
+    pub fn rail_moment(&self, w: usize) -> f64 {
+        let r = self.wheel_rail[w];
+        let loads: Vec<(f64, f64)> = (0..self.wheel_count())
+            .filter(|&v| self.wheel_rail[v] == r)
+            .map(|v| (self.wheels[v].xc, -self.force[v]))
+            .collect();
+        self.track
+            .rail_moment(&self.track_state.u, r, self.wheels[w].xc, &loads)
+    }
+
+    /// Wheel `w`'s design quantities ([`crate::bending`]) at the current state.
+    fn design_sample(&self, w: usize) -> DesignSample {
+        let fe = &self.track;
+        let seats: Vec<f64> = (0..fe.sleeper_count()).map(|s| fe.sleeper_x(s)).collect();
+        let first = near_sleepers(self.wheels[w].xc, &seats);
+        let st = &self.track_state;
+        let values = |s: usize| SleeperValues {
+            seat_moment_nm: [0, 1].map(|r| fe.sleeper_moment(&st.u, s, fe.seat_y(r))),
+            centre_moment_nm: fe.sleeper_moment(&st.u, s, 0.0),
+            ballast_n: fe.ballast_force_of(&st.u, &st.v, s),
+        };
+        DesignSample {
+            rail: self.wheel_rail[w],
+            rail_moment_nm: self.rail_moment(w),
+            first_sleeper: first,
+            sleepers: std::array::from_fn(|k| values(first + k)),
+        }
     }
 
     /// Railpad force of rail `r` at sleeper `s` (N, compression positive): k_p χ + c_p χ̇.

@@ -112,6 +112,7 @@ pub struct RailPoint {
 #[derive(Clone, Debug)]
 pub struct TrackFe {
     rail: BeamSection,
+    sleeper: BeamSection,
     sleeper_count: usize,
     elements_per_bay: usize,
     /// Rail node positions x (m), shared by both rails.
@@ -290,6 +291,7 @@ impl TrackFe {
         }
         Ok(TrackFe {
             rail: track.rail.clone(),
+            sleeper: track.sleeper.clone(),
             sleeper_count: track.sleepers,
             elements_per_bay,
             rail_x,
@@ -562,18 +564,9 @@ impl TrackStatic<'_> {
     }
 
     /// Total ballast reaction under sleeper `s` (N, pushing the sleeper up): −k_w ∫ u dy with
-    /// the Hermite interpolation (∫N = (l/2, l²/12, l/2, −l²/12)).
+    /// the Hermite interpolation ([`TrackFe::sleeper_integral`]).
     pub fn ballast_force(&self, s: usize) -> f64 {
-        let fe = self.fe;
-        let ys = &fe.sleeper_y;
-        let mut integral = 0.0;
-        for j in 0..ys.len() - 1 {
-            let l = ys[j + 1] - ys[j];
-            let (a, b) = (fe.sleeper_w_dof(s, j), fe.sleeper_w_dof(s, j + 1));
-            integral +=
-                0.5 * l * (self.u[a] + self.u[b]) + l * l / 12.0 * (self.u[a + 1] - self.u[b + 1]);
-        }
-        -fe.ballast_stiffness * integral
+        -self.fe.ballast_stiffness * self.fe.sleeper_integral(&self.u, s)
     }
 
     /// Number of sleepers.
@@ -629,19 +622,95 @@ fn sleeper_nodes(track: &TrackSettings, elements: usize) -> (Vec<f64>, [usize; 2
     (y, [n_o, n_o + n_i])
 }
 
-/// Displacement at local ξ of a Timoshenko element of length `l`, clamped at both ends, under a
-/// point force `force` (z up) at local ξ_p: two IIE sub-elements of lengths a = ξ_p l and
-/// b = l − a joined at the load (exact for the unloaded segments), their shared (w, θ) from the
-/// condensed 2 × 2 system, interpolated back at ξ. Zero when the load is at a node.
-fn clamped_point_load_response(
+impl TrackFe {
+    /// ∫ u dy over sleeper `s` of the field `u` (Hermite: ∫N = (l/2, l²/12, l/2, −l²/12)).
+    pub fn sleeper_integral(&self, u: &[f64], s: usize) -> f64 {
+        let ys = &self.sleeper_y;
+        (0..ys.len() - 1)
+            .map(|j| {
+                let l = ys[j + 1] - ys[j];
+                let (a, b) = (self.sleeper_w_dof(s, j), self.sleeper_w_dof(s, j + 1));
+                0.5 * l * (u[a] + u[b]) + l * l / 12.0 * (u[a + 1] - u[b + 1])
+            })
+            .sum()
+    }
+
+    /// The ballast force under sleeper `s` (N, compression +): −(k_w ∫u + c_w ∫u̇) for the
+    /// displacements `u` and velocities `v`.
+    pub fn ballast_force_of(&self, u: &[f64], v: &[f64], s: usize) -> f64 {
+        -(self.ballast_stiffness * self.sleeper_integral(u, s)
+            + self.ballast_damping * self.sleeper_integral(v, s))
+    }
+
+    /// Rail `r`'s bending moment (N m, sagging +, [`crate::bending`]) at `x` in the field
+    /// `u`, with the point forces `loads` = (x, F up) on that rail: the IIE element's
+    /// M = EI dθ/dx (linear in an element) plus, for a force inside x's element, the moment of
+    /// that element clamped at both ends under it (the kink the interpolation misses; as
+    /// [`TrackFe::clamped_element_response`] for the displacement).
+    pub fn rail_moment(&self, u: &[f64], r: usize, x: f64, loads: &[(f64, f64)]) -> f64 {
+        let (e, xi) = self.rail_element(x);
+        let l = self.rail_x[e + 1] - self.rail_x[e];
+        let dn = element::iie_shape_functions(element::shear_parameter(&self.rail, l), l, xi)[3];
+        let d = self.rail_element_dofs(r, e);
+        let nodal: f64 = (0..4).map(|k| dn[k] * u[d[k]]).sum();
+        let clamped: f64 = loads
+            .iter()
+            .filter(|(xl, _)| self.rail_element(*xl).0 == e)
+            .map(|&(xl, f)| {
+                clamped_point_load_moment(&self.rail, l, self.rail_element(xl).1, f, xi)
+            })
+            .sum();
+        self.rail.bending_stiffness() * nodal + clamped
+    }
+
+    /// Sleeper `s`'s bending moment (N m, sagging +) at `y` in the field `u`: EI w'' of the
+    /// Euler element there, at a node the mean of its two elements' values.
+    pub fn sleeper_moment(&self, u: &[f64], s: usize, y: f64) -> f64 {
+        let ys = &self.sleeper_y;
+        let ne = ys.len() - 1;
+        let curvature = |j: usize, xi: f64| -> f64 {
+            let l = ys[j + 1] - ys[j];
+            let dn = element::iie_shape_functions(0.0, l, xi)[3];
+            let (a, b) = (self.sleeper_w_dof(s, j), self.sleeper_w_dof(s, j + 1));
+            let q = [u[a], u[a + 1], u[b], u[b + 1]];
+            (0..4).map(|k| dn[k] * q[k]).sum()
+        };
+        let node = ys
+            .iter()
+            .position(|&yn| (yn - y).abs() < 1e-9 * (1.0 + y.abs()));
+        let w2 = match node {
+            Some(0) => curvature(0, 0.0),
+            Some(j) if j == ne => curvature(ne - 1, 1.0),
+            Some(j) => 0.5 * (curvature(j - 1, 1.0) + curvature(j, 0.0)),
+            None => {
+                let j = ys.partition_point(|&yn| yn <= y).saturating_sub(1).min(ne - 1);
+                curvature(j, ((y - ys[j]) / (ys[j + 1] - ys[j])).clamp(0.0, 1.0))
+            }
+        };
+        self.sleeper.bending_stiffness() * w2
+    }
+
+    /// x of sleeper `s` (m).
+    pub fn sleeper_x(&self, s: usize) -> f64 {
+        self.rail_x[self.sleeper_station[s]]
+    }
+
+    /// y of rail `r`'s seat (m from the sleeper's centre).
+    pub fn seat_y(&self, r: usize) -> f64 {
+        self.sleeper_y[self.seat_node[r]]
+    }
+}
+
+/// The loaded element of length `l`, clamped at both ends, under `force` (z up) at local
+/// ξ_p: the two sub-elements' lengths (a, b) and the load point's (w, θ); `None` at a node.
+fn clamped_point_load(
     section: &BeamSection,
     l: f64,
     xi_p: f64,
     force: f64,
-    xi: f64,
-) -> f64 {
+) -> Option<(f64, f64, f64, f64)> {
     if !(xi_p > 1e-9 && xi_p < 1.0 - 1e-9) {
-        return 0.0;
+        return None;
     }
     let (a, b) = (xi_p * l, (1.0 - xi_p) * l);
     let (k1, k2) = (
@@ -654,7 +723,41 @@ fn clamped_point_load_response(
         k1[3][3] + k2[1][1],
     );
     let det = k11 * k22 - k12 * k12;
-    let (w, t) = (force * k22 / det, -force * k12 / det);
+    Some((a, b, force * k22 / det, -force * k12 / det))
+}
+
+/// The clamped loaded element's bending moment (N m, sagging +) at local ξ
+/// ([`clamped_point_load`]): EI dθ/dx of the sub-element there.
+fn clamped_point_load_moment(section: &BeamSection, l: f64, xi_p: f64, force: f64, xi: f64) -> f64 {
+    let Some((a, b, w, t)) = clamped_point_load(section, l, xi_p, force) else {
+        return 0.0;
+    };
+    let ei = section.bending_stiffness();
+    if xi <= xi_p {
+        let dn = element::iie_shape_functions(element::shear_parameter(section, a), a, xi * l / a)[3];
+        ei * (dn[2] * w + dn[3] * t)
+    } else {
+        let dn = element::iie_shape_functions(element::shear_parameter(section, b), b, (xi * l - a) / b)
+            [3];
+        ei * (dn[0] * w + dn[1] * t)
+    }
+}
+
+
+/// Displacement at local ξ of a Timoshenko element of length `l`, clamped at both ends, under a
+/// point force `force` (z up) at local ξ_p: two IIE sub-elements of lengths a = ξ_p l and
+/// b = l − a joined at the load (exact for the unloaded segments), their shared (w, θ) from the
+/// condensed 2 × 2 system, interpolated back at ξ. Zero when the load is at a node.
+fn clamped_point_load_response(
+    section: &BeamSection,
+    l: f64,
+    xi_p: f64,
+    force: f64,
+    xi: f64,
+) -> f64 {
+    let Some((a, b, w, t)) = clamped_point_load(section, l, xi_p, force) else {
+        return 0.0;
+    };
     if xi <= xi_p {
         let n =
             element::iie_shape_functions(element::shear_parameter(section, a), a, xi * l / a)[0];
