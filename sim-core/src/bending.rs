@@ -10,9 +10,10 @@
 //!
 //! # Why not the plain modal sum
 //! A point load puts a kink in the bending moment, and its modal series converges like 1/N:
-//! measured on the benchmark rail under the static wheel load, the plain sum of 90 modes
-//! misses the moment under the wheel by about 9 % and 266 (6 kHz) by 3 % (test
-//! `plain_modal_sum_misses_the_moment_under_the_load`). The moment is therefore taken by the
+//! measured on the benchmark track under the static wheel load, the plain sum Σ EI ψ'_m q_m of
+//! the default 266 elastic rail modes (6 kHz) misses the moment under the wheel by −4.4 % over
+//! a sleeper and −6.0 % mid-bay against the FE model (test
+//! `static_moments_match_the_fe_model`). The moment is therefore taken by the
 //! **mode-acceleration method** (Craig & Kurdila, *Fundamentals of Structural Dynamics*,
 //! 2006, §14.4; the moment's counterpart of the displacement's residual flexibility in
 //! [`crate::residual_flexibility`]): the static moment of the loads acting now, in closed
@@ -74,6 +75,28 @@ pub struct DesignSample {
     pub first_sleeper: usize,
     /// Sleepers `first_sleeper ..` in order.
     pub sleepers: [SleeperValues; NEAR_SLEEPERS],
+}
+
+impl DesignSample {
+    /// Σ_k w_k samples_k (interpolation between sub-points of one step, whose samples share
+    /// their rail and sleepers).
+    pub fn combine(samples: &[&DesignSample], weights: &[f64]) -> DesignSample {
+        let mut out = DesignSample {
+            rail: samples[0].rail,
+            first_sleeper: samples[0].first_sleeper,
+            ..DesignSample::default()
+        };
+        for (d, &w) in samples.iter().zip(weights) {
+            out.rail_moment_nm += w * d.rail_moment_nm;
+            for (o, v) in out.sleepers.iter_mut().zip(&d.sleepers) {
+                o.seat_moment_nm[0] += w * v.seat_moment_nm[0];
+                o.seat_moment_nm[1] += w * v.seat_moment_nm[1];
+                o.centre_moment_nm += w * v.centre_moment_nm;
+                o.ballast_n += w * v.ballast_n;
+            }
+        }
+        out
+    }
 }
 
 /// The rail's bending moment from its modal state (module docs).
@@ -185,11 +208,7 @@ impl SleeperBending {
         let points = [seats_y[0], seats_y[1], 0.0];
         let curvature = points.map(|y| (0..n).map(|m| ei * modes.curvature(m, y)).collect());
         let seat_shape = seats_y.map(|y| (0..n).map(|m| modes.displacement(m, y)).collect());
-        let green = WinklerBeam::new(
-            modes.section(),
-            modes.foundation_modulus(),
-            modes.length(),
-        );
+        let green = WinklerBeam::new(modes.section(), modes.foundation_modulus(), modes.length());
         let static_moment = points.map(|y| seats_y.map(|eta| green.moment(y, eta)));
         let integral = modes.displacement(0, 0.0) * modes.length();
         SleeperBending {
@@ -367,11 +386,7 @@ mod tests {
         let mut t400 = t.clone();
         t400.sleeper_modes = 400.into();
         let modes = t400.sleeper_mode_set().unwrap();
-        let green = WinklerBeam::new(
-            modes.section(),
-            modes.foundation_modulus(),
-            modes.length(),
-        );
+        let green = WinklerBeam::new(modes.section(), modes.foundation_modulus(), modes.length());
         let ei = modes.section().bending_stiffness();
         let eta = t.rail_y_m(0);
         for y in [0.0, t.rail_y_m(1), 0.5 * eta] {
@@ -408,9 +423,155 @@ mod tests {
             })
             .collect();
         let v = sb.values(&q, &vec![0.0; q.len()], pads);
-        assert!((v.ballast_n / (pads[0] + pads[1]) - 1.0).abs() < 1e-12, "{v:?}");
+        assert!(
+            (v.ballast_n / (pads[0] + pads[1]) - 1.0).abs() < 1e-12,
+            "{v:?}"
+        );
         // Static: the moments are Hetényi's alone; sagging at the seats, hogging at the centre
         // for these loads.
-        assert!(v.seat_moment_nm[0] > 0.0 && v.centre_moment_nm < 0.0, "{v:?}");
+        assert!(
+            v.seat_moment_nm[0] > 0.0 && v.centre_moment_nm < 0.0,
+            "{v:?}"
+        );
+    }
+
+    /// Relative difference in %.
+    fn pct(a: f64, b: f64) -> f64 {
+        100.0 * (a - b) / b.abs()
+    }
+
+    /// The benchmark wheelset with its rounded flat at `flat_x`, starting at `start`.
+    fn wheelset(start: f64, flat_x: f64) -> crate::scenario::Scenario {
+        let mut s = crate::scenario::Scenario::benchmark();
+        s.output.plots = false;
+        s.irregularity.flat.kind = crate::irregularity::FlatKind::Rounded;
+        s.irregularity.flat.position_m = flat_x;
+        s.run.start_m = Some(start);
+        s
+    }
+
+    /// Static, wheel over a sleeper and mid-bay: the modal model's rail moment under the
+    /// wheel, the sleepers' moments and ballast forces against the FE model's (within 2 %),
+    /// and the statics: the rail-seat forces carry the wheel loads, each sleeper's ballast
+    /// its two seats' forces.
+    #[test]
+    fn static_moments_match_the_fe_model() {
+        let t = TrackSettings::default();
+        for (case, start) in [
+            ("over a sleeper", t.sleeper_x_m(25)),
+            ("mid-bay", t.sleeper_x_m(25) + 0.5 * t.sleeper_spacing_m),
+        ] {
+            let s = wheelset(start, 28.0);
+            let mut m = crate::model::Model::new(&s).unwrap();
+            let st = m.static_equilibrium().unwrap();
+            let mut fe = crate::fe::dynamic::FeSimulation::new(&s).unwrap();
+            let fst = fe.static_equilibrium().unwrap();
+            let (dm, df) = (&st.forces.design[0], &fst.forces.design[0]);
+            assert_eq!(dm.first_sleeper, df.first_sleeper);
+            let plain: f64 = {
+                let rail = RailModes::new(&t.rail, t.rail_length_m(), m.rail_mode_count).unwrap();
+                let x = st.forces.contact_x_m[0];
+                (2..m.rail_mode_count)
+                    .map(|k| {
+                        t.rail.bending_stiffness() * rail.rotation_derivatives(k, x).0 * st.state[k]
+                    })
+                    .sum()
+            };
+            println!(
+                "{case}: rail moment modal {:.1} N m, FE {:.1} N m ({:+.2} %); plain modal sum of {} modes {:.1} N m ({:+.2} %)",
+                dm.rail_moment_nm, df.rail_moment_nm, pct(dm.rail_moment_nm, df.rail_moment_nm),
+                m.rail_mode_count, plain, pct(plain, df.rail_moment_nm)
+            );
+            assert!(
+                pct(dm.rail_moment_nm, df.rail_moment_nm).abs() < 2.0,
+                "{case}"
+            );
+            for k in 0..NEAR_SLEEPERS {
+                let (a, b) = (&dm.sleepers[k], &df.sleepers[k]);
+                println!(
+                    "  sleeper {}: seat {:.1}/{:.1} N m ({:+.2} %), centre {:.1}/{:.1} N m ({:+.2} %), ballast {:.0}/{:.0} N ({:+.2} %)",
+                    dm.first_sleeper + k + 1,
+                    a.seat_moment_nm[0], b.seat_moment_nm[0], pct(a.seat_moment_nm[0], b.seat_moment_nm[0]),
+                    a.centre_moment_nm, b.centre_moment_nm, pct(a.centre_moment_nm, b.centre_moment_nm),
+                    a.ballast_n, b.ballast_n, pct(a.ballast_n, b.ballast_n)
+                );
+                // The two sleepers next to the wheel carry the design values.
+                if k == 1 || k == 2 {
+                    assert!(
+                        pct(a.seat_moment_nm[0], b.seat_moment_nm[0]).abs() < 2.0,
+                        "{case} sleeper {k}"
+                    );
+                    assert!(
+                        pct(a.centre_moment_nm, b.centre_moment_nm).abs() < 2.0,
+                        "{case} sleeper {k}"
+                    );
+                    assert!(
+                        pct(a.ballast_n, b.ballast_n).abs() < 2.0,
+                        "{case} sleeper {k}"
+                    );
+                }
+                let sl = dm.first_sleeper + k;
+                let seats = st.forces.railpad_n[sl] + st.forces.railpad_n[t.sleepers + sl];
+                assert!(
+                    (a.ballast_n / seats - 1.0).abs() < 1e-6,
+                    "{case}: ballast {} seats {seats}",
+                    a.ballast_n
+                );
+            }
+            let pads: f64 = st.forces.railpad_n.iter().sum();
+            let wheels: f64 = st.forces.contact_n.iter().sum();
+            assert!((pads / wheels - 1.0).abs() < 1e-6, "{pads} vs {wheels}");
+        }
+    }
+
+    /// Under an impact (the rounded flat at 100 km/h, struck mid-bay): the peaks of the
+    /// impact's window, modal (default integrator) against FE, within 2 %.
+    #[test]
+    fn impact_moments_match_the_fe_model() {
+        let t = TrackSettings::default();
+        let flat = t.sleeper_x_m(25) + 0.5 * t.sleeper_spacing_m;
+        let mut s = wheelset(flat - 0.8, flat);
+        s.run.to_m = Some(flat + 0.6);
+        let modal = crate::simulate::run_in_memory(&s, false).unwrap().summary;
+        s.run.model = crate::scenario::TrackModel::Fe;
+        let fe = crate::simulate::run_in_memory(&s, false).unwrap().summary;
+        let (a, b) = (&modal.impacts[0], &fe.impacts[0]);
+        println!("modal {a:#?}\nFE {b:#?}");
+        assert_eq!(a.peak_rail_seat_sleeper, b.peak_rail_seat_sleeper);
+        for (what, x, y) in [
+            (
+                "peak contact force",
+                a.peak_contact_force_n,
+                b.peak_contact_force_n,
+            ),
+            (
+                "peak rail-seat force",
+                a.peak_rail_seat_force_n,
+                b.peak_rail_seat_force_n,
+            ),
+            (
+                "peak ballast force",
+                a.peak_ballast_force_n,
+                b.peak_ballast_force_n,
+            ),
+            (
+                "max rail moment",
+                a.max_rail_bending_moment_nm,
+                b.max_rail_bending_moment_nm,
+            ),
+            (
+                "max sleeper seat moment",
+                a.max_sleeper_seat_moment_nm,
+                b.max_sleeper_seat_moment_nm,
+            ),
+            (
+                "min sleeper centre moment",
+                a.min_sleeper_centre_moment_nm,
+                b.min_sleeper_centre_moment_nm,
+            ),
+        ] {
+            println!("{what}: modal {x:.1}, FE {y:.1} ({:+.2} %)", pct(x, y));
+            assert!(pct(x, y).abs() < 2.0, "{what}: modal {x} FE {y}");
+        }
     }
 }

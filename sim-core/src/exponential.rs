@@ -78,6 +78,7 @@ use std::ops::ControlFlow;
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::bending::{near_sleepers, DesignSample};
 use crate::contact::{wheel_angle_and_drop, WheelRailContact, ROUND_WHEEL_ANGLE};
 use crate::integrate::collocation::{
     polynomial_input_response, DenseModal, ModalPropagator, Nodes, PolynomialResponse,
@@ -163,6 +164,8 @@ struct StepTables {
     vehicle_node_polynomial: DMatrix<f64>,
     /// The rails' and the vehicle's propagation to the dense-output sub-points.
     dense_rail: DenseModal,
+    /// The sleepers' (for the design quantities, [`Exponential::design_output`]).
+    dense_sleeper: DenseModal,
     dense_vehicle: PolynomialResponse,
 }
 
@@ -208,6 +211,9 @@ struct NodeHistory {
     sub: Vec<Vec<[f64; 5]>>,
     /// Pad forces per node, `[r * n_s + s]`.
     pads: Vec<Vec<f64>>,
+    /// The flat wheels' design quantities at the sub-points θ = k/K, k = 0..=K, `[k][slot]`
+    /// (empty: the step has no output sample, or no wheel has a flat).
+    design_sub: Vec<Vec<DesignSample>>,
     /// The modal forces at the last inner node c_{s−1} (rails `[r * nr + m]`, sleepers
     /// `[sleeper * ns + n]`, the wheels' contact forces), for the error estimate.
     rail_force: Vec<f64>,
@@ -691,6 +697,13 @@ impl Exponential {
             h,
             DENSE_SUB_STEPS,
         );
+        let dense_sleeper = DenseModal::new(
+            &model.sleeper_c,
+            &model.sleeper_omega2,
+            &self.nodes,
+            h,
+            DENSE_SUB_STEPS,
+        );
         let dense_vehicle = PolynomialResponse::at_sub_points(
             &self.veh_a,
             &self.veh_b,
@@ -700,6 +713,7 @@ impl Exponential {
         );
         Ok(StepTables {
             dense_rail,
+            dense_sleeper,
             dense_vehicle,
             vehicle_node_polynomial,
             err_rail: err_modal(&rail),
@@ -786,8 +800,9 @@ impl Exponential {
                     };
                     let event = matches!(done, Attempt::Event { .. });
                     let tb = self.cache.remove(&k).expect("built by the attempt");
-                    let dense = self.t + h >= next_output && h > 1.5 * self.output_interval;
-                    self.commit(model, h, event, dense.then_some(&tb));
+                    let sampled = self.t + h >= next_output;
+                    let dense = sampled && h > 1.5 * self.output_interval;
+                    self.commit(model, h, event, &tb, dense, sampled);
                     self.cache.insert(k, tb);
                     // The error grows like h³ (the forces' interpolation) to h⁵ (Simpson
                     // cancellation in the slow modes): grow with the cautious exponent.
@@ -1833,13 +1848,25 @@ impl Exponential {
     }
 
     /// Accept the attempted step of size h.
-    fn commit(&mut self, model: &Model, h: f64, event: bool, tb: Option<&StepTables>) {
+    fn commit(
+        &mut self,
+        model: &Model,
+        h: f64,
+        event: bool,
+        tb: &StepTables,
+        dense: bool,
+        sampled: bool,
+    ) {
         let s = self.s;
         self.last.t0 = self.t;
         self.last.h = h;
         self.last.sub.clear();
-        if let Some(tb) = tb {
+        if dense {
             self.dense_output(model, tb, h);
+        }
+        self.last.design_sub.clear();
+        if sampled && !model.design_wheels.is_empty() {
+            self.design_output(model, tb);
         }
         self.last.wheel.resize_with(self.nw, Vec::new);
         for (last, nodes) in self.last.wheel.iter_mut().zip(&self.contact) {
@@ -1975,6 +2002,132 @@ impl Exponential {
         self.last.sub = sub;
     }
 
+    /// The flat wheels' design quantities ([`crate::bending`]) at the sub-points θ = k/K of
+    /// the accepted step (before the state moves on), into `last.design_sub`: the kept rail
+    /// modes' and the nearby sleepers' exact response there to the step's node forces (as
+    /// [`Exponential::dense_output`] for the displacement), the forces at θ from the dense
+    /// output or the node polynomials. Output steps only.
+    fn design_output(&mut self, model: &Model, tb: &StepTables) {
+        let (s, nr, ns, n_s, nw) = (self.s, self.nr, self.ns, self.n_s, self.nw);
+        let n = model.rail_bending.modes();
+        let count = tb.dense_rail.count;
+        // The rails' modal forces of the dynamic modes at every node, `[i][r * n + m]`.
+        let mut g = vec![vec![0.0; 2 * n]; s + 1];
+        for i in 0..=s {
+            for r in 0..2 {
+                g[i][r * n..(r + 1) * n].copy_from_slice(&self.tr[i][r * nr..r * nr + n]);
+            }
+            for w in 0..nw {
+                let (c, r) = (&self.contact[w][i], model.wheel_rail[w]);
+                for m in 0..n {
+                    g[i][r * n + m] -= c.phi[m] * c.force;
+                }
+            }
+        }
+        let firsts: Vec<usize> = model
+            .design_wheels
+            .iter()
+            .map(|&w| {
+                let xc = 0.5 * (self.contact[w][0].xc + self.contact[w][s].xc);
+                near_sleepers(xc, &model.seat_x)
+            })
+            .collect();
+        let (psi0, psi1) = self.psi.split_at(ns);
+        let (mut q, mut f, mut scratch) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let (mut qs, mut qd) = (vec![0.0; ns], vec![0.0; ns]);
+        let mut l = vec![0.0; s + 1];
+        let mut pads = vec![0.0; 2 * n_s];
+        let mut out = Vec::with_capacity(count + 1);
+        for k in 0..=count {
+            self.nodes.lagrange(k as f64 / count as f64, &mut l);
+            let at = |v: &dyn Fn(usize) -> f64| -> f64 { (0..=s).map(|i| l[i] * v(i)).sum() };
+            let wheel = |w: usize| -> (f64, f64) {
+                match self.last.sub.get(w) {
+                    Some(sub) => (sub[k][0], sub[k][4]),
+                    None => (
+                        at(&|i| self.contact[w][i].force).max(0.0),
+                        at(&|i| self.contact[w][i].xc),
+                    ),
+                }
+            };
+            for (j, p) in pads.iter_mut().enumerate() {
+                *p = at(&|i| self.pads[i][j]);
+            }
+            let mut samples = Vec::with_capacity(firsts.len());
+            for (&w, &first) in model.design_wheels.iter().zip(&firsts) {
+                let r = model.wheel_rail[w];
+                let o = model.rail_offset(r);
+                for m in 0..n {
+                    f[m] = at(&|i| g[i][r * n + m]);
+                    q[m] = if k == 0 {
+                        self.y[o + m]
+                    } else if k == count {
+                        self.y_new[o + m]
+                    } else {
+                        let [e0, e1] = &tb.dense_rail.transition[k - 1];
+                        let wk = &tb.dense_rail.weights[k - 1];
+                        e0[m] * self.y[o + m]
+                            + e1[m] * self.y[o + nr + m]
+                            + (0..=s).map(|i| wk[i][m] * g[i][r * n + m]).sum::<f64>()
+                    };
+                }
+                let (_, xc) = wheel(w);
+                let seats = model.seat_x.iter().zip(&pads[r * n_s..(r + 1) * n_s]);
+                let contacts = (0..nw)
+                    .filter(|&v| model.wheel_rail[v] == r)
+                    .map(&wheel)
+                    .map(|(force, x)| (x, -force));
+                let rail_moment_nm = model.rail_bending.moment(
+                    xc,
+                    &q,
+                    &f,
+                    seats.map(|(&b, &p)| (b, p)).chain(contacts),
+                    &mut scratch,
+                );
+                let sleeper = |sl: usize, qs: &mut [f64], qd: &mut [f64]| {
+                    let o = model.sleeper_offset(sl);
+                    let force = |i: usize, m: usize| {
+                        -(psi0[m] * self.pads[i][sl] + psi1[m] * self.pads[i][n_s + sl])
+                    };
+                    for m in 0..ns {
+                        let (qm, pm) = if k == 0 {
+                            (self.y[o + m], self.y[o + ns + m])
+                        } else if k == count {
+                            (self.y_new[o + m], self.y_new[o + ns + m])
+                        } else {
+                            let d = &tb.dense_sleeper;
+                            let (y0, p0) = (self.y[o + m], self.y[o + ns + m]);
+                            let [e0, e1] = &d.transition[k - 1];
+                            let [r0, r1] = &d.rate_transition[k - 1];
+                            let (wq, wp) = (&d.weights[k - 1], &d.rate_weights[k - 1]);
+                            (
+                                e0[m] * y0
+                                    + e1[m] * p0
+                                    + (0..=s).map(|i| wq[i][m] * force(i, m)).sum::<f64>(),
+                                r0[m] * y0
+                                    + r1[m] * p0
+                                    + (0..=s).map(|i| wp[i][m] * force(i, m)).sum::<f64>(),
+                            )
+                        };
+                        qs[m] = qm;
+                        qd[m] = pm - model.sleeper_c[m] * qm;
+                    }
+                    model
+                        .sleeper_bending
+                        .values(qs, qd, [pads[sl], pads[n_s + sl]])
+                };
+                samples.push(DesignSample {
+                    rail: r,
+                    rail_moment_nm,
+                    first_sleeper: first,
+                    sleepers: std::array::from_fn(|kk| sleeper(first + kk, &mut qs, &mut qd)),
+                });
+            }
+            out.push(samples);
+        }
+        self.last.design_sub = out;
+    }
+
     /// The forces at time `t` inside the last accepted step (from the node polynomials) into
     /// `forces`.
     fn sample(&self, model: &Model, t: f64, forces: &mut Forces) {
@@ -1988,19 +2141,19 @@ impl Exponential {
             .sub
             .first()
             .map_or(0, |v| v.len().saturating_sub(1));
-        let (base, cubic) = if count >= 3 {
-            let u = theta * count as f64;
-            let i0 = (u.floor() as usize).saturating_sub(1).min(count - 3);
-            let x = u - i0 as f64;
-            let w = [
-                -(x - 1.0) * (x - 2.0) * (x - 3.0) / 6.0,
-                x * (x - 2.0) * (x - 3.0) / 2.0,
-                -x * (x - 1.0) * (x - 3.0) / 2.0,
-                x * (x - 1.0) * (x - 2.0) / 6.0,
-            ];
-            (i0, Some(w))
-        } else {
-            (0, None)
+        let (base, cubic) = match cubic_weights(theta, count) {
+            Some((i0, w)) => (i0, Some(w)),
+            None => (0, None),
+        };
+        let design = &self.last.design_sub;
+        forces.design = match cubic_weights(theta, design.len().saturating_sub(1)) {
+            Some((i0, w)) => (0..design[0].len())
+                .map(|slot| {
+                    let parts: Vec<&DesignSample> = (0..4).map(|j| &design[i0 + j][slot]).collect();
+                    DesignSample::combine(&parts, &w)
+                })
+                .collect(),
+            None => Vec::new(),
         };
         for w in 0..self.nw {
             let v = |k: usize| -> f64 {
@@ -2030,6 +2183,26 @@ impl Exponential {
         }
         let _ = model;
     }
+}
+
+/// The sub-point (first of four) and the cubic Lagrange weights at θ ∈ [0, 1] on `count`
+/// sub-intervals, or `None` with fewer than 3.
+fn cubic_weights(theta: f64, count: usize) -> Option<(usize, [f64; 4])> {
+    if count < 3 {
+        return None;
+    }
+    let u = theta * count as f64;
+    let i0 = (u.floor() as usize).saturating_sub(1).min(count - 3);
+    let x = u - i0 as f64;
+    Some((
+        i0,
+        [
+            -(x - 1.0) * (x - 2.0) * (x - 3.0) / 6.0,
+            x * (x - 2.0) * (x - 3.0) / 2.0,
+            -x * (x - 1.0) * (x - 3.0) / 2.0,
+            x * (x - 1.0) * (x - 2.0) / 6.0,
+        ],
+    ))
 }
 
 /// A⁻¹ by faer's blocked LU with partial pivoting, on this thread only (the integration is
@@ -2187,6 +2360,7 @@ where
     ex.output_interval = span.output_interval_s;
     let mut forces = model.forces.clone();
     model.evaluate_forces(span.t0, y0);
+    model.evaluate_design(y0);
     let mut stats_samples = 1;
     if observer(model, span.t0, &model.forces.clone()).is_break() {
         return Ok(Outcome {

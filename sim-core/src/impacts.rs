@@ -73,9 +73,7 @@ pub fn flat_wheels(scenario: &Scenario, wheel_count: usize) -> Result<Vec<usize>
     let flat = &scenario.irregularity.flat;
     match flat.kind {
         FlatKind::None => Ok(Vec::new()),
-        _ => flat
-            .wheels
-            .resolve(wheel_count, "irregularity.flat.wheels"),
+        _ => flat.wheels.resolve(wheel_count, "irregularity.flat.wheels"),
     }
 }
 
@@ -223,8 +221,10 @@ impl ImpactTracker {
                     impact.peak_rail_seat_sleeper = s + 1;
                 }
             }
-            impact.max_rail_bending_moment_nm = impact.max_rail_bending_moment_nm.max(d.rail_moment_nm);
-            impact.min_rail_bending_moment_nm = impact.min_rail_bending_moment_nm.min(d.rail_moment_nm);
+            impact.max_rail_bending_moment_nm =
+                impact.max_rail_bending_moment_nm.max(d.rail_moment_nm);
+            impact.min_rail_bending_moment_nm =
+                impact.min_rail_bending_moment_nm.min(d.rail_moment_nm);
             for k in 0..NEAR_SLEEPERS {
                 let v = &d.sleepers[k];
                 let e = &mut open.sleepers[d.first_sleeper + k];

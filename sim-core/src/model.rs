@@ -789,7 +789,8 @@ impl Model {
             .filter(|&v| self.wheel_rail[v] == r && self.forces.contact_n[v] != 0.0)
             .collect();
         for &v in &on_rail {
-            self.rail_table.eval_all(self.forces.contact_x_m[v], &mut phi);
+            self.rail_table
+                .eval_all(self.forces.contact_x_m[v], &mut phi);
             let force = self.forces.contact_n[v];
             f.iter_mut().zip(&phi).for_each(|(f, p)| *f -= force * p);
         }

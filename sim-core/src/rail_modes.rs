@@ -247,7 +247,10 @@ impl Shape {
         match self.kind {
             Kind::Translation | Kind::Rotation => (0.0, 0.0),
             Kind::Symmetric => (a * p1 * c - b * p2 * cb, a * p1 * a2 * s + b * p2 * be * sb),
-            Kind::Antisymmetric => (a * p1 * a2 * s - b * p2 * sb, a * p1 * a2 * c - b * p2 * be * cb),
+            Kind::Antisymmetric => (
+                a * p1 * a2 * s - b * p2 * sb,
+                a * p1 * a2 * c - b * p2 * be * cb,
+            ),
         }
     }
 

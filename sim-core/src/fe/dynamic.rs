@@ -123,9 +123,9 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
+use crate::bending::{near_sleepers, DesignSample, SleeperValues};
 use crate::contact::{flat_drop, wheel_angle_and_drop, WheelRailContact, ROUND_WHEEL_ANGLE};
 use crate::fe::band::SymBandMatrix;
-use crate::bending::{near_sleepers, DesignSample, SleeperValues};
 use crate::fe::track::DEFAULT_SLEEPER_ELEMENTS;
 use crate::fe::track::{RailLoad, RailPoint, TrackFe, DEFAULT_ELEMENTS_PER_BAY};
 use crate::irregularity::{compression, Irregularities};
@@ -1343,8 +1343,8 @@ impl FeSimulation {
         let first = near_sleepers(self.wheels[w].xc, &seats);
         let st = &self.track_state;
         let values = |s: usize| SleeperValues {
-            seat_moment_nm: [0, 1].map(|r| fe.sleeper_moment(&st.u, s, fe.seat_y(r))),
-            centre_moment_nm: fe.sleeper_moment(&st.u, s, 0.0),
+            seat_moment_nm: [0, 1].map(|r| fe.sleeper_moment(&st.u, &st.v, &st.a, s, fe.seat_y(r))),
+            centre_moment_nm: fe.sleeper_moment(&st.u, &st.v, &st.a, s, 0.0),
             ballast_n: fe.ballast_force_of(&st.u, &st.v, s),
         };
         DesignSample {

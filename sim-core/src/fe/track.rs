@@ -663,31 +663,58 @@ impl TrackFe {
         self.rail.bending_stiffness() * nodal + clamped
     }
 
-    /// Sleeper `s`'s bending moment (N m, sagging +) at `y` in the field `u`: EI w'' of the
-    /// Euler element there, at a node the mean of its two elements' values.
-    pub fn sleeper_moment(&self, u: &[f64], s: usize, y: f64) -> f64 {
+    /// Sleeper `s`'s bending moment (N m, sagging +) at node `y` for the displacements `u`,
+    /// velocities `v` and accelerations `a`: recovered from the element end forces
+    /// K_e q + C_e q̇ + M_e q̈ (stiffness with the Winkler foundation, its damping, the mass)
+    /// of the two elements at the node, averaged — much closer to the beam's moment under a
+    /// point load than EI w'' of the cubic interpolation (4 % low at a rail seat on the
+    /// default 12 elements). Off a node, EI w'' of the element there.
+    pub fn sleeper_moment(&self, u: &[f64], v: &[f64], a: &[f64], s: usize, y: f64) -> f64 {
         let ys = &self.sleeper_y;
         let ne = ys.len() - 1;
-        let curvature = |j: usize, xi: f64| -> f64 {
+        let (ei, rho_a) = (
+            self.sleeper.bending_stiffness(),
+            self.sleeper.mass_per_length(),
+        );
+        let q = |f: &[f64], j: usize| -> [f64; 4] {
+            let (p, r) = (self.sleeper_w_dof(s, j), self.sleeper_w_dof(s, j + 1));
+            [f[p], f[p + 1], f[r], f[r + 1]]
+        };
+        // The end moment of element j at its end `row` (1: left, with a minus; 3: right).
+        let end = |j: usize, row: usize| -> f64 {
             let l = ys[j + 1] - ys[j];
-            let dn = element::iie_shape_functions(0.0, l, xi)[3];
-            let (a, b) = (self.sleeper_w_dof(s, j), self.sleeper_w_dof(s, j + 1));
-            let q = [u[a], u[a + 1], u[b], u[b + 1]];
-            (0..4).map(|k| dn[k] * q[k]).sum()
+            let k = element::euler_stiffness(ei, l);
+            let kw = element::winkler_foundation(self.ballast_stiffness, l);
+            let cw = element::winkler_foundation(self.ballast_damping, l);
+            let m = element::euler_mass(rho_a, l);
+            let (qu, qv, qa) = (q(u, j), q(v, j), q(a, j));
+            let f: f64 = (0..4)
+                .map(|c| (k[row][c] + kw[row][c]) * qu[c] + cw[row][c] * qv[c] + m[row][c] * qa[c])
+                .sum();
+            if row == 1 {
+                -f
+            } else {
+                f
+            }
         };
         let node = ys
             .iter()
             .position(|&yn| (yn - y).abs() < 1e-9 * (1.0 + y.abs()));
-        let w2 = match node {
-            Some(0) => curvature(0, 0.0),
-            Some(j) if j == ne => curvature(ne - 1, 1.0),
-            Some(j) => 0.5 * (curvature(j - 1, 1.0) + curvature(j, 0.0)),
+        match node {
+            Some(0) => end(0, 1),
+            Some(j) if j == ne => end(ne - 1, 3),
+            Some(j) => 0.5 * (end(j - 1, 3) + end(j, 1)),
             None => {
-                let j = ys.partition_point(|&yn| yn <= y).saturating_sub(1).min(ne - 1);
-                curvature(j, ((y - ys[j]) / (ys[j + 1] - ys[j])).clamp(0.0, 1.0))
+                let j = ys
+                    .partition_point(|&yn| yn <= y)
+                    .saturating_sub(1)
+                    .min(ne - 1);
+                let l = ys[j + 1] - ys[j];
+                let dn = element::iie_shape_functions(0.0, l, ((y - ys[j]) / l).clamp(0.0, 1.0))[3];
+                let qu = q(u, j);
+                ei * (0..4).map(|k| dn[k] * qu[k]).sum::<f64>()
             }
-        };
-        self.sleeper.bending_stiffness() * w2
+        }
     }
 
     /// x of sleeper `s` (m).
@@ -734,15 +761,16 @@ fn clamped_point_load_moment(section: &BeamSection, l: f64, xi_p: f64, force: f6
     };
     let ei = section.bending_stiffness();
     if xi <= xi_p {
-        let dn = element::iie_shape_functions(element::shear_parameter(section, a), a, xi * l / a)[3];
+        let dn =
+            element::iie_shape_functions(element::shear_parameter(section, a), a, xi * l / a)[3];
         ei * (dn[2] * w + dn[3] * t)
     } else {
-        let dn = element::iie_shape_functions(element::shear_parameter(section, b), b, (xi * l - a) / b)
-            [3];
+        let dn =
+            element::iie_shape_functions(element::shear_parameter(section, b), b, (xi * l - a) / b)
+                [3];
         ei * (dn[0] * w + dn[1] * t)
     }
 }
-
 
 /// Displacement at local ξ of a Timoshenko element of length `l`, clamped at both ends, under a
 /// point force `force` (z up) at local ξ_p: two IIE sub-elements of lengths a = ξ_p l and

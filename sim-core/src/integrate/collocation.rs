@@ -406,6 +406,10 @@ pub struct DenseModal {
     pub transition: Vec<[Vec<f64>; 2]>,
     /// W_{θ_k, i} on q, `[k − 1][i]`.
     pub weights: Vec<Vec<Vec<f64>>>,
+    /// The same for p: e^{A θ_k h} second row, `[k − 1]`.
+    pub rate_transition: Vec<[Vec<f64>; 2]>,
+    /// W_{θ_k, i} on p, `[k − 1][i]`.
+    pub rate_weights: Vec<Vec<Vec<f64>>>,
 }
 
 impl DenseModal {
@@ -436,6 +440,8 @@ impl DenseModal {
         debug_assert_eq!(degree, s);
         let mut transition = vec![[vec![0.0; modes], vec![0.0; modes]]; count - 1];
         let mut weights = vec![vec![vec![0.0; modes]; s + 1]; count - 1];
+        let mut rate_transition = transition.clone();
+        let mut rate_weights = weights.clone();
         let mut factorial = [1.0; 8];
         for k in 1..8 {
             factorial[k] = factorial[k - 1] * k as f64;
@@ -448,14 +454,19 @@ impl DenseModal {
                 if k > 0 {
                     e = mat_mul(&e, &step);
                 }
-                transition[k][0][m] = e[0][0];
-                transition[k][1][m] = e[0][1];
-                for (i, basis) in nodes.basis.iter().enumerate() {
-                    weights[k][i][m] = basis
-                        .iter()
-                        .enumerate()
-                        .map(|(d, a)| a * factorial[d] * e[0][2 + d])
-                        .sum();
+                for (row, t, w) in [
+                    (0, &mut transition, &mut weights),
+                    (1, &mut rate_transition, &mut rate_weights),
+                ] {
+                    t[k][0][m] = e[row][0];
+                    t[k][1][m] = e[row][1];
+                    for (i, basis) in nodes.basis.iter().enumerate() {
+                        w[k][i][m] = basis
+                            .iter()
+                            .enumerate()
+                            .map(|(d, a)| a * factorial[d] * e[row][2 + d])
+                            .sum();
+                    }
                 }
             }
         }
@@ -463,6 +474,8 @@ impl DenseModal {
             count,
             transition,
             weights,
+            rate_transition,
+            rate_weights,
         }
     }
 }
