@@ -86,7 +86,7 @@ impl DesignSample {
             first_sleeper: samples[0].first_sleeper,
             ..DesignSample::default()
         };
-        for (d, &w) in samples.iter().zip(weights) {
+        for (d, w) in samples.iter().zip(weights) {
             out.rail_moment_nm += w * d.rail_moment_nm;
             for (o, v) in out.sleepers.iter_mut().zip(&d.sleepers) {
                 o.seat_moment_nm[0] += w * v.seat_moment_nm[0];
@@ -161,9 +161,45 @@ impl RailBending {
         d - 0.5 * a * x2 - b * (x2 * x / 6.0 - 0.25 * l * x2) - m0 * x
     }
 
+    /// 1/λ_m² of the dynamic modes (0 for the rigid ones).
+    pub fn inv_lambda2(&self) -> &[f64] {
+        &self.inv_lambda2
+    }
+
+    /// Σ_j F_j M_G(x, ξ_j) for the forces `loads` = (ξ, F up), by the sums ΣF, ΣF h(ξ) and
+    /// ΣF ⟨x − ξ⟩ ([`Self::static_moment`] is linear in h(ξ) = ξ − L/2).
+    pub fn static_moment_of(&self, x: f64, loads: impl IntoIterator<Item = (f64, f64)>) -> f64 {
+        let l = self.length;
+        let (mut sum, mut sum_h, mut sum_d) = (0.0, 0.0, 0.0);
+        for (xi, f) in loads {
+            sum += f;
+            sum_h += f * (xi - 0.5 * l);
+            sum_d += f * (x - xi).max(0.0);
+        }
+        let x2 = x * x;
+        sum_d - 0.5 * sum * x2 / l - self.rho_a * self.c2 * sum_h * (x2 * x / 6.0 - 0.25 * l * x2)
+            + self.rho_i * self.c2 * sum_h * x
+    }
+
+    /// M(x) (N m, sagging +) from the dynamic modes' q_m − f_m/λ_m² (`residual`, [`Self::modes`]
+    /// long) and every force on the rail, `loads` = (ξ, F up); `scratch` holds
+    /// [`Self::modes`] values.
+    pub fn moment_of_residual(
+        &self,
+        x: f64,
+        residual: &[f64],
+        loads: impl IntoIterator<Item = (f64, f64)>,
+        scratch: &mut [f64],
+    ) -> f64 {
+        let n = self.modes();
+        self.table.eval_all(x, &mut scratch[..n]);
+        let dynamic: f64 = scratch[..n].iter().zip(residual).map(|(c, r)| c * r).sum();
+        dynamic + self.static_moment_of(x, loads)
+    }
+
     /// M(x) (N m, sagging +) from the dynamic modes' coordinates `q` and modal forces `f`
     /// (at least [`Self::modes`] long) and every force on the rail, `loads` = (ξ, F up);
-    /// `scratch` holds [`Self::modes`] values.
+    /// `scratch` holds 2 [`Self::modes`] values.
     pub fn moment(
         &self,
         x: f64,
@@ -173,15 +209,11 @@ impl RailBending {
         scratch: &mut [f64],
     ) -> f64 {
         let n = self.modes();
-        self.table.eval_all(x, &mut scratch[..n]);
-        let dynamic: f64 = (0..n)
-            .map(|m| scratch[m] * (q[m] - f[m] * self.inv_lambda2[m]))
-            .sum();
-        let stat: f64 = loads
-            .into_iter()
-            .map(|(xi, force)| force * self.static_moment(x, xi))
-            .sum();
-        dynamic + stat
+        let (residual, rest) = scratch.split_at_mut(n);
+        for m in 0..n {
+            residual[m] = q[m] - f[m] * self.inv_lambda2[m];
+        }
+        self.moment_of_residual(x, residual, loads, rest)
     }
 }
 
@@ -230,16 +262,16 @@ impl SleeperBending {
     /// The values from the modal coordinates `q`, their rates `qd` and the two railpad forces
     /// `pads` (N, compression +: down on the sleeper).
     pub fn values(&self, q: &[f64], qd: &[f64], pads: [f64; 2]) -> SleeperValues {
-        let n = self.inv_omega2.len();
-        let residual: Vec<f64> = (0..n)
-            .map(|m| {
-                let f = -(self.seat_shape[0][m] * pads[0] + self.seat_shape[1][m] * pads[1]);
-                q[m] - f * self.inv_omega2[m]
-            })
-            .collect();
+        let mut dynamic = [0.0; 3];
+        for m in 0..self.inv_omega2.len() {
+            let f = -(self.seat_shape[0][m] * pads[0] + self.seat_shape[1][m] * pads[1]);
+            let residual = q[m] - f * self.inv_omega2[m];
+            for (d, c) in dynamic.iter_mut().zip(&self.curvature) {
+                *d += c[m] * residual;
+            }
+        }
         let moment = |p: usize| -> f64 {
-            let dynamic: f64 = (0..n).map(|m| self.curvature[p][m] * residual[m]).sum();
-            dynamic - pads[0] * self.static_moment[p][0] - pads[1] * self.static_moment[p][1]
+            dynamic[p] - pads[0] * self.static_moment[p][0] - pads[1] * self.static_moment[p][1]
         };
         SleeperValues {
             seat_moment_nm: [moment(0), moment(1)],
@@ -572,6 +604,62 @@ mod tests {
         ] {
             println!("{what}: modal {x:.1}, FE {y:.1} ({:+.2} %)", pct(x, y));
             assert!(pct(x, y).abs() < 2.0, "{what}: modal {x} FE {y}");
+        }
+    }
+
+    /// The exponential integrator's design quantities (kept modes propagated to sub-points,
+    /// interpolated at the samples) against those of the exact state at every sample
+    /// (`tsit5`, [`crate::model::Model::evaluate_design`]), under the impact: within 0.5 %.
+    #[test]
+    fn exponential_design_output_matches_the_exact_state() {
+        let t = TrackSettings::default();
+        let flat = t.sleeper_x_m(25) + 0.5 * t.sleeper_spacing_m;
+        let mut s = wheelset(flat - 0.8, flat);
+        s.run.to_m = Some(flat + 0.6);
+        let exp = crate::simulate::run_in_memory(&s, false).unwrap().summary;
+        s.solver.method = crate::integrate::Method::Tsit5;
+        s.solver.rtol = 1e-6;
+        s.solver.atol = 1e-9;
+        s.solver.max_step_s = 2e-5;
+        let rk = crate::simulate::run_in_memory(&s, false).unwrap().summary;
+        let (a, b) = (&exp.impacts[0], &rk.impacts[0]);
+        for (what, x, y) in [
+            (
+                "peak contact force",
+                a.peak_contact_force_n,
+                b.peak_contact_force_n,
+            ),
+            (
+                "max rail moment",
+                a.max_rail_bending_moment_nm,
+                b.max_rail_bending_moment_nm,
+            ),
+            (
+                "min rail moment",
+                a.min_rail_bending_moment_nm,
+                b.min_rail_bending_moment_nm,
+            ),
+            (
+                "peak ballast force",
+                a.peak_ballast_force_n,
+                b.peak_ballast_force_n,
+            ),
+            (
+                "max sleeper seat moment",
+                a.max_sleeper_seat_moment_nm,
+                b.max_sleeper_seat_moment_nm,
+            ),
+            (
+                "min sleeper centre moment",
+                a.min_sleeper_centre_moment_nm,
+                b.min_sleeper_centre_moment_nm,
+            ),
+        ] {
+            println!(
+                "{what}: exponential {x:.1}, tsit5 {y:.1} ({:+.3} %)",
+                pct(x, y)
+            );
+            assert!(pct(x, y).abs() < 0.5, "{what}: exponential {x} tsit5 {y}");
         }
     }
 }

@@ -78,7 +78,7 @@ use std::ops::ControlFlow;
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::bending::{near_sleepers, DesignSample};
+use crate::bending::{near_sleepers, DesignSample, NEAR_SLEEPERS};
 use crate::contact::{wheel_angle_and_drop, WheelRailContact, ROUND_WHEEL_ANGLE};
 use crate::integrate::collocation::{
     polynomial_input_response, DenseModal, ModalPropagator, Nodes, PolynomialResponse,
@@ -115,6 +115,22 @@ const DENSE_SUB_STEPS: usize = 8;
 /// Most Gauss–Seidel passes (pads, then contacts) in one step; a step that needs more is
 /// retried shorter.
 const MAX_PASSES: usize = 12;
+
+/// The design quantities are computed at every this many dense sub-points (θ = 0, ½, 1).
+const DESIGN_STRIDE: usize = 4;
+
+/// Most sleeper modes the design output handles on the stack.
+const MAX_SLEEPER_MODES: usize = 64;
+
+/// Reused buffers of [`Exponential::design_output`].
+#[derive(Clone, Debug, Default)]
+struct DesignScratch {
+    g: Vec<f64>,
+    fs: Vec<f64>,
+    first: Vec<usize>,
+    residual: Vec<f64>,
+    scratch: Vec<f64>,
+}
 
 /// Why the model cannot be integrated by this method (linear couplings only), or `None`.
 pub fn unsupported_reason(model: &Model) -> Option<String> {
@@ -302,6 +318,7 @@ pub struct Exponential {
     force_rtol: f64,
     /// P0 (N).
     p0: f64,
+    design_scratch: DesignScratch,
 }
 
 /// The contacts' linearised model of the pads ([`Exponential::pad_model`]).
@@ -439,6 +456,7 @@ impl Exponential {
             node_polynomial_max: 0.0,
             force_rtol: ex.force_rtol,
             p0: model.vehicle.static_wheel_load_n(),
+            design_scratch: DesignScratch::default(),
             nodes,
         };
         let np = me.nodes.node_polynomial();
@@ -697,7 +715,7 @@ impl Exponential {
             h,
             DENSE_SUB_STEPS,
         );
-        let dense_sleeper = DenseModal::new(
+        let dense_sleeper = DenseModal::with_rates(
             &model.sleeper_c,
             &model.sleeper_omega2,
             &self.nodes,
@@ -2002,130 +2020,151 @@ impl Exponential {
         self.last.sub = sub;
     }
 
-    /// The flat wheels' design quantities ([`crate::bending`]) at the sub-points θ = k/K of
-    /// the accepted step (before the state moves on), into `last.design_sub`: the kept rail
-    /// modes' and the nearby sleepers' exact response there to the step's node forces (as
-    /// [`Exponential::dense_output`] for the displacement), the forces at θ from the dense
-    /// output or the node polynomials. Output steps only.
+    /// The flat wheels' design quantities ([`crate::bending`]) at every
+    /// [`DESIGN_STRIDE`]-th sub-point θ = k/K of the accepted step (before the state moves
+    /// on), into `last.design_sub`: the kept rail modes' and the nearby sleepers' exact
+    /// response there to the step's node forces (as [`Exponential::dense_output`] for the
+    /// displacement), the forces at θ from the dense output or the node polynomials. Steps
+    /// with an output sample only.
     fn design_output(&mut self, model: &Model, tb: &StepTables) {
         let (s, nr, ns, n_s, nw) = (self.s, self.nr, self.ns, self.n_s, self.nw);
-        let n = model.rail_bending.modes();
+        let rb = &model.rail_bending;
+        let (n, inv) = (rb.modes(), rb.inv_lambda2());
         let count = tb.dense_rail.count;
-        // The rails' modal forces of the dynamic modes at every node, `[i][r * n + m]`.
-        let mut g = vec![vec![0.0; 2 * n]; s + 1];
-        for i in 0..=s {
-            for r in 0..2 {
-                g[i][r * n..(r + 1) * n].copy_from_slice(&self.tr[i][r * nr..r * nr + n]);
-            }
-            for w in 0..nw {
-                let (c, r) = (&self.contact[w][i], model.wheel_rail[w]);
-                for m in 0..n {
-                    g[i][r * n + m] -= c.phi[m] * c.force;
+        let slots = model.design_wheels.len();
+        let mut ds = std::mem::take(&mut self.design_scratch);
+        // Per slot: the rail's modal forces of the dynamic modes per node `[i n + m]`, the
+        // nearby sleepers' modal forces per node `[(j (s + 1) + i) ns + m]`.
+        ds.g.resize(slots * (s + 1) * n, 0.0);
+        ds.fs.resize(slots * NEAR_SLEEPERS * (s + 1) * ns, 0.0);
+        ds.first.clear();
+        let (psi0, psi1) = self.psi.split_at(ns);
+        for (slot, &w) in model.design_wheels.iter().enumerate() {
+            let r = model.wheel_rail[w];
+            let xc = 0.5 * (self.contact[w][0].xc + self.contact[w][s].xc);
+            let first = near_sleepers(xc, &model.seat_x);
+            ds.first.push(first);
+            for i in 0..=s {
+                let g = &mut ds.g[(slot * (s + 1) + i) * n..][..n];
+                g.copy_from_slice(&self.tr[i][r * nr..r * nr + n]);
+                for v in (0..nw).filter(|&v| model.wheel_rail[v] == r) {
+                    let c = &self.contact[v][i];
+                    g.iter_mut()
+                        .zip(&c.phi)
+                        .for_each(|(g, p)| *g -= p * c.force);
+                }
+                for j in 0..NEAR_SLEEPERS {
+                    let sl = first + j;
+                    let (a, b) = (self.pads[i][sl], self.pads[i][n_s + sl]);
+                    let fs = &mut ds.fs[((slot * NEAR_SLEEPERS + j) * (s + 1) + i) * ns..][..ns];
+                    for m in 0..ns {
+                        fs[m] = -(psi0[m] * a + psi1[m] * b);
+                    }
                 }
             }
         }
-        let firsts: Vec<usize> = model
-            .design_wheels
-            .iter()
-            .map(|&w| {
-                let xc = 0.5 * (self.contact[w][0].xc + self.contact[w][s].xc);
-                near_sleepers(xc, &model.seat_x)
-            })
-            .collect();
-        let (psi0, psi1) = self.psi.split_at(ns);
-        let (mut q, mut f, mut scratch) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        let (mut qs, mut qd) = (vec![0.0; ns], vec![0.0; ns]);
-        let mut l = vec![0.0; s + 1];
+        ds.residual.resize(n, 0.0);
+        ds.scratch.resize(n, 0.0);
+        let mut l = [0.0; 8];
+        let l = &mut l[..s + 1];
         let mut pads = vec![0.0; 2 * n_s];
-        let mut out = Vec::with_capacity(count + 1);
-        for k in 0..=count {
-            self.nodes.lagrange(k as f64 / count as f64, &mut l);
-            let at = |v: &dyn Fn(usize) -> f64| -> f64 { (0..=s).map(|i| l[i] * v(i)).sum() };
-            let wheel = |w: usize| -> (f64, f64) {
-                match self.last.sub.get(w) {
-                    Some(sub) => (sub[k][0], sub[k][4]),
-                    None => (
-                        at(&|i| self.contact[w][i].force).max(0.0),
-                        at(&|i| self.contact[w][i].xc),
-                    ),
-                }
-            };
+        let mut wheels = vec![(0.0, 0.0); nw];
+        let mut out = Vec::with_capacity(count / DESIGN_STRIDE + 1);
+        for k in (0..=count).step_by(DESIGN_STRIDE) {
+            self.nodes.lagrange(k as f64 / count as f64, l);
             for (j, p) in pads.iter_mut().enumerate() {
-                *p = at(&|i| self.pads[i][j]);
+                *p = (0..=s).map(|i| l[i] * self.pads[i][j]).sum();
             }
-            let mut samples = Vec::with_capacity(firsts.len());
-            for (&w, &first) in model.design_wheels.iter().zip(&firsts) {
+            for (w, fx) in wheels.iter_mut().enumerate() {
+                *fx = match self.last.sub.get(w) {
+                    Some(sub) => (sub[k][0], sub[k][4]),
+                    None => {
+                        let c = &self.contact[w];
+                        let f: f64 = (0..=s).map(|i| l[i] * c[i].force).sum();
+                        (f.max(0.0), (0..=s).map(|i| l[i] * c[i].xc).sum())
+                    }
+                };
+            }
+            let mut samples = Vec::with_capacity(slots);
+            for (slot, &w) in model.design_wheels.iter().enumerate() {
                 let r = model.wheel_rail[w];
                 let o = model.rail_offset(r);
-                for m in 0..n {
-                    f[m] = at(&|i| g[i][r * n + m]);
-                    q[m] = if k == 0 {
-                        self.y[o + m]
-                    } else if k == count {
-                        self.y_new[o + m]
-                    } else {
-                        let [e0, e1] = &tb.dense_rail.transition[k - 1];
-                        let wk = &tb.dense_rail.weights[k - 1];
-                        e0[m] * self.y[o + m]
-                            + e1[m] * self.y[o + nr + m]
-                            + (0..=s).map(|i| wk[i][m] * g[i][r * n + m]).sum::<f64>()
-                    };
+                let g = &ds.g[slot * (s + 1) * n..(slot + 1) * (s + 1) * n];
+                // q − f/λ² of the dynamic modes at θ.
+                let res = &mut ds.residual;
+                if k == 0 || k == count {
+                    let y = if k == 0 { &self.y } else { &self.y_new };
+                    res.copy_from_slice(&y[o..o + n]);
+                } else {
+                    let [e0, e1] = &tb.dense_rail.transition[k - 1];
+                    for m in 0..n {
+                        res[m] = e0[m] * self.y[o + m] + e1[m] * self.y[o + nr + m];
+                    }
+                    for (i, wi) in tb.dense_rail.weights[k - 1].iter().enumerate() {
+                        let gi = &g[i * n..(i + 1) * n];
+                        for m in 0..n {
+                            res[m] += wi[m] * gi[m];
+                        }
+                    }
                 }
-                let (_, xc) = wheel(w);
+                for (i, &li) in l.iter().enumerate() {
+                    let gi = &g[i * n..(i + 1) * n];
+                    for m in 0..n {
+                        res[m] -= li * gi[m] * inv[m];
+                    }
+                }
                 let seats = model.seat_x.iter().zip(&pads[r * n_s..(r + 1) * n_s]);
                 let contacts = (0..nw)
                     .filter(|&v| model.wheel_rail[v] == r)
-                    .map(&wheel)
-                    .map(|(force, x)| (x, -force));
-                let rail_moment_nm = model.rail_bending.moment(
-                    xc,
-                    &q,
-                    &f,
+                    .map(|v| (wheels[v].1, -wheels[v].0));
+                let rail_moment_nm = rb.moment_of_residual(
+                    wheels[w].1,
+                    res,
                     seats.map(|(&b, &p)| (b, p)).chain(contacts),
-                    &mut scratch,
+                    &mut ds.scratch,
                 );
-                let sleeper = |sl: usize, qs: &mut [f64], qd: &mut [f64]| {
+                let first = ds.first[slot];
+                let sleeper = |j: usize| {
+                    let sl = first + j;
                     let o = model.sleeper_offset(sl);
-                    let force = |i: usize, m: usize| {
-                        -(psi0[m] * self.pads[i][sl] + psi1[m] * self.pads[i][n_s + sl])
-                    };
+                    let fs = &ds.fs[(slot * NEAR_SLEEPERS + j) * (s + 1) * ns..][..(s + 1) * ns];
+                    let (mut q, mut qd) = ([0.0; MAX_SLEEPER_MODES], [0.0; MAX_SLEEPER_MODES]);
                     for m in 0..ns {
+                        let (y0, p0) = (self.y[o + m], self.y[o + ns + m]);
                         let (qm, pm) = if k == 0 {
-                            (self.y[o + m], self.y[o + ns + m])
+                            (y0, p0)
                         } else if k == count {
                             (self.y_new[o + m], self.y_new[o + ns + m])
                         } else {
                             let d = &tb.dense_sleeper;
-                            let (y0, p0) = (self.y[o + m], self.y[o + ns + m]);
                             let [e0, e1] = &d.transition[k - 1];
                             let [r0, r1] = &d.rate_transition[k - 1];
-                            let (wq, wp) = (&d.weights[k - 1], &d.rate_weights[k - 1]);
-                            (
-                                e0[m] * y0
-                                    + e1[m] * p0
-                                    + (0..=s).map(|i| wq[i][m] * force(i, m)).sum::<f64>(),
-                                r0[m] * y0
-                                    + r1[m] * p0
-                                    + (0..=s).map(|i| wp[i][m] * force(i, m)).sum::<f64>(),
-                            )
+                            let (mut qm, mut pm) =
+                                (e0[m] * y0 + e1[m] * p0, r0[m] * y0 + r1[m] * p0);
+                            for i in 0..=s {
+                                qm += d.weights[k - 1][i][m] * fs[i * ns + m];
+                                pm += d.rate_weights[k - 1][i][m] * fs[i * ns + m];
+                            }
+                            (qm, pm)
                         };
-                        qs[m] = qm;
+                        q[m] = qm;
                         qd[m] = pm - model.sleeper_c[m] * qm;
                     }
                     model
                         .sleeper_bending
-                        .values(qs, qd, [pads[sl], pads[n_s + sl]])
+                        .values(&q[..ns], &qd[..ns], [pads[sl], pads[n_s + sl]])
                 };
                 samples.push(DesignSample {
                     rail: r,
                     rail_moment_nm,
                     first_sleeper: first,
-                    sleepers: std::array::from_fn(|kk| sleeper(first + kk, &mut qs, &mut qd)),
+                    sleepers: std::array::from_fn(sleeper),
                 });
             }
             out.push(samples);
         }
         self.last.design_sub = out;
+        self.design_scratch = ds;
     }
 
     /// The forces at time `t` inside the last accepted step (from the node polynomials) into
@@ -2145,15 +2184,28 @@ impl Exponential {
             Some((i0, w)) => (i0, Some(w)),
             None => (0, None),
         };
+        debug_assert_eq!(
+            DENSE_SUB_STEPS / DESIGN_STRIDE,
+            2,
+            "three design sub-points"
+        );
+        // The design quantities: quadratic through their three sub-points θ = 0, ½, 1.
         let design = &self.last.design_sub;
-        forces.design = match cubic_weights(theta, design.len().saturating_sub(1)) {
-            Some((i0, w)) => (0..design[0].len())
+        forces.design = if design.len() == 3 {
+            let u = 2.0 * theta;
+            let w = [
+                0.5 * (u - 1.0) * (u - 2.0),
+                -u * (u - 2.0),
+                0.5 * u * (u - 1.0),
+            ];
+            (0..design[0].len())
                 .map(|slot| {
-                    let parts: Vec<&DesignSample> = (0..4).map(|j| &design[i0 + j][slot]).collect();
+                    let parts = [&design[0][slot], &design[1][slot], &design[2][slot]];
                     DesignSample::combine(&parts, &w)
                 })
-                .collect(),
-            None => Vec::new(),
+                .collect()
+        } else {
+            Vec::new()
         };
         for w in 0..self.nw {
             let v = |k: usize| -> f64 {

@@ -784,7 +784,7 @@ impl Model {
             let row = &self.seat_phi[s * nr..s * nr + n];
             f.iter_mut().zip(row).for_each(|(f, phi)| *f += p * phi);
         }
-        let mut phi = vec![0.0; nr];
+        let mut phi = vec![0.0; nr.max(2 * n)];
         let on_rail: Vec<usize> = (0..self.wheel_count())
             .filter(|&v| self.wheel_rail[v] == r && self.forces.contact_n[v] != 0.0)
             .collect();

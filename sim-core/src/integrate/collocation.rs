@@ -406,9 +406,10 @@ pub struct DenseModal {
     pub transition: Vec<[Vec<f64>; 2]>,
     /// W_{θ_k, i} on q, `[k − 1][i]`.
     pub weights: Vec<Vec<Vec<f64>>>,
-    /// The same for p: e^{A θ_k h} second row, `[k − 1]`.
+    /// The same for p: e^{A θ_k h} second row, `[k − 1]` (empty unless asked for,
+    /// [`DenseModal::with_rates`]).
     pub rate_transition: Vec<[Vec<f64>; 2]>,
-    /// W_{θ_k, i} on p, `[k − 1][i]`.
+    /// W_{θ_k, i} on p, `[k − 1][i]` (empty unless asked for).
     pub rate_weights: Vec<Vec<Vec<f64>>>,
 }
 
@@ -420,9 +421,25 @@ impl DenseModal {
     /// # Panics
     /// If `nodes` does not have 3 or 4 points.
     pub fn new(c: &[f64], omega2: &[f64], nodes: &Nodes, h: f64, count: usize) -> Self {
+        Self::build_rows(c, omega2, nodes, h, count, false)
+    }
+
+    /// As [`DenseModal::new`], with the weights on p too (`rate_transition`, `rate_weights`).
+    pub fn with_rates(c: &[f64], omega2: &[f64], nodes: &Nodes, h: f64, count: usize) -> Self {
+        Self::build_rows(c, omega2, nodes, h, count, true)
+    }
+
+    fn build_rows(
+        c: &[f64],
+        omega2: &[f64],
+        nodes: &Nodes,
+        h: f64,
+        count: usize,
+        rates: bool,
+    ) -> Self {
         match nodes.len() {
-            3 => Self::build::<5>(c, omega2, nodes, h, count),
-            4 => Self::build::<6>(c, omega2, nodes, h, count),
+            3 => Self::build::<5>(c, omega2, nodes, h, count, rates),
+            4 => Self::build::<6>(c, omega2, nodes, h, count, rates),
             n => panic!("DenseModal: 3 or 4 nodes, not {n}"),
         }
     }
@@ -433,6 +450,7 @@ impl DenseModal {
         nodes: &Nodes,
         h: f64,
         count: usize,
+        rates: bool,
     ) -> Self {
         let modes = c.len();
         let s = nodes.degree();
@@ -440,8 +458,11 @@ impl DenseModal {
         debug_assert_eq!(degree, s);
         let mut transition = vec![[vec![0.0; modes], vec![0.0; modes]]; count - 1];
         let mut weights = vec![vec![vec![0.0; modes]; s + 1]; count - 1];
-        let mut rate_transition = transition.clone();
-        let mut rate_weights = weights.clone();
+        let (mut rate_transition, mut rate_weights) = if rates {
+            (transition.clone(), weights.clone())
+        } else {
+            (Vec::new(), Vec::new())
+        };
         let mut factorial = [1.0; 8];
         for k in 1..8 {
             factorial[k] = factorial[k - 1] * k as f64;
@@ -454,10 +475,14 @@ impl DenseModal {
                 if k > 0 {
                     e = mat_mul(&e, &step);
                 }
+                let rows = if rates { 2 } else { 1 };
                 for (row, t, w) in [
                     (0, &mut transition, &mut weights),
                     (1, &mut rate_transition, &mut rate_weights),
-                ] {
+                ]
+                .into_iter()
+                .take(rows)
+                {
                     t[k][0][m] = e[row][0];
                     t[k][1][m] = e[row][1];
                     for (i, basis) in nodes.basis.iter().enumerate() {
