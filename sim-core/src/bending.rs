@@ -359,11 +359,13 @@ fn solve4(mut a: [[f64; 4]; 4], mut b: [f64; 4]) -> [f64; 4] {
             .expect("rows");
         a.swap(p, c);
         b.swap(p, c);
+        let pivot = a[c];
         for i in c + 1..4 {
-            let f = a[i][c] / a[c][c];
-            for k in c..4 {
-                a[i][k] -= f * a[c][k];
-            }
+            let f = a[i][c] / pivot[c];
+            a[i][c..]
+                .iter_mut()
+                .zip(&pivot[c..])
+                .for_each(|(x, p)| *x -= f * p);
             b[i] -= f * b[c];
         }
     }
@@ -556,54 +558,61 @@ mod tests {
         }
     }
 
-    /// Under an impact (the rounded flat at 100 km/h, struck mid-bay): the peaks of the
-    /// impact's window, modal (default integrator) against FE, within 2 %.
+    /// Under an impact (the rounded flat at 100 km/h, struck over a sleeper and mid-bay): the
+    /// peaks of the impact's window, modal (default integrator) against FE, within 2 %.
     #[test]
     fn impact_moments_match_the_fe_model() {
         let t = TrackSettings::default();
-        let flat = t.sleeper_x_m(25) + 0.5 * t.sleeper_spacing_m;
-        let mut s = wheelset(flat - 0.8, flat);
-        s.run.to_m = Some(flat + 0.6);
-        let modal = crate::simulate::run_in_memory(&s, false).unwrap().summary;
-        s.run.model = crate::scenario::TrackModel::Fe;
-        let fe = crate::simulate::run_in_memory(&s, false).unwrap().summary;
-        let (a, b) = (&modal.impacts[0], &fe.impacts[0]);
-        println!("modal {a:#?}\nFE {b:#?}");
-        assert_eq!(a.peak_rail_seat_sleeper, b.peak_rail_seat_sleeper);
-        for (what, x, y) in [
-            (
-                "peak contact force",
-                a.peak_contact_force_n,
-                b.peak_contact_force_n,
-            ),
-            (
-                "peak rail-seat force",
-                a.peak_rail_seat_force_n,
-                b.peak_rail_seat_force_n,
-            ),
-            (
-                "peak ballast force",
-                a.peak_ballast_force_n,
-                b.peak_ballast_force_n,
-            ),
-            (
-                "max rail moment",
-                a.max_rail_bending_moment_nm,
-                b.max_rail_bending_moment_nm,
-            ),
-            (
-                "max sleeper seat moment",
-                a.max_sleeper_seat_moment_nm,
-                b.max_sleeper_seat_moment_nm,
-            ),
-            (
-                "min sleeper centre moment",
-                a.min_sleeper_centre_moment_nm,
-                b.min_sleeper_centre_moment_nm,
-            ),
+        for (case, flat) in [
+            ("over a sleeper", t.sleeper_x_m(25)),
+            ("mid-bay", t.sleeper_x_m(25) + 0.5 * t.sleeper_spacing_m),
         ] {
-            println!("{what}: modal {x:.1}, FE {y:.1} ({:+.2} %)", pct(x, y));
-            assert!(pct(x, y).abs() < 2.0, "{what}: modal {x} FE {y}");
+            let mut s = wheelset(flat - 0.8, flat);
+            s.run.to_m = Some(flat + 0.6);
+            let modal = crate::simulate::run_in_memory(&s, false).unwrap().summary;
+            s.run.model = crate::scenario::TrackModel::Fe;
+            let fe = crate::simulate::run_in_memory(&s, false).unwrap().summary;
+            let (a, b) = (&modal.impacts[0], &fe.impacts[0]);
+            assert_eq!(a.peak_rail_seat_sleeper, b.peak_rail_seat_sleeper, "{case}");
+            println!(
+                "{case}: peak rail seat at sleeper {}",
+                a.peak_rail_seat_sleeper
+            );
+            for (what, x, y) in [
+                (
+                    "peak contact force",
+                    a.peak_contact_force_n,
+                    b.peak_contact_force_n,
+                ),
+                (
+                    "peak rail-seat force",
+                    a.peak_rail_seat_force_n,
+                    b.peak_rail_seat_force_n,
+                ),
+                (
+                    "peak ballast force",
+                    a.peak_ballast_force_n,
+                    b.peak_ballast_force_n,
+                ),
+                (
+                    "max rail moment",
+                    a.max_rail_bending_moment_nm,
+                    b.max_rail_bending_moment_nm,
+                ),
+                (
+                    "max sleeper seat moment",
+                    a.max_sleeper_seat_moment_nm,
+                    b.max_sleeper_seat_moment_nm,
+                ),
+                (
+                    "min sleeper centre moment",
+                    a.min_sleeper_centre_moment_nm,
+                    b.min_sleeper_centre_moment_nm,
+                ),
+            ] {
+                println!("  {what}: modal {x:.1}, FE {y:.1} ({:+.2} %)", pct(x, y));
+                assert!(pct(x, y).abs() < 2.0, "{case}, {what}: modal {x} FE {y}");
+            }
         }
     }
 

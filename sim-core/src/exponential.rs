@@ -2191,22 +2191,19 @@ impl Exponential {
         );
         // The design quantities: quadratic through their three sub-points θ = 0, ½, 1.
         let design = &self.last.design_sub;
-        forces.design = if design.len() == 3 {
+        forces.design.clear();
+        if design.len() == 3 {
             let u = 2.0 * theta;
             let w = [
                 0.5 * (u - 1.0) * (u - 2.0),
                 -u * (u - 2.0),
                 0.5 * u * (u - 1.0),
             ];
-            (0..design[0].len())
-                .map(|slot| {
-                    let parts = [&design[0][slot], &design[1][slot], &design[2][slot]];
-                    DesignSample::combine(&parts, &w)
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
+            forces.design.extend((0..design[0].len()).map(|slot| {
+                let parts = [&design[0][slot], &design[1][slot], &design[2][slot]];
+                DesignSample::combine(&parts, &w)
+            }));
+        }
         for w in 0..self.nw {
             let v = |k: usize| -> f64 {
                 match cubic {
