@@ -790,7 +790,7 @@ impl Model {
             .collect();
         for &v in &on_rail {
             self.rail_table
-                .eval_all(self.forces.contact_x_m[v], &mut phi);
+                .eval_all(self.forces.contact_x_m[v], &mut phi[..nr]);
             let force = self.forces.contact_n[v];
             f.iter_mut().zip(&phi).for_each(|(f, p)| *f -= force * p);
         }
