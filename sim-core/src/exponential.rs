@@ -78,6 +78,7 @@ use std::ops::ControlFlow;
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::bending::{near_sleepers, DesignSample, NEAR_SLEEPERS};
 use crate::contact::{wheel_angle_and_drop, WheelRailContact, ROUND_WHEEL_ANGLE};
 use crate::integrate::collocation::{
     polynomial_input_response, DenseModal, ModalPropagator, Nodes, PolynomialResponse,
@@ -114,6 +115,22 @@ const DENSE_SUB_STEPS: usize = 8;
 /// Most Gauss–Seidel passes (pads, then contacts) in one step; a step that needs more is
 /// retried shorter.
 const MAX_PASSES: usize = 12;
+
+/// The design quantities are computed at every this many dense sub-points (θ = 0, ½, 1).
+const DESIGN_STRIDE: usize = 4;
+
+/// Most sleeper modes the design output handles on the stack.
+const MAX_SLEEPER_MODES: usize = 64;
+
+/// Reused buffers of [`Exponential::design_output`].
+#[derive(Clone, Debug, Default)]
+struct DesignScratch {
+    g: Vec<f64>,
+    fs: Vec<f64>,
+    first: Vec<usize>,
+    residual: Vec<f64>,
+    scratch: Vec<f64>,
+}
 
 /// Why the model cannot be integrated by this method (linear couplings only), or `None`.
 pub fn unsupported_reason(model: &Model) -> Option<String> {
@@ -163,6 +180,8 @@ struct StepTables {
     vehicle_node_polynomial: DMatrix<f64>,
     /// The rails' and the vehicle's propagation to the dense-output sub-points.
     dense_rail: DenseModal,
+    /// The sleepers' (for the design quantities, [`Exponential::design_output`]).
+    dense_sleeper: DenseModal,
     dense_vehicle: PolynomialResponse,
 }
 
@@ -208,6 +227,9 @@ struct NodeHistory {
     sub: Vec<Vec<[f64; 5]>>,
     /// Pad forces per node, `[r * n_s + s]`.
     pads: Vec<Vec<f64>>,
+    /// The flat wheels' design quantities at the sub-points θ = k/K, k = 0..=K, `[k][slot]`
+    /// (empty: the step has no output sample, or no wheel has a flat).
+    design_sub: Vec<Vec<DesignSample>>,
     /// The modal forces at the last inner node c_{s−1} (rails `[r * nr + m]`, sleepers
     /// `[sleeper * ns + n]`, the wheels' contact forces), for the error estimate.
     rail_force: Vec<f64>,
@@ -296,6 +318,7 @@ pub struct Exponential {
     force_rtol: f64,
     /// P0 (N).
     p0: f64,
+    design_scratch: DesignScratch,
 }
 
 /// The contacts' linearised model of the pads ([`Exponential::pad_model`]).
@@ -433,6 +456,7 @@ impl Exponential {
             node_polynomial_max: 0.0,
             force_rtol: ex.force_rtol,
             p0: model.vehicle.static_wheel_load_n(),
+            design_scratch: DesignScratch::default(),
             nodes,
         };
         let np = me.nodes.node_polynomial();
@@ -691,6 +715,13 @@ impl Exponential {
             h,
             DENSE_SUB_STEPS,
         );
+        let dense_sleeper = DenseModal::with_rates(
+            &model.sleeper_c,
+            &model.sleeper_omega2,
+            &self.nodes,
+            h,
+            DENSE_SUB_STEPS,
+        );
         let dense_vehicle = PolynomialResponse::at_sub_points(
             &self.veh_a,
             &self.veh_b,
@@ -700,6 +731,7 @@ impl Exponential {
         );
         Ok(StepTables {
             dense_rail,
+            dense_sleeper,
             dense_vehicle,
             vehicle_node_polynomial,
             err_rail: err_modal(&rail),
@@ -786,8 +818,9 @@ impl Exponential {
                     };
                     let event = matches!(done, Attempt::Event { .. });
                     let tb = self.cache.remove(&k).expect("built by the attempt");
-                    let dense = self.t + h >= next_output && h > 1.5 * self.output_interval;
-                    self.commit(model, h, event, dense.then_some(&tb));
+                    let sampled = self.t + h >= next_output;
+                    let dense = sampled && h > 1.5 * self.output_interval;
+                    self.commit(model, h, event, &tb, dense, sampled);
                     self.cache.insert(k, tb);
                     // The error grows like h³ (the forces' interpolation) to h⁵ (Simpson
                     // cancellation in the slow modes): grow with the cautious exponent.
@@ -1833,13 +1866,25 @@ impl Exponential {
     }
 
     /// Accept the attempted step of size h.
-    fn commit(&mut self, model: &Model, h: f64, event: bool, tb: Option<&StepTables>) {
+    fn commit(
+        &mut self,
+        model: &Model,
+        h: f64,
+        event: bool,
+        tb: &StepTables,
+        dense: bool,
+        sampled: bool,
+    ) {
         let s = self.s;
         self.last.t0 = self.t;
         self.last.h = h;
         self.last.sub.clear();
-        if let Some(tb) = tb {
+        if dense {
             self.dense_output(model, tb, h);
+        }
+        self.last.design_sub.clear();
+        if sampled && !model.design_wheels.is_empty() {
+            self.design_output(model, tb);
         }
         self.last.wheel.resize_with(self.nw, Vec::new);
         for (last, nodes) in self.last.wheel.iter_mut().zip(&self.contact) {
@@ -1975,6 +2020,153 @@ impl Exponential {
         self.last.sub = sub;
     }
 
+    /// The flat wheels' design quantities ([`crate::bending`]) at every
+    /// [`DESIGN_STRIDE`]-th sub-point θ = k/K of the accepted step (before the state moves
+    /// on), into `last.design_sub`: the kept rail modes' and the nearby sleepers' exact
+    /// response there to the step's node forces (as [`Exponential::dense_output`] for the
+    /// displacement), the forces at θ from the dense output or the node polynomials. Steps
+    /// with an output sample only.
+    fn design_output(&mut self, model: &Model, tb: &StepTables) {
+        let (s, nr, ns, n_s, nw) = (self.s, self.nr, self.ns, self.n_s, self.nw);
+        let rb = &model.rail_bending;
+        let (n, inv) = (rb.modes(), rb.inv_lambda2());
+        let count = tb.dense_rail.count;
+        let slots = model.design_wheels.len();
+        let mut ds = std::mem::take(&mut self.design_scratch);
+        // Per slot: the rail's modal forces of the dynamic modes per node `[i n + m]`, the
+        // nearby sleepers' modal forces per node `[(j (s + 1) + i) ns + m]`.
+        ds.g.resize(slots * (s + 1) * n, 0.0);
+        ds.fs.resize(slots * NEAR_SLEEPERS * (s + 1) * ns, 0.0);
+        ds.first.clear();
+        let (psi0, psi1) = self.psi.split_at(ns);
+        for (slot, &w) in model.design_wheels.iter().enumerate() {
+            let r = model.wheel_rail[w];
+            let xc = 0.5 * (self.contact[w][0].xc + self.contact[w][s].xc);
+            let first = near_sleepers(xc, &model.seat_x);
+            ds.first.push(first);
+            for i in 0..=s {
+                let g = &mut ds.g[(slot * (s + 1) + i) * n..][..n];
+                g.copy_from_slice(&self.tr[i][r * nr..r * nr + n]);
+                for v in (0..nw).filter(|&v| model.wheel_rail[v] == r) {
+                    let c = &self.contact[v][i];
+                    g.iter_mut()
+                        .zip(&c.phi)
+                        .for_each(|(g, p)| *g -= p * c.force);
+                }
+                for j in 0..NEAR_SLEEPERS {
+                    let sl = first + j;
+                    let (a, b) = (self.pads[i][sl], self.pads[i][n_s + sl]);
+                    let fs = &mut ds.fs[((slot * NEAR_SLEEPERS + j) * (s + 1) + i) * ns..][..ns];
+                    for m in 0..ns {
+                        fs[m] = -(psi0[m] * a + psi1[m] * b);
+                    }
+                }
+            }
+        }
+        ds.residual.resize(n, 0.0);
+        ds.scratch.resize(n, 0.0);
+        let mut l = [0.0; 8];
+        let l = &mut l[..s + 1];
+        let mut pads = vec![0.0; 2 * n_s];
+        let mut wheels = vec![(0.0, 0.0); nw];
+        let mut out = Vec::with_capacity(count / DESIGN_STRIDE + 1);
+        for k in (0..=count).step_by(DESIGN_STRIDE) {
+            self.nodes.lagrange(k as f64 / count as f64, l);
+            for (j, p) in pads.iter_mut().enumerate() {
+                *p = (0..=s).map(|i| l[i] * self.pads[i][j]).sum();
+            }
+            for (w, fx) in wheels.iter_mut().enumerate() {
+                *fx = match self.last.sub.get(w) {
+                    Some(sub) => (sub[k][0], sub[k][4]),
+                    None => {
+                        let c = &self.contact[w];
+                        let f: f64 = (0..=s).map(|i| l[i] * c[i].force).sum();
+                        (f.max(0.0), (0..=s).map(|i| l[i] * c[i].xc).sum())
+                    }
+                };
+            }
+            let mut samples = Vec::with_capacity(slots);
+            for (slot, &w) in model.design_wheels.iter().enumerate() {
+                let r = model.wheel_rail[w];
+                let o = model.rail_offset(r);
+                let g = &ds.g[slot * (s + 1) * n..(slot + 1) * (s + 1) * n];
+                // q − f/λ² of the dynamic modes at θ.
+                let res = &mut ds.residual;
+                if k == 0 || k == count {
+                    let y = if k == 0 { &self.y } else { &self.y_new };
+                    res.copy_from_slice(&y[o..o + n]);
+                } else {
+                    let [e0, e1] = &tb.dense_rail.transition[k - 1];
+                    for m in 0..n {
+                        res[m] = e0[m] * self.y[o + m] + e1[m] * self.y[o + nr + m];
+                    }
+                    for (i, wi) in tb.dense_rail.weights[k - 1].iter().enumerate() {
+                        let gi = &g[i * n..(i + 1) * n];
+                        for m in 0..n {
+                            res[m] += wi[m] * gi[m];
+                        }
+                    }
+                }
+                for (i, &li) in l.iter().enumerate() {
+                    let gi = &g[i * n..(i + 1) * n];
+                    for m in 0..n {
+                        res[m] -= li * gi[m] * inv[m];
+                    }
+                }
+                let seats = model.seat_x.iter().zip(&pads[r * n_s..(r + 1) * n_s]);
+                let contacts = (0..nw)
+                    .filter(|&v| model.wheel_rail[v] == r)
+                    .map(|v| (wheels[v].1, -wheels[v].0));
+                let rail_moment_nm = rb.moment_of_residual(
+                    wheels[w].1,
+                    res,
+                    seats.map(|(&b, &p)| (b, p)).chain(contacts),
+                    &mut ds.scratch,
+                );
+                let first = ds.first[slot];
+                let sleeper = |j: usize| {
+                    let sl = first + j;
+                    let o = model.sleeper_offset(sl);
+                    let fs = &ds.fs[(slot * NEAR_SLEEPERS + j) * (s + 1) * ns..][..(s + 1) * ns];
+                    let (mut q, mut qd) = ([0.0; MAX_SLEEPER_MODES], [0.0; MAX_SLEEPER_MODES]);
+                    for m in 0..ns {
+                        let (y0, p0) = (self.y[o + m], self.y[o + ns + m]);
+                        let (qm, pm) = if k == 0 {
+                            (y0, p0)
+                        } else if k == count {
+                            (self.y_new[o + m], self.y_new[o + ns + m])
+                        } else {
+                            let d = &tb.dense_sleeper;
+                            let [e0, e1] = &d.transition[k - 1];
+                            let [r0, r1] = &d.rate_transition[k - 1];
+                            let (mut qm, mut pm) =
+                                (e0[m] * y0 + e1[m] * p0, r0[m] * y0 + r1[m] * p0);
+                            for i in 0..=s {
+                                qm += d.weights[k - 1][i][m] * fs[i * ns + m];
+                                pm += d.rate_weights[k - 1][i][m] * fs[i * ns + m];
+                            }
+                            (qm, pm)
+                        };
+                        q[m] = qm;
+                        qd[m] = pm - model.sleeper_c[m] * qm;
+                    }
+                    model
+                        .sleeper_bending
+                        .values(&q[..ns], &qd[..ns], [pads[sl], pads[n_s + sl]])
+                };
+                samples.push(DesignSample {
+                    rail: r,
+                    rail_moment_nm,
+                    first_sleeper: first,
+                    sleepers: std::array::from_fn(sleeper),
+                });
+            }
+            out.push(samples);
+        }
+        self.last.design_sub = out;
+        self.design_scratch = ds;
+    }
+
     /// The forces at time `t` inside the last accepted step (from the node polynomials) into
     /// `forces`.
     fn sample(&self, model: &Model, t: f64, forces: &mut Forces) {
@@ -1988,20 +2180,30 @@ impl Exponential {
             .sub
             .first()
             .map_or(0, |v| v.len().saturating_sub(1));
-        let (base, cubic) = if count >= 3 {
-            let u = theta * count as f64;
-            let i0 = (u.floor() as usize).saturating_sub(1).min(count - 3);
-            let x = u - i0 as f64;
-            let w = [
-                -(x - 1.0) * (x - 2.0) * (x - 3.0) / 6.0,
-                x * (x - 2.0) * (x - 3.0) / 2.0,
-                -x * (x - 1.0) * (x - 3.0) / 2.0,
-                x * (x - 1.0) * (x - 2.0) / 6.0,
-            ];
-            (i0, Some(w))
-        } else {
-            (0, None)
+        let (base, cubic) = match cubic_weights(theta, count) {
+            Some((i0, w)) => (i0, Some(w)),
+            None => (0, None),
         };
+        debug_assert_eq!(
+            DENSE_SUB_STEPS / DESIGN_STRIDE,
+            2,
+            "three design sub-points"
+        );
+        // The design quantities: quadratic through their three sub-points θ = 0, ½, 1.
+        let design = &self.last.design_sub;
+        forces.design.clear();
+        if design.len() == 3 {
+            let u = 2.0 * theta;
+            let w = [
+                0.5 * (u - 1.0) * (u - 2.0),
+                -u * (u - 2.0),
+                0.5 * u * (u - 1.0),
+            ];
+            forces.design.extend((0..design[0].len()).map(|slot| {
+                let parts = [&design[0][slot], &design[1][slot], &design[2][slot]];
+                DesignSample::combine(&parts, &w)
+            }));
+        }
         for w in 0..self.nw {
             let v = |k: usize| -> f64 {
                 match cubic {
@@ -2030,6 +2232,26 @@ impl Exponential {
         }
         let _ = model;
     }
+}
+
+/// The sub-point (first of four) and the cubic Lagrange weights at θ ∈ [0, 1] on `count`
+/// sub-intervals, or `None` with fewer than 3.
+fn cubic_weights(theta: f64, count: usize) -> Option<(usize, [f64; 4])> {
+    if count < 3 {
+        return None;
+    }
+    let u = theta * count as f64;
+    let i0 = (u.floor() as usize).saturating_sub(1).min(count - 3);
+    let x = u - i0 as f64;
+    Some((
+        i0,
+        [
+            -(x - 1.0) * (x - 2.0) * (x - 3.0) / 6.0,
+            x * (x - 2.0) * (x - 3.0) / 2.0,
+            -x * (x - 1.0) * (x - 3.0) / 2.0,
+            x * (x - 1.0) * (x - 2.0) / 6.0,
+        ],
+    ))
 }
 
 /// A⁻¹ by faer's blocked LU with partial pivoting, on this thread only (the integration is
@@ -2187,6 +2409,7 @@ where
     ex.output_interval = span.output_interval_s;
     let mut forces = model.forces.clone();
     model.evaluate_forces(span.t0, y0);
+    model.evaluate_design(y0);
     let mut stats_samples = 1;
     if observer(model, span.t0, &model.forces.clone()).is_break() {
         return Ok(Outcome {
