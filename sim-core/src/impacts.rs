@@ -160,6 +160,8 @@ pub struct ImpactTracker {
     impacts: Vec<OpenImpact>,
     /// Sleepers on the track.
     sleepers: usize,
+    /// Strike points before this are not impacts (`irregularity.flat.strikes_from_m`).
+    strikes_from_m: f64,
 }
 
 impl ImpactTracker {
@@ -170,6 +172,11 @@ impl ImpactTracker {
         Ok(ImpactTracker {
             sleepers: scenario.track.sleepers,
             position_m: scenario.irregularity.flat.position_m,
+            strikes_from_m: scenario
+                .irregularity
+                .flat
+                .strikes_from_m
+                .unwrap_or(f64::NEG_INFINITY),
             circumference_m: TAU * scenario.irregularity.wheel_radius_m,
             current: vec![None; wheels.len()],
             wheels,
@@ -240,12 +247,14 @@ impl ImpactTracker {
 
     /// The impacts whose strike point the wheel passed during the run, by wheel, then in
     /// the order of the run (windows the run only touched, without reaching or leaving their
-    /// strike point, are left out).
+    /// strike point, are left out, and so are strike points before
+    /// `irregularity.flat.strikes_from_m`, where the wheel is round).
     pub fn impacts(&self) -> Vec<Impact> {
         let mut out: Vec<Impact> = self
             .impacts
             .iter()
             .filter(|o| o.first_x <= o.impact.strike_x_m && o.impact.strike_x_m <= o.last_x)
+            .filter(|o| o.impact.strike_x_m >= self.strikes_from_m)
             .map(OpenImpact::finished)
             .collect();
         // Stable: one wheel's impacts stay in the order they happened.
@@ -322,6 +331,26 @@ mod tests {
             (sum - total_loss).abs() < 1e-12,
             "{sum} against {total_loss}"
         );
+    }
+
+    /// Strike points before `strikes_from_m`, where the wheel is round, are not impacts.
+    #[test]
+    fn strikes_before_strikes_from_m_are_not_impacts() {
+        let mut s = scenario_with_flat(WheelSelection::First);
+        let c = TAU * 0.5;
+        s.irregularity.flat.strikes_from_m = Some(10.0 + 0.5 * c);
+        let mut t = ImpactTracker::new(&s, 2).unwrap();
+        let forces = Forces {
+            contact_n: vec![1e5, 1e5],
+            ..Forces::default()
+        };
+        let mut x = 9.0;
+        while x < 10.0 + 2.0 * c + 0.5 {
+            t.sample(&[x, x], &forces, 1e-4);
+            x += 5e-4;
+        }
+        let strikes: Vec<f64> = t.impacts().iter().map(|i| i.strike_x_m).collect();
+        assert_eq!(strikes, vec![10.0 + c, 10.0 + 2.0 * c]);
     }
 
     #[test]

@@ -1,8 +1,10 @@
 //! The study's figures (SVG + PNG in `DIR/plots`), one set per flat (and per wheel radius,
 //! vehicle, contact law and track model when those are swept):
 //!
-//! - each result of [`QUANTITIES`] against speed, a line per strike position and the envelope
-//!   over the strike positions (dashed: the largest and the smallest);
+//! - each result of [`QUANTITIES`] against speed (the impact's peak contact force, rail-seat
+//!   force, rail bending moment under the wheel, and the sleeper's moments at the rail seat and
+//!   the centre), a line per strike position and the envelope over the strike positions
+//!   (dashed: the largest and the smallest);
 //! - a heat map of the peak contact force over speed x strike position.
 
 use std::collections::BTreeMap;
@@ -16,14 +18,44 @@ use super::results::{RunOutcome, IMPACT_COLUMNS};
 use crate::StudyError;
 
 /// The plotted results: (column of [`IMPACT_COLUMNS`], file stem, axis label, colour-bar
-/// label, scale to the axis unit).
-pub const QUANTITIES: [(&str, &str, &str, &str, f64); 1] = [(
-    "impact_peak_force_n",
-    "peak-contact-force",
-    "peak contact force at the impact [kN]",
-    "peak force [kN]",
-    1e-3,
-)];
+/// label, scale to the axis unit; a negative scale plots a hogging moment as positive).
+pub const QUANTITIES: [(&str, &str, &str, &str, f64); 5] = [
+    (
+        "impact_peak_force_n",
+        "peak-contact-force",
+        "peak contact force at the impact [kN]",
+        "peak force [kN]",
+        1e-3,
+    ),
+    (
+        "impact_peak_rail_seat_force_n",
+        "peak-rail-seat-force",
+        "peak rail-seat force [kN]",
+        "rail-seat force [kN]",
+        1e-3,
+    ),
+    (
+        "impact_max_rail_bending_moment_nm",
+        "rail-bending-moment",
+        "peak rail bending moment under the wheel (sagging) [kN m]",
+        "rail moment [kN m]",
+        1e-3,
+    ),
+    (
+        "impact_max_sleeper_seat_moment_nm",
+        "sleeper-seat-moment",
+        "peak sleeper moment at the rail seat (sagging) [kN m]",
+        "seat moment [kN m]",
+        1e-3,
+    ),
+    (
+        "impact_min_sleeper_centre_moment_nm",
+        "sleeper-centre-moment",
+        "peak sleeper moment at the centre (hogging, -M) [kN m]",
+        "centre moment [kN m]",
+        -1e-3,
+    ),
+];
 
 /// The runs of one figure set: the grid values other than speed and strike position.
 type GroupKey = (usize, String, String, String, String, String);
@@ -78,7 +110,7 @@ pub fn write_study_plots(
                 &format!("{stem}-{name}"),
             )
             .map_err(plot_error)?;
-            if k == 0 && table.speeds.len() > 1 && table.phases.len() > 1 {
+            if column == "impact_peak_force_n" && table.speeds.len() > 1 && table.phases.len() > 1 {
                 write_colour_map(
                     &heat_map(&table, label, short_label, &caption),
                     dir,

@@ -19,11 +19,27 @@ use crate::StudyError;
 
 /// The values taken from the run's impact, the passage of the flat at the run's strike
 /// ([`sim_core::impacts::Impact`]), in the order of [`RunOutcome::impact`].
-pub const IMPACT_COLUMNS: [&str; 4] = [
+///
+/// The design quantities are over the impact's window ([`sim_core::bending`]): the largest
+/// railpad force over every rail seat of the flat wheel's rail and its sleeper (1-based), the
+/// largest ballast force under that sleeper, the extremes of the rail bending moment at the
+/// contact point and of that sleeper's moments at the wheel's rail seat and at its centre.
+/// Moments are sagging positive (tension in the bottom fibre), so `min_` is the hogging
+/// extreme; forces are compression positive.
+pub const IMPACT_COLUMNS: [&str; 13] = [
     "impact_peak_force_n",
     "impact_peak_x_m",
     "impact_min_force_n",
     "impact_loss_of_contact_s",
+    "impact_peak_rail_seat_force_n",
+    "impact_peak_rail_seat_sleeper",
+    "impact_peak_ballast_force_n",
+    "impact_max_rail_bending_moment_nm",
+    "impact_min_rail_bending_moment_nm",
+    "impact_max_sleeper_seat_moment_nm",
+    "impact_min_sleeper_seat_moment_nm",
+    "impact_max_sleeper_centre_moment_nm",
+    "impact_min_sleeper_centre_moment_nm",
 ];
 
 /// A run's fate and results (a checkpoint record's payload).
@@ -37,7 +53,7 @@ pub struct RunOutcome {
     pub status: String,
     /// The error of a run that did not finish.
     pub message: Option<String>,
-    /// [`IMPACT_COLUMNS`] of the impact at the strike; None without a flat.
+    /// [`IMPACT_COLUMNS`] of the impact at the strike (NaN: not sampled); None without a flat.
     pub impact: Option<Vec<f64>>,
     /// The flat wheel's static contact force (N) (wheel 1 without a flat).
     pub static_contact_force_n: Option<f64>,
@@ -80,6 +96,15 @@ impl RunOutcome {
                         i.peak_x_m,
                         i.min_contact_force_n,
                         i.loss_of_contact_s,
+                        i.peak_rail_seat_force_n,
+                        i.peak_rail_seat_sleeper as f64,
+                        i.peak_ballast_force_n,
+                        i.max_rail_bending_moment_nm,
+                        i.min_rail_bending_moment_nm,
+                        i.max_sleeper_seat_moment_nm,
+                        i.min_sleeper_seat_moment_nm,
+                        i.max_sleeper_centre_moment_nm,
+                        i.min_sleeper_centre_moment_nm,
                     ]
                 })
         });
@@ -162,7 +187,10 @@ pub fn row(index: usize, p: &RunPoint, o: &RunOutcome, wheels: usize) -> Vec<Str
         o.message.clone().unwrap_or_default(),
     ];
     match &o.impact {
-        Some(v) => r.extend(v.iter().map(|x| x.to_string())),
+        // A quantity that was never sampled (NaN, `null` in summary.json) is a blank.
+        Some(v) => r.extend(
+            (0..IMPACT_COLUMNS.len()).map(|k| num(v.get(k).copied().filter(|x| x.is_finite()))),
+        ),
         None => r.extend(IMPACT_COLUMNS.map(|_| String::new())),
     }
     r.push(num(o.static_contact_force_n));
