@@ -21,6 +21,8 @@
 //! x_c = x_wheel + e; e is evaluated with the force at x_wheel, then the force again at x_c.
 
 use crate::ballast::Ballast;
+use std::sync::{Arc, Mutex};
+
 use crate::bending::{near_sleepers, DesignSample, RailBending, SleeperBending, SleeperValues};
 use crate::contact::{flat_drop, wheel_angle_and_drop, WheelRailContact, ROUND_WHEEL_ANGLE};
 use crate::integrate::OdeSystem;
@@ -31,6 +33,7 @@ use crate::rail_modes::{RailModes, DEFAULT_TABLE_SPACING_M};
 use crate::railpad::Railpad;
 use crate::residual_flexibility::ResidualFlexibility;
 use crate::scenario::Scenario;
+use crate::track::TrackSettings;
 use crate::vehicle::Vehicle;
 use crate::SimError;
 
@@ -79,9 +82,9 @@ pub struct Model {
     pub(crate) seat_psi_weights: Vec<f64>,
     /// ψ_n at the ballast quadrature points, point-major (only with nonlinear ballast).
     pub(crate) ballast_psi: Vec<f64>,
-    pub(crate) rail_table: ModeTable,
+    pub(crate) rail_table: Arc<ModeTable>,
     /// The rail modes' residual flexibility at the contact point (`track.rail_static_correction`).
-    pub(crate) rail_residual: Option<ResidualFlexibility>,
+    pub(crate) rail_residual: Option<Arc<ResidualFlexibility>>,
     pub(crate) pad: Railpad,
     /// The pad law (the exponential integrator needs a linear one).
     pub(crate) pad_law: crate::railpad::RailpadLaw,
@@ -106,7 +109,7 @@ pub struct Model {
     /// Branches the non-smooth laws took at the last right-hand side (see [`OdeSystem::regime`]).
     regime: u64,
     /// The rail's bending moments ([`crate::bending`]).
-    pub(crate) rail_bending: RailBending,
+    pub(crate) rail_bending: Arc<RailBending>,
     /// The sleepers' bending moments and ballast force.
     pub(crate) sleeper_bending: SleeperBending,
     /// The wheels with the flat, whose design quantities are sampled (0-based).
@@ -145,23 +148,8 @@ impl Model {
         scenario.validate()?;
         let t = &scenario.track;
         let rail_length = t.rail_length_m();
-        let rail = RailModes::new(&t.rail, rail_length, t.rail_mode_count()?)?;
-        let rail_table = rail.table(DEFAULT_TABLE_SPACING_M)?;
-        let rail_residual = t
-            .rail_static_correction
-            .then(|| {
-                if t.railpad.law != crate::railpad::RailpadLaw::Linear {
-                    return Err(SimError::invalid(
-                        "track.rail_static_correction",
-                        "the static correction needs linear railpads (track.railpad.law = \"linear\"); \
-                         set track.rail_static_correction = false to use a nonlinear pad law",
-                    ));
-                }
-                let seats = t.sleeper_positions_m();
-                let (k_p, _) = Railpad::new(&t.railpad)?.linear_coefficients();
-                Ok::<_, SimError>(ResidualFlexibility::new(&rail, &rail_table, &seats, k_p))
-            })
-            .transpose()?;
+        let parts = rail_parts(t)?;
+        let rail = &parts.modes;
         let sleeper = t.sleeper_mode_set()?;
         let (nr, ns, n_s) = (rail.len(), sleeper.len(), t.sleepers);
         let rail_omega2 = rail.angular_frequencies().iter().map(|w| w * w).collect();
@@ -235,11 +223,10 @@ impl Model {
             design: Vec::new(),
         };
         let seat_psi_weights = seat_psi_weights(&seat_psi, &sleeper_c);
-        let rail_bending = RailBending::new(&rail, crate::bending::DYNAMIC_MOMENT_MAX_HZ)?;
         let sleeper_bending = SleeperBending::new(&sleeper, [t.rail_y_m(0), t.rail_y_m(1)]);
         let design_wheels = crate::impacts::flat_wheels(scenario, nw)?;
         let model = Model {
-            rail_bending,
+            rail_bending: parts.bending.clone(),
             sleeper_bending,
             design_wheels,
             rail_mode_count: nr,
@@ -255,8 +242,8 @@ impl Model {
             seat_psi_weights,
             seat_psi,
             ballast_psi,
-            rail_table,
-            rail_residual,
+            rail_table: parts.table.clone(),
+            rail_residual: parts.residual.clone(),
             pad: Railpad::new(&t.railpad)?,
             pad_law: t.railpad.law.clone(),
             ballast,
@@ -611,6 +598,62 @@ pub fn start_wheel_positions(scenario: &Scenario, vehicle: &Vehicle) -> Vec<f64>
         .iter()
         .map(|w| start + w.x_offset_m)
         .collect()
+}
+
+/// The rail's modal data of a track: its modes, their table at moving points, the static
+/// correction and the bending-moment tables. They depend on the track settings alone and are
+/// most of a short run's set-up (0.27 s of the 0.4 s of a one-passage benchmark run), so the
+/// last track's are kept for the process: the runs of an impact study, or of a Python sweep,
+/// on one track build them once. The shared data are the same bits as a fresh build.
+struct RailParts {
+    modes: RailModes,
+    table: Arc<ModeTable>,
+    residual: Option<Arc<ResidualFlexibility>>,
+    bending: Arc<RailBending>,
+}
+
+/// The last track's [`RailParts`] (see there).
+static LAST_RAIL: Mutex<Option<(TrackSettings, Arc<RailParts>)>> = Mutex::new(None);
+
+/// The [`RailParts`] of `t`, from [`LAST_RAIL`] or built (and kept). The lock is held while
+/// building, so that parallel runs on one track build it once.
+fn rail_parts(t: &TrackSettings) -> Result<Arc<RailParts>, SimError> {
+    let mut last = LAST_RAIL.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((track, parts)) = last.as_ref() {
+        if track == t {
+            return Ok(parts.clone());
+        }
+    }
+    let parts = Arc::new(build_rail_parts(t)?);
+    *last = Some((t.clone(), parts.clone()));
+    Ok(parts)
+}
+
+fn build_rail_parts(t: &TrackSettings) -> Result<RailParts, SimError> {
+    let rail = RailModes::new(&t.rail, t.rail_length_m(), t.rail_mode_count()?)?;
+    let rail_table = rail.table(DEFAULT_TABLE_SPACING_M)?;
+    let rail_residual = t
+        .rail_static_correction
+        .then(|| {
+            if t.railpad.law != crate::railpad::RailpadLaw::Linear {
+                return Err(SimError::invalid(
+                    "track.rail_static_correction",
+                    "the static correction needs linear railpads (track.railpad.law = \"linear\"); \
+                     set track.rail_static_correction = false to use a nonlinear pad law",
+                ));
+            }
+            let seats = t.sleeper_positions_m();
+            let (k_p, _) = Railpad::new(&t.railpad)?.linear_coefficients();
+            Ok::<_, SimError>(ResidualFlexibility::new(&rail, &rail_table, &seats, k_p))
+        })
+        .transpose()?;
+    let bending = RailBending::new(&rail, crate::bending::DYNAMIC_MOMENT_MAX_HZ)?;
+    Ok(RailParts {
+        modes: rail,
+        table: Arc::new(rail_table),
+        residual: rail_residual.map(Arc::new),
+        bending: Arc::new(bending),
+    })
 }
 
 /// Where the front wheelset starts: `run.start_m`, or the rearmost wheelset in the middle of
