@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The project's test command (README, CI): every Rust test, then the Python package's tests.
+# The project's test command (README, CI): the style guards (rustfmt, clippy, rustdoc), every
+# Rust test, then the Python package's tests.
 # numpy checks the .npy export; maturin (for `pip install ./python`), pytest and matplotlib
 # serve the package; mypy checks its type stubs against the built extension.
 set -euo pipefail
@@ -29,6 +30,18 @@ pip=(python3 -m pip install --quiet --disable-pip-version-check)
 export PYO3_BUILD_EXTENSION_MODULE=1
 PYO3_PYTHON="$(python3 -c 'import sys; print(sys.executable)')"
 export PYO3_PYTHON
+
+# The style guards first (a minute or two once built): formatting, clippy's lints as errors,
+# and the documentation's links. rustup's default profile has rustfmt and clippy; a minimal
+# one gets them here.
+if ! cargo fmt --version >/dev/null 2>&1 || ! cargo clippy --version >/dev/null 2>&1; then
+    rustup component add rustfmt clippy
+fi
+cargo fmt --all --check
+cargo clippy --workspace --features railmodal-python/python --all-targets -- -D warnings
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --features railmodal-python/python \
+    --quiet
+
 cargo test --workspace --features railmodal-python/python
 
 # The Python package as a user installs it, `pip install ./python` (maturin), into the venv.

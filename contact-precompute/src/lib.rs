@@ -26,6 +26,7 @@
 //! Conventions: x along the rail in the direction of travel, y transverse, z up; SI
 //! units inside; alpha = 0 with the flat's centre at the bottom, alpha > 0 once it has passed.
 
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 // `!(x > 0.0)` is the idiom that also rejects NaN in input checks.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]

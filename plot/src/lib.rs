@@ -23,6 +23,7 @@
 //! (`assets/DejaVuSans.ttf`, Bitstream Vera licence in `assets/DejaVuSans-LICENSE.txt`), so
 //! no system font library is needed.
 
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod colour_map;

@@ -1,7 +1,7 @@
 //! `railmodal._native`: the Rust side of the railmodal Python package (PyO3).
 //!
 //! A thin layer over the libraries — no physics here. Each function converts its arguments,
-//! calls one library entry point with the GIL released and Ctrl-C watched ([`detached`]), and
+//! calls one library entry point with the GIL released and Ctrl-C watched (`convert::detached`), and
 //! converts the result into numpy arrays and dicts. The public, documented API is the Python
 //! package `railmodal` (`python/railmodal/__init__.py`), which wraps these functions;
 //! `python/railmodal/_native.pyi` has their types.
@@ -13,7 +13,7 @@
 //! Errors: bad input raises `ValueError` with the library's (so the command line's) message,
 //! a damaged table `railmodal.TableError` (a `ValueError`), a file the OS refuses `OSError`,
 //! a diverged simulation `railmodal.SimulationError`, Ctrl-C `KeyboardInterrupt`. A Rust panic
-//! never crosses the boundary: [`detached`] turns one into a `RuntimeError`.
+//! never crosses the boundary: `convert::detached` (and `convert::guarded`, with the GIL held) turns one into a `RuntimeError`.
 
 #![cfg(feature = "python")]
 

@@ -7,6 +7,9 @@
 //! The layering: `sim-core` (the simulator) and `contact-precompute` (the contact solver)
 //! know nothing of each other; this crate is where they meet.
 
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
 pub mod cli;
 pub mod error;
 pub mod study;

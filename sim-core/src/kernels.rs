@@ -325,6 +325,11 @@ mod avx {
     }
 
     /// See [`super::row_dots`].
+    ///
+    /// # Safety
+    ///
+    /// The CPU must have AVX2 and FMA, and the slices the lengths that the safe wrapper in the
+    /// parent module checks (the loops read and write through raw pointers within them).
     #[target_feature(enable = "avx2,fma")]
     pub unsafe fn row_dots<const K: usize>(
         mat: &[f64],
@@ -332,25 +337,34 @@ mod avx {
         v: &[&[f64]; K],
         out: &mut [[f64; K]],
     ) {
-        let rows = out.len();
-        let mut i = 0;
-        if register_block(K) == 4 {
-            while i + 4 <= rows {
-                dots_block::<K, 4>(mat, cols, i, v, out);
-                i += 4;
+        // SAFETY: the function's contract (# Safety): AVX2 and FMA present, every pointer
+        // within the slices.
+        unsafe {
+            let rows = out.len();
+            let mut i = 0;
+            if register_block(K) == 4 {
+                while i + 4 <= rows {
+                    dots_block::<K, 4>(mat, cols, i, v, out);
+                    i += 4;
+                }
             }
-        }
-        while i + 2 <= rows {
-            dots_block::<K, 2>(mat, cols, i, v, out);
-            i += 2;
-        }
-        while i < rows {
-            dots_block::<K, 1>(mat, cols, i, v, out);
-            i += 1;
+            while i + 2 <= rows {
+                dots_block::<K, 2>(mat, cols, i, v, out);
+                i += 2;
+            }
+            while i < rows {
+                dots_block::<K, 1>(mat, cols, i, v, out);
+                i += 1;
+            }
         }
     }
 
     /// Rows `first .. first + R` of [`row_dots`].
+    ///
+    /// # Safety
+    ///
+    /// The CPU must have AVX2 and FMA, and the slices the lengths that the safe wrapper in the
+    /// parent module checks (the loops read and write through raw pointers within them).
     #[target_feature(enable = "avx2,fma")]
     #[inline]
     unsafe fn dots_block<const K: usize, const R: usize>(
@@ -360,43 +374,52 @@ mod avx {
         v: &[&[f64]; K],
         out: &mut [[f64; K]],
     ) {
-        let base = mat.as_ptr().add(first * cols);
-        let mut acc = [[_mm256_setzero_pd(); K]; R];
-        let full = cols - cols % 4;
-        let mut m = 0;
-        while m < full {
-            let mut vv = [_mm256_setzero_pd(); K];
-            for j in 0..K {
-                vv[j] = _mm256_loadu_pd(v[j].as_ptr().add(m));
-            }
-            for r in 0..R {
-                let a = _mm256_loadu_pd(base.add(r * cols + m));
+        // SAFETY: the function's contract (# Safety): AVX2 and FMA present, every pointer
+        // within the slices.
+        unsafe {
+            let base = mat.as_ptr().add(first * cols);
+            let mut acc = [[_mm256_setzero_pd(); K]; R];
+            let full = cols - cols % 4;
+            let mut m = 0;
+            while m < full {
+                let mut vv = [_mm256_setzero_pd(); K];
                 for j in 0..K {
-                    acc[r][j] = _mm256_fmadd_pd(a, vv[j], acc[r][j]);
+                    vv[j] = _mm256_loadu_pd(v[j].as_ptr().add(m));
+                }
+                for r in 0..R {
+                    let a = _mm256_loadu_pd(base.add(r * cols + m));
+                    for j in 0..K {
+                        acc[r][j] = _mm256_fmadd_pd(a, vv[j], acc[r][j]);
+                    }
+                }
+                m += 4;
+            }
+            if full < cols {
+                // The last 1–3 columns, the lanes past the end masked to zero.
+                let mask = tail_mask(cols - full);
+                let mut vv = [_mm256_setzero_pd(); K];
+                for j in 0..K {
+                    vv[j] = _mm256_maskload_pd(v[j].as_ptr().add(full), mask);
+                }
+                for r in 0..R {
+                    let a = _mm256_maskload_pd(base.add(r * cols + full), mask);
+                    for j in 0..K {
+                        acc[r][j] = _mm256_fmadd_pd(a, vv[j], acc[r][j]);
+                    }
                 }
             }
-            m += 4;
-        }
-        if full < cols {
-            // The last 1–3 columns, the lanes past the end masked to zero.
-            let mask = tail_mask(cols - full);
-            let mut vv = [_mm256_setzero_pd(); K];
-            for j in 0..K {
-                vv[j] = _mm256_maskload_pd(v[j].as_ptr().add(full), mask);
-            }
             for r in 0..R {
-                let a = _mm256_maskload_pd(base.add(r * cols + full), mask);
-                for j in 0..K {
-                    acc[r][j] = _mm256_fmadd_pd(a, vv[j], acc[r][j]);
-                }
+                lane_sums(&acc[r], &mut out[first + r]);
             }
-        }
-        for r in 0..R {
-            lane_sums(&acc[r], &mut out[first + r]);
         }
     }
 
     /// The mask of the first `n` (1–3) of 4 lanes.
+    ///
+    /// # Safety
+    ///
+    /// The CPU must have AVX2 and FMA, and the slices the lengths that the safe wrapper in the
+    /// parent module checks (the loops read and write through raw pointers within them).
     #[target_feature(enable = "avx2,fma")]
     #[inline]
     unsafe fn tail_mask(n: usize) -> __m256i {
@@ -406,25 +429,39 @@ mod avx {
 
     /// `out[j] = (l₀ + l₁) + (l₂ + l₃)` of the lanes l of `acc[j]`, two accumulators at a time
     /// (one horizontal add gives both pairs' sums).
+    ///
+    /// # Safety
+    ///
+    /// The CPU must have AVX2 and FMA, and the slices the lengths that the safe wrapper in the
+    /// parent module checks (the loops read and write through raw pointers within them).
     #[target_feature(enable = "avx2,fma")]
     #[inline]
     unsafe fn lane_sums<const K: usize>(acc: &[__m256d; K], out: &mut [f64; K]) {
-        let mut j = 0;
-        while j < K {
-            let other = if j + 1 < K { acc[j + 1] } else { acc[j] };
-            // [a₀ + a₁, b₀ + b₁, a₂ + a₃, b₂ + b₃]
-            let h = _mm256_hadd_pd(acc[j], other);
-            let pair = _mm_add_pd(_mm256_castpd256_pd128(h), _mm256_extractf128_pd::<1>(h));
-            if j + 1 < K {
-                _mm_storeu_pd(out.as_mut_ptr().add(j), pair);
-            } else {
-                _mm_store_sd(out.as_mut_ptr().add(j), pair);
+        // SAFETY: the function's contract (# Safety): AVX2 and FMA present, every pointer
+        // within the slices.
+        unsafe {
+            let mut j = 0;
+            while j < K {
+                let other = if j + 1 < K { acc[j + 1] } else { acc[j] };
+                // [a₀ + a₁, b₀ + b₁, a₂ + a₃, b₂ + b₃]
+                let h = _mm256_hadd_pd(acc[j], other);
+                let pair = _mm_add_pd(_mm256_castpd256_pd128(h), _mm256_extractf128_pd::<1>(h));
+                if j + 1 < K {
+                    _mm_storeu_pd(out.as_mut_ptr().add(j), pair);
+                } else {
+                    _mm_store_sd(out.as_mut_ptr().add(j), pair);
+                }
+                j += 2;
             }
-            j += 2;
         }
     }
 
     /// See [`super::lincomb`] (S ≥ 1).
+    ///
+    /// # Safety
+    ///
+    /// The CPU must have AVX2 and FMA, and the slices the lengths that the safe wrapper in the
+    /// parent module checks (the loops read and write through raw pointers within them).
     #[target_feature(enable = "avx2,fma")]
     pub unsafe fn lincomb<const S: usize>(
         out: &mut [f64],
@@ -433,40 +470,49 @@ mod avx {
         a: &[f64; S],
         v: &[&[f64]; S],
     ) {
-        let n = out.len();
-        let full = n - n % 4;
-        let mut aa = [_mm256_setzero_pd(); S];
-        for m in 0..S {
-            aa[m] = _mm256_set1_pd(a[m]);
-        }
-        let hh = _mm256_set1_pd(h);
-        let o = out.as_mut_ptr();
-        let mut i = 0;
-        while i < full {
-            let mut s = _mm256_mul_pd(aa[0], _mm256_loadu_pd(v[0].as_ptr().add(i)));
-            for m in 1..S {
-                s = _mm256_fmadd_pd(aa[m], _mm256_loadu_pd(v[m].as_ptr().add(i)), s);
+        // SAFETY: the function's contract (# Safety): AVX2 and FMA present, every pointer
+        // within the slices.
+        unsafe {
+            let n = out.len();
+            let full = n - n % 4;
+            let mut aa = [_mm256_setzero_pd(); S];
+            for m in 0..S {
+                aa[m] = _mm256_set1_pd(a[m]);
             }
-            let r = match base {
-                Some(b) => _mm256_fmadd_pd(hh, s, _mm256_loadu_pd(b.as_ptr().add(i))),
-                None => _mm256_mul_pd(hh, s),
-            };
-            _mm256_storeu_pd(o.add(i), r);
-            i += 4;
-        }
-        for i in full..n {
-            let mut s = a[0] * v[0][i];
-            for m in 1..S {
-                s = a[m].mul_add(v[m][i], s);
+            let hh = _mm256_set1_pd(h);
+            let o = out.as_mut_ptr();
+            let mut i = 0;
+            while i < full {
+                let mut s = _mm256_mul_pd(aa[0], _mm256_loadu_pd(v[0].as_ptr().add(i)));
+                for m in 1..S {
+                    s = _mm256_fmadd_pd(aa[m], _mm256_loadu_pd(v[m].as_ptr().add(i)), s);
+                }
+                let r = match base {
+                    Some(b) => _mm256_fmadd_pd(hh, s, _mm256_loadu_pd(b.as_ptr().add(i))),
+                    None => _mm256_mul_pd(hh, s),
+                };
+                _mm256_storeu_pd(o.add(i), r);
+                i += 4;
             }
-            out[i] = match base {
-                Some(b) => h.mul_add(s, b[i]),
-                None => h * s,
-            };
+            for i in full..n {
+                let mut s = a[0] * v[0][i];
+                for m in 1..S {
+                    s = a[m].mul_add(v[m][i], s);
+                }
+                out[i] = match base {
+                    Some(b) => h.mul_add(s, b[i]),
+                    None => h * s,
+                };
+            }
         }
     }
 
     /// See [`super::error_sum`] (S ≥ 1). The last `n mod 4` elements go to lanes 0, 1, 2.
+    ///
+    /// # Safety
+    ///
+    /// The CPU must have AVX2 and FMA, and the slices the lengths that the safe wrapper in the
+    /// parent module checks (the loops read and write through raw pointers within them).
     #[target_feature(enable = "avx2,fma")]
     pub unsafe fn error_sum<const S: usize>(
         h: f64,
@@ -475,47 +521,56 @@ mod avx {
         yya: &[&[f64]; 3],
         rtol: f64,
     ) -> f64 {
-        let [y, y_new, atol] = *yya;
-        let n = y.len();
-        let full = n - n % 4;
-        let mut ww = [_mm256_setzero_pd(); S];
-        for m in 0..S {
-            ww[m] = _mm256_set1_pd(w[m]);
-        }
-        let (hh, rr) = (_mm256_set1_pd(h), _mm256_set1_pd(rtol));
-        let sign = _mm256_set1_pd(-0.0);
-        let mut acc = _mm256_setzero_pd();
-        let mut i = 0;
-        while i < full {
-            let mut s = _mm256_mul_pd(ww[0], _mm256_loadu_pd(k[0].as_ptr().add(i)));
-            for m in 1..S {
-                s = _mm256_fmadd_pd(ww[m], _mm256_loadu_pd(k[m].as_ptr().add(i)), s);
+        // SAFETY: the function's contract (# Safety): AVX2 and FMA present, every pointer
+        // within the slices.
+        unsafe {
+            let [y, y_new, atol] = *yya;
+            let n = y.len();
+            let full = n - n % 4;
+            let mut ww = [_mm256_setzero_pd(); S];
+            for m in 0..S {
+                ww[m] = _mm256_set1_pd(w[m]);
             }
-            let a = _mm256_andnot_pd(sign, _mm256_loadu_pd(y.as_ptr().add(i)));
-            let b = _mm256_andnot_pd(sign, _mm256_loadu_pd(y_new.as_ptr().add(i)));
-            // max(b, a): a where b is NaN, as f64::max.
-            let big = _mm256_max_pd(b, a);
-            let scale = _mm256_fmadd_pd(rr, big, _mm256_loadu_pd(atol.as_ptr().add(i)));
-            let r = _mm256_div_pd(_mm256_mul_pd(hh, s), scale);
-            acc = _mm256_fmadd_pd(r, r, acc);
-            i += 4;
-        }
-        let mut lanes = [0.0f64; 4];
-        _mm256_storeu_pd(lanes.as_mut_ptr(), acc);
-        for i in full..n {
-            let mut s = w[0] * k[0][i];
-            for m in 1..S {
-                s = w[m].mul_add(k[m][i], s);
+            let (hh, rr) = (_mm256_set1_pd(h), _mm256_set1_pd(rtol));
+            let sign = _mm256_set1_pd(-0.0);
+            let mut acc = _mm256_setzero_pd();
+            let mut i = 0;
+            while i < full {
+                let mut s = _mm256_mul_pd(ww[0], _mm256_loadu_pd(k[0].as_ptr().add(i)));
+                for m in 1..S {
+                    s = _mm256_fmadd_pd(ww[m], _mm256_loadu_pd(k[m].as_ptr().add(i)), s);
+                }
+                let a = _mm256_andnot_pd(sign, _mm256_loadu_pd(y.as_ptr().add(i)));
+                let b = _mm256_andnot_pd(sign, _mm256_loadu_pd(y_new.as_ptr().add(i)));
+                // max(b, a): a where b is NaN, as f64::max.
+                let big = _mm256_max_pd(b, a);
+                let scale = _mm256_fmadd_pd(rr, big, _mm256_loadu_pd(atol.as_ptr().add(i)));
+                let r = _mm256_div_pd(_mm256_mul_pd(hh, s), scale);
+                acc = _mm256_fmadd_pd(r, r, acc);
+                i += 4;
             }
-            let scale = rtol.mul_add(y[i].abs().max(y_new[i].abs()), atol[i]);
-            let r = h * s / scale;
-            lanes[i - full] = r.mul_add(r, lanes[i - full]);
+            let mut lanes = [0.0f64; 4];
+            _mm256_storeu_pd(lanes.as_mut_ptr(), acc);
+            for i in full..n {
+                let mut s = w[0] * k[0][i];
+                for m in 1..S {
+                    s = w[m].mul_add(k[m][i], s);
+                }
+                let scale = rtol.mul_add(y[i].abs().max(y_new[i].abs()), atol[i]);
+                let r = h * s / scale;
+                lanes[i - full] = r.mul_add(r, lanes[i - full]);
+            }
+            (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
         }
-        (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
     }
 
     /// See [`super::accumulate_rows`]: column blocks outside, rows inside, so that the
     /// partial sums stay in registers through all the rows.
+    ///
+    /// # Safety
+    ///
+    /// The CPU must have AVX2 and FMA, and the slices the lengths that the safe wrapper in the
+    /// parent module checks (the loops read and write through raw pointers within them).
     #[target_feature(enable = "avx2,fma")]
     pub unsafe fn accumulate_rows<const K: usize>(
         mat: &[f64],
@@ -524,33 +579,42 @@ mod avx {
         a: &[&[f64]; K],
         mut f: [&mut [f64]; K],
     ) {
-        let mut m = 0;
-        if register_block(K) == 4 {
-            while m + 16 <= cols {
-                columns_block::<K, 4>(mat, rows, cols, m, a, &mut f);
-                m += 16;
-            }
-        }
-        while m + 8 <= cols {
-            columns_block::<K, 2>(mat, rows, cols, m, a, &mut f);
-            m += 8;
-        }
-        while m + 4 <= cols {
-            columns_block::<K, 1>(mat, rows, cols, m, a, &mut f);
-            m += 4;
-        }
-        for c in m..cols {
-            for (fj, aj) in f.iter_mut().zip(a) {
-                let mut s = fj[c];
-                for (i, &w) in aj.iter().enumerate() {
-                    s += w * mat[i * cols + c];
+        // SAFETY: the function's contract (# Safety): AVX2 and FMA present, every pointer
+        // within the slices.
+        unsafe {
+            let mut m = 0;
+            if register_block(K) == 4 {
+                while m + 16 <= cols {
+                    columns_block::<K, 4>(mat, rows, cols, m, a, &mut f);
+                    m += 16;
                 }
-                fj[c] = s;
+            }
+            while m + 8 <= cols {
+                columns_block::<K, 2>(mat, rows, cols, m, a, &mut f);
+                m += 8;
+            }
+            while m + 4 <= cols {
+                columns_block::<K, 1>(mat, rows, cols, m, a, &mut f);
+                m += 4;
+            }
+            for c in m..cols {
+                for (fj, aj) in f.iter_mut().zip(a) {
+                    let mut s = fj[c];
+                    for (i, &w) in aj.iter().enumerate() {
+                        s += w * mat[i * cols + c];
+                    }
+                    fj[c] = s;
+                }
             }
         }
     }
 
     /// Columns `first .. first + 4 W` of [`accumulate_rows`].
+    ///
+    /// # Safety
+    ///
+    /// The CPU must have AVX2 and FMA, and the slices the lengths that the safe wrapper in the
+    /// parent module checks (the loops read and write through raw pointers within them).
     #[target_feature(enable = "avx2,fma")]
     #[inline]
     unsafe fn columns_block<const K: usize, const W: usize>(
@@ -561,29 +625,33 @@ mod avx {
         a: &[&[f64]; K],
         f: &mut [&mut [f64]; K],
     ) {
-        let mut acc = [[_mm256_setzero_pd(); W]; K];
-        for j in 0..K {
-            for w in 0..W {
-                acc[j][w] = _mm256_loadu_pd(f[j].as_ptr().add(first + 4 * w));
-            }
-        }
-        let mut p = mat.as_ptr().add(first);
-        for i in 0..rows {
-            let mut row = [_mm256_setzero_pd(); W];
-            for w in 0..W {
-                row[w] = _mm256_loadu_pd(p.add(4 * w));
-            }
+        // SAFETY: the function's contract (# Safety): AVX2 and FMA present, every pointer
+        // within the slices.
+        unsafe {
+            let mut acc = [[_mm256_setzero_pd(); W]; K];
             for j in 0..K {
-                let s = _mm256_broadcast_sd(a[j].get_unchecked(i));
                 for w in 0..W {
-                    acc[j][w] = _mm256_fmadd_pd(s, row[w], acc[j][w]);
+                    acc[j][w] = _mm256_loadu_pd(f[j].as_ptr().add(first + 4 * w));
                 }
             }
-            p = p.add(cols);
-        }
-        for j in 0..K {
-            for w in 0..W {
-                _mm256_storeu_pd(f[j].as_mut_ptr().add(first + 4 * w), acc[j][w]);
+            let mut p = mat.as_ptr().add(first);
+            for i in 0..rows {
+                let mut row = [_mm256_setzero_pd(); W];
+                for w in 0..W {
+                    row[w] = _mm256_loadu_pd(p.add(4 * w));
+                }
+                for j in 0..K {
+                    let s = _mm256_broadcast_sd(a[j].get_unchecked(i));
+                    for w in 0..W {
+                        acc[j][w] = _mm256_fmadd_pd(s, row[w], acc[j][w]);
+                    }
+                }
+                p = p.add(cols);
+            }
+            for j in 0..K {
+                for w in 0..W {
+                    _mm256_storeu_pd(f[j].as_mut_ptr().add(first + 4 * w), acc[j][w]);
+                }
             }
         }
     }

@@ -35,6 +35,10 @@
 //! Conventions (SPEC §3): x along the rail in the direction of travel, y transverse, z up; SI
 //! units inside.
 
+// Unsafe code only in `kernels` (the AVX2 kernels behind a CPU check), each block with its
+// SAFETY comment.
+#![deny(unsafe_code)]
+#![deny(unsafe_op_in_unsafe_fn)]
 #![warn(missing_docs)]
 // `!(x > 0.0)` is the idiom that also rejects NaN in input checks.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -51,6 +55,7 @@ pub mod fe;
 pub mod impacts;
 pub mod integrate;
 pub mod irregularity;
+#[allow(unsafe_code)]
 pub mod kernels;
 pub mod mode_table;
 pub mod model;

@@ -230,7 +230,7 @@ pub fn write_frf_plot(frf: &Frf, label: &str, title: &str, dir: &Path) -> Result
 
 /// Write `modes_needed.svg` and `.png` into `dir`: rail modes needed against sleeper bays,
 /// one series per f_max (the paper's Fig. 12), with the capped counts drawn apart
-/// ([`modes_needed_series`]). `caption` says what track and tolerance.
+/// (`modes_needed_series`). `caption` says what track and tolerance.
 pub fn write_modes_needed_plot(
     rows: &[ModesNeeded],
     reference_modes: usize,

@@ -1,5 +1,7 @@
 //! Shared helpers of the end-to-end tests in `tests/tests/`.
 
+#![forbid(unsafe_code)]
+
 pub mod fuzz;
 
 use std::path::PathBuf;
