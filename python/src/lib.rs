@@ -16,6 +16,7 @@
 //! never crosses the boundary: `convert::detached` (and `convert::guarded`, with the GIL held) turns one into a `RuntimeError`.
 
 #![cfg(feature = "python")]
+#![forbid(unsafe_code)]
 
 mod contact;
 mod convert;
