@@ -75,6 +75,7 @@
 
 use std::collections::HashMap;
 use std::ops::ControlFlow;
+use std::sync::{Arc, Mutex};
 
 use nalgebra::{DMatrix, DVector};
 
@@ -185,6 +186,58 @@ struct StepTables {
     dense_vehicle: PolynomialResponse,
 }
 
+/// Everything [`Exponential::build_tables`] reads besides the step size: two runs whose
+/// inputs are equal (to the bit) have the same tables. The speed, the irregularities and the
+/// contact law do not enter, so the runs of an impact study on one track and vehicle share
+/// them.
+#[derive(Debug, PartialEq)]
+struct TableInputs {
+    collocation_nodes: usize,
+    rail_c: Vec<f64>,
+    rail_omega2: Vec<f64>,
+    sleeper_c: Vec<f64>,
+    sleeper_omega2: Vec<f64>,
+    seat_phi: Vec<f64>,
+    psi: Vec<f64>,
+    veh_a: DMatrix<f64>,
+    veh_b: DMatrix<f64>,
+    ks: Option<Vec<f64>>,
+    kp: f64,
+    cp: f64,
+}
+
+/// The step tables of the last system integrated in this process, by ladder index: a run
+/// builds the few dozen it uses in about 80 ms (half of a one-passage benchmark run's
+/// integration); the next run on the same system takes them from here.
+static SHARED_TABLES: Mutex<Option<SharedTables>> = Mutex::new(None);
+
+/// One system's inputs and its step tables by ladder index.
+type SharedTables = (Arc<TableInputs>, HashMap<i32, Arc<StepTables>>);
+
+/// The shared tables of ladder step `k` for `inputs`, if built.
+fn shared_tables(inputs: &Arc<TableInputs>, k: i32) -> Option<Arc<StepTables>> {
+    let shared = SHARED_TABLES.lock().unwrap_or_else(|e| e.into_inner());
+    match shared.as_ref() {
+        Some((key, tables)) if Arc::ptr_eq(key, inputs) || **key == **inputs => {
+            tables.get(&k).cloned()
+        }
+        _ => None,
+    }
+}
+
+/// Share `tables` (ladder step `k` of `inputs`); a new system replaces the old one's.
+fn share_tables(inputs: &Arc<TableInputs>, k: i32, tables: &Arc<StepTables>) {
+    let mut shared = SHARED_TABLES.lock().unwrap_or_else(|e| e.into_inner());
+    let same =
+        matches!(shared.as_ref(), Some((key, _)) if Arc::ptr_eq(key, inputs) || **key == **inputs);
+    if !same {
+        *shared = Some((inputs.clone(), HashMap::new()));
+    }
+    if let Some((_, map)) = shared.as_mut() {
+        map.entry(k).or_insert_with(|| tables.clone());
+    }
+}
+
 /// The contact of one wheel at one node.
 #[derive(Clone, Debug, Default)]
 struct ContactNode {
@@ -257,7 +310,10 @@ pub struct Exponential {
     veh_a: DMatrix<f64>,
     veh_b: DMatrix<f64>,
     wheel_map: DMatrix<f64>,
-    cache: HashMap<i32, StepTables>,
+    /// The step tables built or shared so far, by ladder index.
+    cache: HashMap<i32, Arc<StepTables>>,
+    /// What the tables are built from: the key of the process-wide [`SHARED_TABLES`].
+    inputs: Arc<TableInputs>,
     /// The modal forces of the rails, sleepers and wheels at every node (the error
     /// estimate's buffers, kept between steps).
     node_forces: [Vec<Vec<f64>>; 3],
@@ -399,6 +455,20 @@ impl Exponential {
         let mut weights = vec![0.0; model.dim()];
         model.atol_weights(&mut weights);
         let atol_weights = weights.iter().map(|w| ex.atol * w).collect();
+        let inputs = Arc::new(TableInputs {
+            collocation_nodes: ex.collocation_nodes,
+            veh_a: veh_a.clone(),
+            veh_b: veh_b.clone(),
+            ks: ks.clone(),
+            rail_c: model.rail_c.clone(),
+            rail_omega2: model.rail_omega2.clone(),
+            sleeper_c: model.sleeper_c.clone(),
+            sleeper_omega2: model.sleeper_omega2.clone(),
+            seat_phi: model.seat_phi.clone(),
+            psi: model.seat_psi.clone(),
+            kp,
+            cp,
+        });
         let mut me = Exponential {
             trapezoid: Nodes::lobatto(2),
             s,
@@ -415,6 +485,7 @@ impl Exponential {
             veh_b,
             wheel_map: model.vehicle.wheel_map(),
             cache: HashMap::new(),
+            inputs,
             atol_weights,
             node_forces: Default::default(),
             rtol: ex.rtol,
@@ -592,13 +663,20 @@ impl Exponential {
         }
     }
 
-    /// The tables of ladder step `k`, built on first use.
-    fn tables(&mut self, model: &Model, k: i32) -> Result<&StepTables, SimError> {
-        if !self.cache.contains_key(&k) {
-            let t = self.build_tables(model, ladder_step(k))?;
-            self.cache.insert(k, t);
+    /// The tables of ladder step `k`: this run's, another run's on the same system
+    /// ([`SHARED_TABLES`]), or built on first use (and shared).
+    fn tables(&mut self, model: &Model, k: i32) -> Result<Arc<StepTables>, SimError> {
+        if let Some(t) = self.cache.get(&k) {
+            return Ok(t.clone());
         }
-        Ok(&self.cache[&k])
+        if let Some(t) = shared_tables(&self.inputs, k) {
+            self.cache.insert(k, t.clone());
+            return Ok(t);
+        }
+        let t = Arc::new(self.build_tables(model, ladder_step(k))?);
+        share_tables(&self.inputs, k, &t);
+        self.cache.insert(k, t.clone());
+        Ok(t)
     }
 
     fn build_tables(&self, model: &Model, h: f64) -> Result<StepTables, SimError> {
@@ -817,11 +895,10 @@ impl Exponential {
                         _ => 0.0,
                     };
                     let event = matches!(done, Attempt::Event { .. });
-                    let tb = self.cache.remove(&k).expect("built by the attempt");
+                    let tb = self.cache[&k].clone();
                     let sampled = self.t + h >= next_output;
                     let dense = sampled && h > 1.5 * self.output_interval;
                     self.commit(model, h, event, &tb, dense, sampled);
-                    self.cache.insert(k, tb);
                     // The error grows like h³ (the forces' interpolation) to h⁵ (Simpson
                     // cancellation in the slow modes): grow with the cautious exponent.
                     let grow = if error > 0.0 {
@@ -838,11 +915,8 @@ impl Exponential {
     /// Try one step of ladder size `k` from the current state; on success the end state is
     /// in `y_new` and the node values in `pads`, `contact`.
     fn attempt(&mut self, model: &Model, k: i32) -> Result<Attempt, SimError> {
-        self.tables(model, k)?;
-        let tb = self.cache.remove(&k).expect("built above");
-        let out = self.attempt_with(model, &tb, ladder_step(k));
-        self.cache.insert(k, tb);
-        Ok(out)
+        let tb = self.tables(model, k)?;
+        Ok(self.attempt_with(model, &tb, ladder_step(k)))
     }
 
     fn attempt_with(&mut self, model: &Model, tb: &StepTables, h: f64) -> Attempt {
