@@ -74,7 +74,7 @@ pub const PARALLEL_CELLS: usize = 1 << 17;
 const TASK: usize = 4;
 
 /// Smallest even length >= n whose prime factors are 2, 3 and 5 (fast FFT sizes).
-fn fast_even_length(n: usize) -> usize {
+pub(crate) fn fast_even_length(n: usize) -> usize {
     let mut m = n.max(2);
     loop {
         if m.is_multiple_of(2) {
@@ -93,11 +93,10 @@ fn fast_even_length(n: usize) -> usize {
 }
 
 impl FftConvolution {
-    /// Plan the convolution with `kernel` (its grid size fixes nx, ny).
-    pub fn new(kernel: &InfluenceKernel) -> Self {
-        let (nx, ny) = kernel.shape();
-        let (mx, my) = (fast_even_length(2 * nx - 1), fast_even_length(2 * ny - 1));
-        let mut conv = PLANNERS.with_borrow_mut(|(real, complex)| FftConvolution {
+    /// Plans for an nx x ny field on an mx x my transform (mx, my even, at least nx, ny),
+    /// with no multiplier yet.
+    fn plan(nx: usize, ny: usize, mx: usize, my: usize) -> Self {
+        PLANNERS.with_borrow_mut(|(real, complex)| FftConvolution {
             nx,
             ny,
             mx,
@@ -107,7 +106,72 @@ impl FftConvolution {
             fft_y: complex.plan_fft_forward(my),
             ifft_y: complex.plan_fft_inverse(my),
             kernel_hat: Vec::new(),
-        });
+        })
+    }
+
+    /// A periodic Fourier multiplier on an nx x ny field: out = F^-1[ m(kx, ky) F[f] ] on the
+    /// smallest fast even transform of at least nx x ny (the field zero-padded to it).
+    /// `symbol((kx, mx), (ky, my))` takes the wavenumbers kx in 0..=mx/2 and ky in
+    /// -my/2..my/2 (cycles per transform length) with the transform lengths, and must be even
+    /// in each (a real symmetric operator). Used for the CG's Fourier preconditioner.
+    pub fn periodic_multiplier(
+        nx: usize,
+        ny: usize,
+        symbol: impl Fn((f64, f64), (f64, f64)) -> f64,
+    ) -> Self {
+        let (mx, my) = (fast_even_length(nx), fast_even_length(ny));
+        let mut op = Self::plan(nx, ny, mx, my);
+        let norm = 1.0 / (mx * my) as f64;
+        let half = mx / 2 + 1;
+        let signed = |k: usize, m: usize| {
+            if k <= m / 2 {
+                k as f64
+            } else {
+                k as f64 - m as f64
+            }
+        };
+        op.kernel_hat = (0..half * my)
+            .map(|i| {
+                let (kx, ky) = ((i / my) as f64, signed(i % my, my));
+                symbol((kx, mx as f64), (ky, my as f64)) * norm
+            })
+            .collect();
+        op
+    }
+
+    /// The operator's trace per cell, (1 / (mx my)) sum over all wavenumbers of the
+    /// multiplier: the diagonal of its (circulant) matrix.
+    pub fn diagonal(&self) -> f64 {
+        let (half, my) = (self.mx / 2 + 1, self.my);
+        self.kernel_hat
+            .chunks_exact(my)
+            .enumerate()
+            .map(|(kx, column)| {
+                // The half spectrum stores kx and mx - kx once, except 0 and mx/2.
+                let weight = if kx == 0 || kx == half - 1 { 1.0 } else { 2.0 };
+                weight * column.iter().sum::<f64>()
+            })
+            .sum()
+    }
+
+    /// The inverse operator of the same circulant embedding: multiplier 1 / K(k) (on the
+    /// zero-padded transform; wavenumbers where K <= 0 get 0).
+    pub fn inverse(&self) -> Self {
+        let mut op = self.clone();
+        let norm2 = ((self.mx * self.my) as f64).powi(2);
+        op.kernel_hat = self
+            .kernel_hat
+            .iter()
+            .map(|&k| if k > 0.0 { 1.0 / (k * norm2) } else { 0.0 })
+            .collect();
+        op
+    }
+
+    /// Plan the convolution with `kernel` (its grid size fixes nx, ny).
+    pub fn new(kernel: &InfluenceKernel) -> Self {
+        let (nx, ny) = kernel.shape();
+        let (mx, my) = (fast_even_length(2 * nx - 1), fast_even_length(2 * ny - 1));
+        let mut conv = Self::plan(nx, ny, mx, my);
         // Circulant embedding: offset di sits at index di (di >= 0) or mx + di (di < 0).
         let wrap = |j: usize, n: usize, m: usize| -> Option<isize> {
             if j < n {

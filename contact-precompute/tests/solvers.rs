@@ -187,3 +187,94 @@ fn a_tighter_cg_tolerance_takes_more_iterations_and_lands_nearer_clarabel() {
     assert!(err(&tight) < 1e-7, "tight: {:e}", err(&tight));
     assert!(err(&tight) <= err(&loose));
 }
+
+/// The CG solver with `preconditioner`, default otherwise.
+fn cg_with(preconditioner: contact_precompute::solver::cg::Preconditioner) -> CgSolver {
+    CgSolver {
+        settings: contact_precompute::solver::CgSettings {
+            preconditioner,
+            ..Default::default()
+        },
+    }
+}
+
+/// Max |p_a - p_b| / max p_a and the relative approach difference.
+fn difference(a: &ContactSolution, b: &ContactSolution) -> (f64, f64) {
+    let pmax = a.pressure_pa.iter().fold(0.0f64, |m, &v| m.max(v));
+    let dp = a
+        .pressure_pa
+        .iter()
+        .zip(&b.pressure_pa)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    (dp / pmax, (a.approach_m / b.approach_m - 1.0).abs())
+}
+
+#[test]
+fn preconditioned_cg_matches_the_plain_cg_and_hertz() {
+    use contact_precompute::solver::cg::Preconditioner;
+    let m = model(WheelSurface::Round);
+    let hertz = m.hertz().solve(1e5).unwrap();
+    // Two cell sizes (about 3 900 and 8 000 cells) of the CLI's fixed-cell-size path.
+    for dx in [1e-4, 7e-5] {
+        let mut s = CaseSettings::default();
+        s.mesh.cell_size_m = Some([dx, dx]);
+        let plain = m
+            .solve_case(&cg_with(Preconditioner::None), &s, 0.0, 1e5)
+            .unwrap();
+        for kind in [Preconditioner::Fourier, Preconditioner::FourierPadded] {
+            let p = &plain.problem;
+            let pre = cg_with(kind).solve(p, None).unwrap();
+            let (dp, dd) = difference(&plain.solution, &pre);
+            // Hertz's contact area pi a b against the cells in contact.
+            let cells = pre.pressure_pa.iter().filter(|&&v| v > 0.0).count() as f64;
+            let area = cells * p.grid.cell_area();
+            let ab = std::f64::consts::PI * hertz.semi_axis_x_m * hertz.semi_axis_y_m;
+            let p_max = pre.pressure_pa.iter().fold(0.0f64, |a, &v| a.max(v));
+            let errors = [p_max / hertz.max_pressure_pa - 1.0, area / ab - 1.0];
+            println!(
+                "{dx:e} m, {} cells, {kind:?}: {} iterations (none: {}), pressure {dp:.1e} \
+                 of pmax, delta {dd:.1e}; vs Hertz p0 {:+.3} %, area {:+.3} %",
+                p.len(),
+                pre.iterations,
+                plain.solution.iterations,
+                100.0 * errors[0],
+                100.0 * errors[1]
+            );
+            assert!(dd < 1e-6, "approach differs by {dd:e}");
+            assert!(dp < 1e-4, "pressure differs by {dp:e} of pmax");
+            assert!(errors[0].abs() < 0.003, "{errors:?}");
+            // The area counts whole cells: its error is about a cell row around the ellipse.
+            assert!(errors[1].abs() < 0.03, "{errors:?}");
+        }
+    }
+}
+
+#[test]
+fn preconditioned_cg_matches_the_plain_cg_on_a_flat() {
+    use contact_precompute::solver::cg::Preconditioner;
+    // A fresh flat's sharp edges in the patch, on the sweep's automatic CG mesh.
+    let m = model(WheelSurface::FreshFlat { length_m: 0.0927 });
+    for (alpha, load) in [(0.0, 1e5), (3.0, 5e4)] {
+        let case = m
+            .solve_case(
+                &cg_with(Preconditioner::None),
+                &CaseSettings::default(),
+                f64::to_radians(alpha),
+                load,
+            )
+            .unwrap();
+        for kind in [Preconditioner::Fourier, Preconditioner::FourierPadded] {
+            let pre = cg_with(kind).solve(&case.problem, None).unwrap();
+            let (dp, dd) = difference(&case.solution, &pre);
+            println!(
+                "flat, alpha {alpha} deg, {load} N, {} cells, {kind:?}: {} iterations (none: \
+                 {}), pressure {dp:.1e} of pmax, delta {dd:.1e}",
+                case.problem.len(),
+                pre.iterations,
+                case.solution.iterations
+            );
+            assert!(dd < 1e-6, "approach differs by {dd:e}");
+            assert!(dp < 1e-4, "pressure differs by {dp:e} of pmax");
+        }
+    }
+}

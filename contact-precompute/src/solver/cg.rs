@@ -23,7 +23,7 @@
 //!
 //! The approach is recovered at the end as the mean of h + C f over the contact set.
 
-use crate::convolution::ConvolutionScratch;
+use crate::convolution::{ConvolutionScratch, FftConvolution};
 use crate::error::ContactError;
 use crate::problem::{ContactProblem, ContactSolution, ContactSolver, SolveFailure};
 use serde::{Deserialize, Serialize};
@@ -52,6 +52,39 @@ pub struct CgSettings {
     /// cell). A larger grid is refused with a hint before it is allocated, instead of
     /// exhausting memory; the paper's table needs at most about 60 000.
     pub max_cells: usize,
+    /// The preconditioner of the CG step on the contact set ([`Preconditioner`]). Default
+    /// [`Preconditioner::DEFAULT`].
+    pub preconditioner: Preconditioner,
+}
+
+/// The preconditioner z = P M P g of the CG direction, where g is the gap on the contact set
+/// I_c, P masks to I_c and takes off the mean there (the load constraint), and M
+/// approximates the inverse of the influence operator C.
+///
+/// Fourier preconditioning of the contact CG is Vollebregt's (2014, "A new solver for the
+/// elastic normal contact problem using conjugate gradients, deflation, and an FFT-based
+/// preconditioner", J. Comput. Phys. 257, 333–351): C is (block-)Toeplitz, so a circulant
+/// inverse applied by FFT removes most of its ill-conditioning, whose source is the
+/// half-space symbol 2 / (E* |k|) (Johnson 1985, *Contact Mechanics*: the Boussinesq
+/// solution in Fourier space); the edges of the contact set are what it leaves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Preconditioner {
+    /// None: the plain Polonsky–Keer CG (z = P g).
+    None,
+    /// M = the half-derivative |k|, periodic on the grid (zero-padded to a fast FFT length,
+    /// no 2x padding): |k|^2 = (2 sin(pi kx / mx) / dx)^2 + (2 sin(pi ky / my) / dy)^2, the
+    /// inverse of the half-space symbol up to a constant factor (which the CG step
+    /// absorbs). Costs about a quarter of a product C t.
+    Fourier,
+    /// M = the exact inverse of C's circulant embedding on the 2x zero-padded grid,
+    /// 1 / K(k) (the spectrum the product C t uses). Costs as much as a product C t.
+    FourierPadded,
+}
+
+impl Preconditioner {
+    /// The default of [`CgSettings::preconditioner`].
+    pub const DEFAULT: Preconditioner = Preconditioner::Fourier;
 }
 
 /// Default [`CgSettings::max_cells`].
@@ -63,6 +96,7 @@ impl Default for CgSettings {
             tolerance: 1e-8,
             max_iter: 20_000,
             max_cells: CG_MAX_CELLS,
+            preconditioner: Preconditioner::DEFAULT,
         }
     }
 }
@@ -120,6 +154,24 @@ fn cold_start(problem: &ContactProblem) -> Vec<f64> {
         .iter()
         .map(|&h| if h <= hmin { 1.0 } else { 0.0 })
         .collect()
+}
+
+/// The operator M of [`Preconditioner`] for `problem`'s grid (None: no preconditioner).
+fn preconditioner(kind: Preconditioner, problem: &ContactProblem) -> Option<FftConvolution> {
+    let grid = &problem.grid;
+    match kind {
+        Preconditioner::None => None,
+        Preconditioner::Fourier => Some(FftConvolution::periodic_multiplier(
+            grid.nx,
+            grid.ny,
+            |(kx, mx), (ky, my)| {
+                let sx = 2.0 * (std::f64::consts::PI * kx / mx).sin() / grid.dx;
+                let sy = 2.0 * (std::f64::consts::PI * ky / my).sin() / grid.dy;
+                (sx * sx + sy * sy).sqrt() * grid.dx * grid.dy
+            },
+        )),
+        Preconditioner::FourierPadded => Some(problem.convolution().inverse()),
+    }
 }
 
 /// Interleaved partial sums of the vector loops: [`lane_sums`] keeps `LANES` accumulators per
@@ -198,6 +250,12 @@ impl ContactSolver for CgSolver {
         let mut mask = vec![0.0; n];
         let (mut conjugate, mut g_old) = (false, 1.0);
         let mut corrections: Vec<(usize, f64)> = Vec::new();
+        let pre = preconditioner(self.settings.preconditioner, problem);
+        // The overlap step of a preconditioned direction scales g by M's diagonal.
+        let diag = pre.as_ref().map_or(1.0, |m| m.diagonal());
+        let pre_cells = if pre.is_some() { n } else { 0 };
+        let (mut w, mut z) = (vec![0.0; pre_cells], vec![0.0; pre_cells]);
+        let mut pre_scratch = None;
         conv.apply(&f, &mut u, &mut scratch);
         for iteration in 1..=self.settings.max_iter {
             // 1. Gap g = h + u, its mean over the contact set (the current approach) and
@@ -216,11 +274,20 @@ impl ContactSolver for CgSolver {
                 g[i] -= mean;
                 [mask[i] * g[i] * g[i]]
             });
-            // 2. Conjugate direction on the contact set.
-            let beta = if conjugate { big_g / g_old } else { 0.0 };
-            g_old = big_g;
+            // 2. Conjugate direction on the contact set: t = z + beta t, z = P M P g
+            //    (z = P g = g on I_c without a preconditioner), beta = <g, z> / <g, z>_old.
+            let rho = match &pre {
+                None => big_g,
+                Some(m) => {
+                    let s = pre_scratch.get_or_insert_with(ConvolutionScratch::default);
+                    precondition(m, &mask, &g, (&mut w, &mut z), s)
+                }
+            };
+            let direction = if pre.is_some() { &z } else { &g };
+            let beta = if conjugate { rho / g_old } else { 0.0 };
+            g_old = rho;
             for i in 0..n {
-                t[i] = mask[i] * (g[i] + beta * t[i]);
+                t[i] = mask[i] * (direction[i] + beta * t[i]);
             }
             // 3. Step length tau = <g, t> / <r - mean(r), t> over I_c, r = C t.
             conv.apply(&t, &mut r, &mut scratch);
@@ -243,7 +310,7 @@ impl ContactSolver for CgSolver {
                 let linear = f[i] - tau * t[i];
                 let clipped = linear.max(0.0);
                 let overlap = clipped == 0.0 && g[i] < 0.0;
-                let next = if overlap { -tau * g[i] } else { clipped };
+                let next = if overlap { -tau * diag * g[i] } else { clipped };
                 f[i] = next;
                 [
                     next,
@@ -298,6 +365,29 @@ impl ContactSolver for CgSolver {
             hint: "; raise cg.max_iter or loosen cg.tolerance".into(),
         })
     }
+}
+
+/// z = P M P g on the contact set (`mask`), P the mask with the mean over I_c taken off
+/// (g has mean zero there already); `w` is work space. Returns <g, z>.
+fn precondition(
+    m: &FftConvolution,
+    mask: &[f64],
+    g: &[f64],
+    (w, z): (&mut [f64], &mut [f64]),
+    s: &mut ConvolutionScratch,
+) -> f64 {
+    let n = g.len();
+    for i in 0..n {
+        w[i] = mask[i] * g[i];
+    }
+    m.apply(w, z, s);
+    let [nc, zs] = lane_sums(n, |i| [mask[i], mask[i] * z[i]]);
+    let mean = zs / nc.max(1.0);
+    let [rho] = lane_sums(n, |i| {
+        z[i] = mask[i] * (z[i] - mean);
+        [w[i] * z[i]]
+    });
+    rho
 }
 
 /// Pressures and the approach (mean of h + u over the contact set) of the final forces f,
