@@ -273,7 +273,8 @@ pub fn render_toml(config: &SweepConfig) -> Result<String, ContactError> {
          #   rail_young_pa, rail_poisson are given).\n\
          # [sweep] angles_deg = \"MIN:STEP:MAX\", loads_n = [N, ...] increasing.\n\
          # [solver] kind = qp (clarabel) | cg; [solver.qp] tolerance, max_iter, threads, max_cells;\n\
-         #   [solver.cg] tolerance, max_iter, max_cells (2^22 cells: about 0.8 GB a case).\n\
+         #   [solver.cg] tolerance, max_iter, max_cells (2^22 cells: about 0.8 GB a case),\n\
+         #   preconditioner = fourier (default) | none | fourier_padded.\n\
          # [case] max_enlargements, max_remesh, contact_threshold;\n\
          # [case.mesh] cells_across (narrowest patch dimension), edge_cells_across (the same for a\n\
          #   patch holding a flat's sharp edge), cells_along (longest dimension, at least), max_aspect,\n\

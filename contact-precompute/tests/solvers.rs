@@ -214,7 +214,7 @@ fn preconditioned_cg_matches_the_plain_cg_and_hertz() {
     use contact_precompute::solver::cg::Preconditioner;
     let m = model(WheelSurface::Round);
     let hertz = m.hertz().solve(1e5).unwrap();
-    // Two cell sizes (about 3 900 and 8 000 cells) of the CLI's fixed-cell-size path.
+    // Two cell sizes (about 24 000 and 48 000 cells) of the CLI's fixed-cell-size path.
     for dx in [1e-4, 7e-5] {
         let mut s = CaseSettings::default();
         s.mesh.cell_size_m = Some([dx, dx]);
