@@ -32,6 +32,14 @@ for n in ["1024", "4096", "16384", "65536"]:
 m = re.search(r"hertz_256: (\d+) iterations, approach error ([-+0-9.]+) %", log)
 print(f"| free Hertz 256 x 256, tol 1e-8, incl. FFT planning (target <= 150 ms) | 65536 | "
       f"{m.group(1) if m else '?'} | {ms(est('hertz_256', 'cg_tol_1e-8'))} |")
+pre = {(m.group(1), m.group(2)): m.group(3) for m in
+       re.finditer(r"cg_precond/(\w+)/(\d+): (\d+) iterations", log)}
+for n in ["128", "256", "512"]:
+    plain, four = est("cg_precond", f"none/{n}"), est("cg_precond", f"fourier/{n}")
+    ratio = f"{plain[0]/four[0]:.2f}x" if plain and four else "n/a"
+    print(f"| free Hertz {n} x {n}, tol 1e-8: no preconditioner -> Fourier | {int(n)**2} | "
+          f"{pre.get(('none', n), '?')} -> {pre.get(('fourier', n), '?')} | "
+          f"{ms(plain)} -> {ms(four)}: **{ratio}** |")
 d = os.path.join(root, "cg_vs_qp", "cg")
 for cells in sorted(os.listdir(d), key=int) if os.path.isdir(d) else []:
     cg, qp = est("cg_vs_qp", f"cg/{cells}"), est("cg_vs_qp", f"qp/{cells}")
