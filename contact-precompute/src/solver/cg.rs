@@ -59,26 +59,42 @@ pub struct CgSettings {
 
 /// The preconditioner z = P M P g of the CG direction, where g is the gap on the contact set
 /// I_c, P masks to I_c and takes off the mean there (the load constraint), and M
-/// approximates the inverse of the influence operator C.
+/// approximates the inverse of the influence operator C. Step 2 of the iteration then reads
+/// t = z + beta t with beta = <g, z> / <g_old, z_old> (preconditioned CG, e.g. Saad 2003,
+/// *Iterative Methods for Sparse Linear Systems*, §9.2), and an overlap cell re-enters with
+/// f = -tau d g, d the diagonal of M (without a preconditioner d = 1, Polonsky & Keer's step).
 ///
 /// Fourier preconditioning of the contact CG is Vollebregt's (2014, "A new solver for the
 /// elastic normal contact problem using conjugate gradients, deflation, and an FFT-based
-/// preconditioner", J. Comput. Phys. 257, 333–351): C is (block-)Toeplitz, so a circulant
-/// inverse applied by FFT removes most of its ill-conditioning, whose source is the
-/// half-space symbol 2 / (E* |k|) (Johnson 1985, *Contact Mechanics*: the Boussinesq
-/// solution in Fourier space); the edges of the contact set are what it leaves.
+/// preconditioner", J. Comput. Phys. 257, 333–351): C is block-Toeplitz, so an operator
+/// diagonal in Fourier space that inverts its symbol removes most of its ill-conditioning.
+/// The half-space's symbol is u(k) = 2 p(k) / (E* |k|) (Stanley & Kato 1997, "An FFT-based
+/// method for rough surface contact", J. Tribol. 119, 481–485), so C's condition number
+/// grows with the cells across the patch and the plain CG's iterations with its square
+/// root; what the preconditioner leaves is the edge of the contact set.
+///
+/// Measured (free Hertz at 100 kN on N x N cells over 1.25 times the patch, tol 1e-8,
+/// iterations none / fourier / fourier_padded): 128²: 42 / 17 / 33; 256²: 55 / 19 / 41;
+/// 512²: 70 / 23 / 45; 1024²: 90 / 25 / 81. A fresh flat at 0° and 100 kN (7134 cells):
+/// 53 / 17 / 46. Both preconditioned solves land as near a tolerance-1e-13 solve as the plain
+/// one (pressure within 1e-5 of p_max, approach within 4e-9).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Preconditioner {
-    /// None: the plain Polonsky–Keer CG (z = P g).
+    /// None: the plain Polonsky–Keer CG (z = P g), the solver before issue 16's
+    /// preconditioner; kept for comparison.
     None,
-    /// M = the half-derivative |k|, periodic on the grid (zero-padded to a fast FFT length,
-    /// no 2x padding): |k|^2 = (2 sin(pi kx / mx) / dx)^2 + (2 sin(pi ky / my) / dy)^2, the
-    /// inverse of the half-space symbol up to a constant factor (which the CG step
-    /// absorbs). Costs about a quarter of a product C t.
+    /// M = the half-derivative |k|, periodic on the grid (zero-padded only to a fast FFT
+    /// length, not doubled): |k|^2 = (2 sin(pi kx / mx) / dx)^2 + (2 sin(pi ky / my) / dy)^2,
+    /// the inverse of the half-space symbol up to a constant factor (which the CG step
+    /// absorbs). Its kernel decays as 1 / r^3, so the periodic wrap-around barely matters.
+    /// Costs about half a product C t (the transform is half as long each way, but the
+    /// padded product transforms only the ny non-zero rows along x) and two cell arrays.
     Fourier,
-    /// M = the exact inverse of C's circulant embedding on the 2x zero-padded grid,
-    /// 1 / K(k) (the spectrum the product C t uses). Costs as much as a product C t.
+    /// M = the exact inverse of C's circulant embedding on the 2x zero-padded grid, 1 / K(k)
+    /// (the spectrum the product C t uses). Costs as much as a product C t, and converges
+    /// worse than [`Preconditioner::Fourier`] when the patch nearly fills the grid (the
+    /// embedding's wrapped offsets are not the half-space's); kept for comparison.
     FourierPadded,
 }
 
