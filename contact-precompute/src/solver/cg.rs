@@ -49,7 +49,8 @@ pub struct CgSettings {
     /// holds about 200 bytes a cell, most of it the zero-padded FFT grid of 4x the cells
     /// (the kernel's spectrum, the transform's work space) and eight cell arrays of the
     /// iteration (measured: a 708 156-cell Hertz solve peaks at 136 MB resident, 192 bytes a
-    /// cell). A larger grid is refused with a hint before it is allocated, instead of
+    /// cell). The Fourier preconditioner adds two cell arrays and its periodic spectrum,
+    /// about 35 bytes a cell (a 1 054 935-cell Hertz solve: 164 MB without, 201 MB with). A larger grid is refused with a hint before it is allocated, instead of
     /// exhausting memory; the paper's table needs at most about 60 000.
     pub max_cells: usize,
     /// The preconditioner of the CG step on the contact set ([`Preconditioner`]). Default
