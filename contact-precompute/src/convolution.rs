@@ -109,7 +109,7 @@ impl FftConvolution {
         })
     }
 
-    /// A periodic Fourier multiplier on an nx x ny field: out = F^-1[ m(kx, ky) F[f] ] on the
+    /// A periodic Fourier multiplier on an nx x ny field: out = F⁻¹(m(kx, ky) · F(f)) on the
     /// smallest fast even transform of at least nx x ny (the field zero-padded to it).
     /// `symbol((kx, mx), (ky, my))` takes the wavenumbers kx in 0..=mx/2 and ky in
     /// -my/2..my/2 (cycles per transform length) with the transform lengths, and must be even
