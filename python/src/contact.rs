@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use contact_precompute::case::ContactModel;
-use contact_precompute::config::{parse_angles_deg, parse_solver, GeometryInput, SweepConfig};
+use contact_precompute::config::{GeometryInput, SweepConfig};
 use contact_precompute::sweep::{checkpoint_path, run_sweep, SolverSpec, SweepOptions, SweepPlan};
 use contact_precompute::ContactError;
 use numpy::{PyArray1, PyArrayMethods};
@@ -22,15 +22,6 @@ fn geometry_input(geometry: Option<&Bound<'_, PyAny>>) -> PyResult<GeometryInput
         Some(g) if !g.is_none() => from_python(g, "geometry"),
         _ => Ok(GeometryInput::default()),
     }
-}
-
-/// The solver of a configuration, as the CLI builds it.
-fn solver_spec(config: &SweepConfig) -> Result<SolverSpec, ContactError> {
-    Ok(SolverSpec {
-        kind: parse_solver(config.solver.kind.as_deref().unwrap_or("cg"))?,
-        qp: config.solver.qp.clone(),
-        cg: config.solver.cg.clone(),
-    })
 }
 
 /// Closed-form Hertz of the round tread (`contact-precompute hertz --json`): the geometry's
@@ -84,7 +75,7 @@ pub fn solve_contact<'py>(
         let geometry = config.geometry.resolve().map_err(errors::contact)?;
         let settings = config.case.clone();
         settings.validate().map_err(errors::contact)?;
-        let solver = solver_spec(&config)
+        let solver = SolverSpec::from_config(&config)
             .and_then(|s| s.build())
             .map_err(errors::contact)?;
         let model = ContactModel::new(&geometry).map_err(errors::contact)?;
@@ -144,7 +135,7 @@ pub fn default_sweep_config(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
 pub fn sweep_config_toml(config: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
     guarded(|| {
         let config = sweep_config(config)?;
-        plan_of(&config).map_err(errors::contact)?;
+        SweepPlan::from_config(&config).map_err(errors::contact)?;
         contact_precompute::config::render_toml(&config).map_err(errors::contact)
     })
 }
@@ -163,26 +154,6 @@ fn sweep_config(config: Option<&Bound<'_, PyAny>>) -> PyResult<SweepConfig> {
     };
     c.use_the_solvers_mesh_rule();
     Ok(c)
-}
-
-/// The plan of a configuration, as the CLI makes it.
-fn plan_of(config: &SweepConfig) -> Result<SweepPlan, ContactError> {
-    let angles = config.sweep.angles_deg.as_deref().ok_or_else(|| {
-        ContactError::invalid(
-            "--angles-deg",
-            "no angles given (flag or [sweep] angles_deg)",
-        )
-    })?;
-    let loads = config.sweep.loads_n.clone().ok_or_else(|| {
-        ContactError::invalid("--loads-n", "no loads given (flag or [sweep] loads_n)")
-    })?;
-    Ok(SweepPlan {
-        geometry: config.geometry.resolve()?,
-        angles_rad: parse_angles_deg(angles)?,
-        loads_n: loads,
-        case: config.case.clone(),
-        solver: solver_spec(config)?,
-    })
 }
 
 /// Sweep angles x loads into a table (`contact-precompute sweep`); returns the table and the
@@ -208,7 +179,7 @@ pub fn sweep(
         if loads_n.is_some() {
             config.sweep.loads_n = loads_n;
         }
-        let plan = plan_of(&config).map_err(errors::contact)?;
+        let plan = SweepPlan::from_config(&config).map_err(errors::contact)?;
         let options = SweepOptions {
             out: out.clone(),
             resume,

@@ -2330,27 +2330,9 @@ fn cubic_weights(theta: f64, count: usize) -> Option<(usize, [f64; 4])> {
 
 /// A⁻¹ by faer's blocked LU with partial pivoting, on this thread only (the integration is
 /// single-threaded; nalgebra's unblocked inverse was a quarter of the step tables' cost).
-fn sequential_inverse(mut a: faer::Mat<f64>) -> faer::Mat<f64> {
-    use faer::dyn_stack::{MemBuffer, MemStack};
-    use faer::linalg::lu::partial_pivoting::{factor, solve};
-    let (n, par) = (a.nrows(), faer::Par::Seq);
-    let (mut perm, mut perm_inv) = (vec![0usize; n], vec![0usize; n]);
-    let mut buf = MemBuffer::new(
-        factor::lu_in_place_scratch::<usize, f64>(n, n, par, Default::default())
-            .or(solve::solve_in_place_scratch::<usize, f64>(n, n, par)),
-    );
-    let stack = MemStack::new(&mut buf);
-    let (_, row_perm) = factor::lu_in_place(
-        a.as_mut(),
-        &mut perm,
-        &mut perm_inv,
-        par,
-        stack,
-        Default::default(),
-    );
-    let mut x = faer::Mat::<f64>::identity(n, n);
-    solve::solve_in_place(a.as_ref(), a.as_ref(), row_perm, x.as_mut(), par, stack);
-    x
+fn sequential_inverse(a: faer::Mat<f64>) -> faer::Mat<f64> {
+    let n = a.nrows();
+    kernels::sequential_lu_solve(a, faer::Mat::<f64>::identity(n, n))
 }
 
 /// out = M v for the row-major square matrix M (SIMD row kernel).
