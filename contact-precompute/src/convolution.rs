@@ -69,9 +69,9 @@ const BLOCK: usize = 8;
 /// alone, so the result is the same whatever the thread count. 2^17: a 362 x 362 grid.
 pub const PARALLEL_CELLS: usize = 1 << 17;
 
-/// Columns (or rows) one parallel task transforms: 4 complex values fill a cache line, so
-/// the strided gathers between the two passes read whole lines.
-const TASK: usize = 4;
+/// Columns (or rows) one parallel task transforms: the gathers between the two passes read
+/// `TASK` consecutive complex values (two cache lines) from each row (or column) at once.
+const TASK: usize = 8;
 
 /// Smallest even length >= n whose prime factors are 2, 3 and 5 (fast FFT sizes).
 pub(crate) fn fast_even_length(n: usize) -> usize {
@@ -182,28 +182,77 @@ impl FftConvolution {
                 None
             }
         };
-        let mut scratch = ConvolutionScratch::default();
-        conv.ensure(&mut scratch);
         let norm = 1.0 / (mx * my) as f64;
-        for jy0 in (0..my).step_by(BLOCK) {
-            let rows = BLOCK.min(my - jy0);
-            for r in 0..rows {
-                let row = &mut scratch.row;
-                row.iter_mut().for_each(|v| *v = 0.0);
-                if let Some(dj) = wrap(jy0 + r, ny, my) {
-                    for (jx, v) in row.iter_mut().enumerate() {
-                        if let Some(di) = wrap(jx, nx, mx) {
-                            *v = kernel.value(di, dj) * norm;
-                        }
+        // Row jy of the embedded kernel (scaled by 1 / (mx my)) into `row`.
+        let kernel_row = |jy: usize, row: &mut [f64]| {
+            row.fill(0.0);
+            if let Some(dj) = wrap(jy, ny, my) {
+                for (jx, v) in row.iter_mut().enumerate() {
+                    if let Some(di) = wrap(jx, nx, mx) {
+                        *v = kernel.value(di, dj) * norm;
                     }
                 }
-                conv.forward_row(&mut scratch, r);
             }
-            conv.store_block(&mut scratch, jy0, rows);
-        }
-        conv.transform_columns(&mut scratch, false);
-        conv.kernel_hat = scratch.spectrum.iter().map(|c| c.re).collect();
+        };
+        conv.kernel_hat = if nx * ny >= PARALLEL_CELLS && rayon::current_num_threads() > 1 {
+            conv.kernel_spectrum_parallel(kernel_row)
+        } else {
+            conv.kernel_spectrum_serial(kernel_row)
+        };
         conv
+    }
+
+    /// The transposed spectrum of the embedded kernel whose row jy `kernel_row` writes, on
+    /// the calling thread: its real part (the kernel is even, so the spectrum is real).
+    fn kernel_spectrum_serial(&self, kernel_row: impl Fn(usize, &mut [f64])) -> Vec<f64> {
+        let mut scratch = ConvolutionScratch::default();
+        self.ensure(&mut scratch);
+        for jy0 in (0..self.my).step_by(BLOCK) {
+            let rows = BLOCK.min(self.my - jy0);
+            for r in 0..rows {
+                kernel_row(jy0 + r, &mut scratch.row);
+                self.forward_row(&mut scratch, r);
+            }
+            self.store_block(&mut scratch, jy0, rows);
+        }
+        self.transform_columns(&mut scratch, false);
+        scratch.spectrum.iter().map(|c| c.re).collect()
+    }
+
+    /// [`Self::kernel_spectrum_serial`] on all cores, row and column transforms as there
+    /// (the same values whatever the thread count).
+    fn kernel_spectrum_parallel(&self, kernel_row: impl Fn(usize, &mut [f64]) + Sync) -> Vec<f64> {
+        use rayon::prelude::*;
+        let (half, my) = (self.mx / 2 + 1, self.my);
+        let mut rows = vec![Complex::default(); my * half];
+        rows.par_chunks_mut(half).enumerate().for_each_init(
+            || self.task_scratch(),
+            |(row, work), (jy, spec)| {
+                kernel_row(jy, row);
+                self.r2c
+                    .process_with_scratch(row, spec, work)
+                    .expect("buffer lengths match the plan");
+            },
+        );
+        let mut spectrum = vec![Complex::default(); half * my];
+        spectrum
+            .par_chunks_mut(TASK * my)
+            .enumerate()
+            .for_each_init(
+                || self.task_scratch(),
+                |(_, work), (task, columns)| {
+                    let (kx0, count) = (task * TASK, columns.len() / my);
+                    for (jy, row) in rows.chunks_exact(half).enumerate() {
+                        for (c, v) in row[kx0..kx0 + count].iter().enumerate() {
+                            columns[c * my + jy] = *v;
+                        }
+                    }
+                    for column in columns.chunks_exact_mut(my) {
+                        self.fft_y.process_with_scratch(column, work);
+                    }
+                },
+            );
+        spectrum.iter().map(|c| c.re).collect()
     }
 
     /// Grid size (nx, ny) and padded transform size (mx, my).
@@ -328,34 +377,47 @@ impl FftConvolution {
             .for_each_init(
                 || self.task_scratch(),
                 |(_, work), (task, (columns, k))| {
-                    let columns = columns.chunks_exact_mut(my).zip(k.chunks_exact(my));
-                    for (c, (column, k)) in columns.enumerate() {
-                        let kx = task * TASK + c;
-                        for (iy, v) in column[..ny].iter_mut().enumerate() {
-                            *v = rows[iy * half + kx];
+                    // Gather the task's columns row by row: each row contributes `TASK`
+                    // consecutive values (whole cache lines), read once.
+                    let (kx0, count) = (task * TASK, columns.len() / my);
+                    for iy in 0..ny {
+                        let src = &rows[iy * half + kx0..iy * half + kx0 + count];
+                        for (c, v) in src.iter().enumerate() {
+                            columns[c * my + iy] = *v;
                         }
+                    }
+                    let columns = columns.chunks_exact_mut(my).zip(k.chunks_exact(my));
+                    for (column, k) in columns {
                         self.convolve_column(column, k, work);
                     }
                 },
             );
         let spectrum = &s.spectrum;
         s.rows
-            .par_chunks_mut(half)
-            .zip(out.par_chunks_mut(nx))
+            .par_chunks_mut(TASK * half)
+            .zip(out.par_chunks_mut(TASK * nx))
             .enumerate()
             .for_each_init(
                 || self.task_scratch(),
-                |(row, work), (iy, (spec, out))| {
-                    for (kx, v) in spec.iter_mut().enumerate() {
-                        *v = spectrum[kx * my + iy];
+                |(row, work), (task, (specs, out))| {
+                    // Gather `TASK` rows at once: each column contributes consecutive values.
+                    let (iy0, count) = (task * TASK, specs.len() / half);
+                    for kx in 0..half {
+                        let src = &spectrum[kx * my + iy0..kx * my + iy0 + count];
+                        for (r, v) in src.iter().enumerate() {
+                            specs[r * half + kx] = *v;
+                        }
                     }
-                    // A real signal has real DC and Nyquist bins; drop the round-off.
-                    spec[0].im = 0.0;
-                    spec[half - 1].im = 0.0;
-                    self.c2r
-                        .process_with_scratch(spec, row, work)
-                        .expect("buffer lengths match the plan");
-                    out.copy_from_slice(&row[..nx]);
+                    let rows = specs.chunks_exact_mut(half).zip(out.chunks_exact_mut(nx));
+                    for (spec, out) in rows {
+                        // A real signal has real DC and Nyquist bins; drop the round-off.
+                        spec[0].im = 0.0;
+                        spec[half - 1].im = 0.0;
+                        self.c2r
+                            .process_with_scratch(spec, row, work)
+                            .expect("buffer lengths match the plan");
+                        out.copy_from_slice(&row[..nx]);
+                    }
                 },
             );
     }
@@ -432,15 +494,24 @@ mod tests {
         let (nx, ny) = (367, 359);
         assert!(nx * ny >= PARALLEL_CELLS);
         let k = InfluenceKernel::new(&grid(nx, ny), 1.15e11);
-        let conv = FftConvolution::new(&k);
+        let pool = |threads| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+        };
+        // The kernel spectrum too: built on one thread and on three.
+        let conv = pool(1).install(|| FftConvolution::new(&k));
+        let conv3 = pool(3).install(|| FftConvolution::new(&k));
+        assert!(
+            conv.kernel_hat == conv3.kernel_hat,
+            "the thread count changed the kernel"
+        );
         let f: Vec<f64> = (0..nx * ny).map(|i| ((i * 7919) % 13) as f64).collect();
         let (mut serial, mut parallel) = (vec![0.0; nx * ny], vec![0.0; nx * ny]);
         conv.apply_serial(&f, &mut serial, &mut ConvolutionScratch::default());
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(3)
-            .build()
-            .unwrap();
-        pool.install(|| conv.apply_parallel(&f, &mut parallel, &mut ConvolutionScratch::default()));
+        pool(3)
+            .install(|| conv.apply_parallel(&f, &mut parallel, &mut ConvolutionScratch::default()));
         assert!(serial == parallel, "the thread count changed the product");
         // And one cell against the dense sum.
         let j = 1000;

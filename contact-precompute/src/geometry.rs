@@ -162,6 +162,23 @@ impl ContactGeometry {
     fn wheel_surface(&self, touch: &RigidTouch, x: f64, y: f64) -> f64 {
         let shift = self.tread_drop(y);
         let r0 = self.wheel.nominal_radius();
+        if self.wheel.deviation_range().1 == 0.0 && x.abs() < r0 - shift {
+            // Where the round wheel's angle asin(x / (R - shift)) lies off the defect, it is
+            // the root of [`Self::wheel_surface_by_root`] (the lower surface is a graph over
+            // x): the closed form, without the root search (most of the samples of the
+            // interpenetration box).
+            let phi = (x / (r0 - shift)).asin();
+            if self.wheel.radius(phi + touch.alpha) == r0 {
+                return touch.centre_height - (r0 - shift) * phi.cos();
+            }
+        }
+        self.wheel_surface_by_root(touch, x, shift)
+    }
+
+    /// [`Self::wheel_surface`] by a root search for the angle phi of the surface point above
+    /// x, for the tread lowered by `shift` (m) at this y.
+    fn wheel_surface_by_root(&self, touch: &RigidTouch, x: f64, shift: f64) -> f64 {
+        let r0 = self.wheel.nominal_radius();
         let (lo, hi) = self.wheel.deviation_range();
         let rho = |phi: f64| self.wheel.radius(phi + touch.alpha) - shift;
         // rho(phi) sin(phi) = x: phi lies where sin(phi) is between x/rho_max and x/rho_min.
@@ -340,6 +357,36 @@ mod tests {
         let rho = 0.5 - (0.8 - (0.64f64 - y * y).sqrt());
         let exact = 0.5 - (rho * rho - x * x).sqrt() + (0.3 - (0.09f64 - y * y).sqrt());
         assert!((g.gap_at(&t, x, y) - exact).abs() < 1e-15);
+    }
+
+    #[test]
+    fn closed_form_surface_off_the_defect_equals_the_root_search() {
+        // Both flat kinds, across the defect and the round tread around it, at two angles
+        // and off the crown (y != 0 lowers the tread).
+        for surface in [
+            WheelSurface::FreshFlat { length_m: 0.0927 },
+            WheelSurface::RoundedFlat {
+                length_m: 0.15,
+                depth_m: 0.00215,
+            },
+        ] {
+            let g = geometry(surface.clone());
+            for alpha in [0.0, 0.07] {
+                let t = g.rigid_touch(alpha);
+                for k in -60..=60 {
+                    let (x, y) = (t.x + k as f64 * 2e-3, 1e-3 * (k % 5) as f64);
+                    let shift = g.tread_drop(y);
+                    let (fast, root) = (
+                        g.wheel_surface(&t, x, y),
+                        g.wheel_surface_by_root(&t, x, shift),
+                    );
+                    assert!(
+                        (fast - root).abs() < 1e-14,
+                        "{surface:?} x {x}: {fast} vs {root}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

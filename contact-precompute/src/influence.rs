@@ -55,10 +55,20 @@ impl InfluenceKernel {
     pub fn new(grid: &Grid, effective_modulus: f64) -> Self {
         let (nx, ny) = (grid.nx, grid.ny);
         let (a, b) = (0.5 * grid.dx, 0.5 * grid.dy);
-        let lattice: Vec<f64> = (0..ny)
-            .flat_map(|j| (0..nx).map(move |i| (i, j)))
-            .map(|(i, j)| corner(a + i as f64 * grid.dx, b + j as f64 * grid.dy))
-            .collect();
+        // Rows of the lattice on all cores (each value is computed alone: the same whatever
+        // the thread count); a small grid (a sweep's case, solved on one worker) in one task.
+        let mut lattice = vec![0.0; nx * ny];
+        let row = |(j, values): (usize, &mut [f64])| {
+            for (i, v) in values.iter_mut().enumerate() {
+                *v = corner(a + i as f64 * grid.dx, b + j as f64 * grid.dy);
+            }
+        };
+        if nx * ny >= crate::convolution::PARALLEL_CELLS {
+            use rayon::prelude::*;
+            lattice.par_chunks_mut(nx).enumerate().for_each(row);
+        } else {
+            lattice.chunks_mut(nx).enumerate().for_each(row);
+        }
         // G at corner index (i, j) for the signed lattice: index -1 is the mirror of 0.
         let g = |i: isize, j: isize| {
             let (si, ui) = if i < 0 {

@@ -23,7 +23,7 @@
 //!
 //! The approach is recovered at the end as the mean of h + C f over the contact set.
 
-use crate::convolution::{ConvolutionScratch, FftConvolution};
+use crate::convolution::{ConvolutionScratch, FftConvolution, PARALLEL_CELLS};
 use crate::error::ContactError;
 use crate::problem::{ContactProblem, ContactSolution, ContactSolver, SolveFailure};
 use serde::{Deserialize, Serialize};
@@ -223,6 +223,205 @@ fn lane_sums<const K: usize>(n: usize, mut term: impl FnMut(usize) -> [f64; K]) 
     out
 }
 
+/// Cells a vector loop of a large grid (at least [`PARALLEL_CELLS`] cells) gives one task.
+/// The loop runs over chunks of this size, whose sums are added in a fixed binary tree: the
+/// result depends on the data only, not on the thread count. A smaller grid is one chunk
+/// (the loop on the calling thread, which in a sweep is one of the workers).
+const CHUNK: usize = 1 << 14;
+
+/// The iteration's cell arrays, all of one length; a vector loop's term sees one chunk of
+/// them at a time ([`Cells::sums`]), indexed from the chunk's start.
+struct Cells<'a> {
+    /// Gap h of the problem (m).
+    h: &'a [f64],
+    /// Cell forces f (N) and their value before the step.
+    f: &'a mut [f64],
+    f_old: &'a mut [f64],
+    /// Displacement u = C f (m), the gap g = h + u less its mean on I_c, the direction t and
+    /// r = C t.
+    u: &'a mut [f64],
+    g: &'a mut [f64],
+    t: &'a mut [f64],
+    r: &'a mut [f64],
+    /// 1 on the contact set I_c, 0 elsewhere.
+    mask: &'a mut [f64],
+    /// The preconditioner's input P g and output z.
+    w: &'a mut [f64],
+    z: &'a mut [f64],
+}
+
+impl Cells<'_> {
+    fn len(&self) -> usize {
+        self.h.len()
+    }
+
+    fn split_at(self, k: usize) -> (Self, Self) {
+        let (h0, h1) = self.h.split_at(k);
+        let (f0, f1) = self.f.split_at_mut(k);
+        let (o0, o1) = self.f_old.split_at_mut(k);
+        let (u0, u1) = self.u.split_at_mut(k);
+        let (g0, g1) = self.g.split_at_mut(k);
+        let (t0, t1) = self.t.split_at_mut(k);
+        let (r0, r1) = self.r.split_at_mut(k);
+        let (m0, m1) = self.mask.split_at_mut(k);
+        let (w0, w1) = self.w.split_at_mut(k);
+        let (z0, z1) = self.z.split_at_mut(k);
+        (
+            Cells {
+                h: h0,
+                f: f0,
+                f_old: o0,
+                u: u0,
+                g: g0,
+                t: t0,
+                r: r0,
+                mask: m0,
+                w: w0,
+                z: z0,
+            },
+            Cells {
+                h: h1,
+                f: f1,
+                f_old: o1,
+                u: u1,
+                g: g1,
+                t: t1,
+                r: r1,
+                mask: m1,
+                w: w1,
+                z: z1,
+            },
+        )
+    }
+
+    /// Sums over every cell of the K terms `term(chunk, i)` (which may also write cell i of
+    /// the chunk): [`lane_sums`] per chunk of [`CHUNK`] cells on a large grid, the chunks on
+    /// all cores (rayon::join) and their sums added in a fixed tree.
+    fn sums<const K: usize>(
+        self,
+        term: &(impl Fn(&mut Cells, usize) -> [f64; K] + Sync),
+    ) -> [f64; K] {
+        if self.len() < PARALLEL_CELLS {
+            return self.leaf_sums(term);
+        }
+        self.chunk_sums(term)
+    }
+
+    /// [`Self::sums`] on the calling thread. The slices are taken apart into locals and
+    /// their lengths checked once, so that the loop keeps them in registers and needs no
+    /// bounds checks (measured: a third fewer instructions in these loops than through
+    /// `&mut self`).
+    #[inline(always)]
+    fn leaf_sums<const K: usize>(
+        self,
+        term: &(impl Fn(&mut Cells, usize) -> [f64; K] + Sync),
+    ) -> [f64; K] {
+        let n = self.len();
+        let Cells {
+            h,
+            f,
+            f_old,
+            u,
+            g,
+            t,
+            r,
+            mask,
+            w,
+            z,
+        } = self;
+        let all = [
+            f.len(),
+            f_old.len(),
+            u.len(),
+            g.len(),
+            t.len(),
+            r.len(),
+            mask.len(),
+        ];
+        assert!(all
+            .iter()
+            .chain([w.len(), z.len()].iter())
+            .all(|&len| len == n));
+        lane_sums(n, |i| {
+            let mut cells = Cells {
+                h,
+                f: &mut *f,
+                f_old: &mut *f_old,
+                u: &mut *u,
+                g: &mut *g,
+                t: &mut *t,
+                r: &mut *r,
+                mask: &mut *mask,
+                w: &mut *w,
+                z: &mut *z,
+            };
+            term(&mut cells, i)
+        })
+    }
+
+    fn chunk_sums<const K: usize>(
+        self,
+        term: &(impl Fn(&mut Cells, usize) -> [f64; K] + Sync),
+    ) -> [f64; K] {
+        let n = self.len();
+        if n <= CHUNK {
+            return self.leaf_sums(term);
+        }
+        // Split at a chunk boundary near the middle: the tree depends on n only.
+        let mid = n.div_ceil(2 * CHUNK) * CHUNK;
+        let (left, right) = self.split_at(mid);
+        let (a, b) = rayon::join(|| left.chunk_sums(term), || right.chunk_sums(term));
+        std::array::from_fn(|k| a[k] + b[k])
+    }
+}
+
+/// The cell arrays of one solve ([`Cells`] borrows them).
+struct Work {
+    f: Vec<f64>,
+    f_old: Vec<f64>,
+    u: Vec<f64>,
+    g: Vec<f64>,
+    t: Vec<f64>,
+    r: Vec<f64>,
+    mask: Vec<f64>,
+    w: Vec<f64>,
+    z: Vec<f64>,
+}
+
+impl Work {
+    /// Zeroed arrays of n cells for the forces `f`.
+    fn new(f: Vec<f64>) -> Self {
+        let n = f.len();
+        let zero = || vec![0.0; n];
+        Work {
+            f,
+            f_old: zero(),
+            u: zero(),
+            g: zero(),
+            t: zero(),
+            r: zero(),
+            mask: zero(),
+            w: zero(),
+            z: zero(),
+        }
+    }
+
+    fn cells<'a>(&'a mut self, h: &'a [f64]) -> Cells<'a> {
+        Cells {
+            h,
+            f: &mut self.f,
+            f_old: &mut self.f_old,
+            u: &mut self.u,
+            g: &mut self.g,
+            t: &mut self.t,
+            r: &mut self.r,
+            mask: &mut self.mask,
+            w: &mut self.w,
+            z: &mut self.z,
+        }
+    }
+}
+
 fn scale_to_load(f: &mut [f64], load: f64) {
     let total: f64 = f.iter().sum();
     if total > 0.0 {
@@ -252,7 +451,7 @@ impl ContactSolver for CgSolver {
         let n = problem.len();
         let area = problem.grid.cell_area();
         let load = problem.load_n;
-        let h = &problem.gap_m;
+        let h = &problem.gap_m[..];
         let conv = problem.convolution();
         let mut scratch = ConvolutionScratch::default();
         let mut f = match start {
@@ -262,34 +461,30 @@ impl ContactSolver for CgSolver {
             _ => cold_start(problem),
         };
         scale_to_load(&mut f, load);
-        let (mut u, mut g, mut t, mut r) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        let mut f_old = vec![0.0; n];
-        let mut mask = vec![0.0; n];
+        let mut v = Work::new(f);
         let (mut conjugate, mut g_old) = (false, 1.0);
         let mut corrections: Vec<(usize, f64)> = Vec::new();
         let pre = preconditioner(self.settings.preconditioner, problem);
         // The overlap step of a preconditioned direction scales g by M's diagonal.
         let diag = pre.as_ref().map_or(1.0, |m| m.diagonal());
-        let pre_cells = if pre.is_some() { n } else { 0 };
-        let (mut w, mut z) = (vec![0.0; pre_cells], vec![0.0; pre_cells]);
         let mut pre_scratch = None;
-        conv.apply(&f, &mut u, &mut scratch);
+        conv.apply(&v.f, &mut v.u, &mut scratch);
         for iteration in 1..=self.settings.max_iter {
             // 1. Gap g = h + u, its mean over the contact set (the current approach) and
             //    G = sum over I_c of (g - mean)^2, summed after the mean is taken off (the
             //    one-pass sum g^2 - nc mean^2 cancels to round-off near convergence).
             // (Branch-free loops: `mask` is 1 on the contact set, 0 elsewhere.)
-            let [ncf, sum] = lane_sums(n, |i| {
-                let m = if f[i] > 0.0 { 1.0 } else { 0.0 };
-                mask[i] = m;
-                g[i] = u[i] + h[i];
-                [m, m * g[i]]
+            let [ncf, sum] = v.cells(h).sums(&|c, i| {
+                let m = if c.f[i] > 0.0 { 1.0 } else { 0.0 };
+                c.mask[i] = m;
+                c.g[i] = c.u[i] + c.h[i];
+                [m, m * c.g[i]]
             });
             let ncf = ncf.max(1.0);
             let mean = sum / ncf;
-            let [big_g] = lane_sums(n, |i| {
-                g[i] -= mean;
-                [mask[i] * g[i] * g[i]]
+            let [big_g] = v.cells(h).sums(&|c, i| {
+                c.g[i] -= mean;
+                [c.mask[i] * c.g[i] * c.g[i]]
             });
             // 2. Conjugate direction on the contact set: t = z + beta t, z = P M P g
             //    (z = P g = g on I_c without a preconditioner), beta = <g, z> / <g, z>_old.
@@ -297,38 +492,45 @@ impl ContactSolver for CgSolver {
                 None => big_g,
                 Some(m) => {
                     let s = pre_scratch.get_or_insert_with(ConvolutionScratch::default);
-                    precondition(m, &mask, &g, (&mut w, &mut z), s)
+                    precondition(m, &mut v, h, s)
                 }
             };
-            let direction = if pre.is_some() { &z } else { &g };
+            let preconditioned = pre.is_some();
             let beta = if conjugate { rho / g_old } else { 0.0 };
             g_old = rho;
-            for i in 0..n {
-                t[i] = mask[i] * (direction[i] + beta * t[i]);
-            }
+            v.cells(h).sums(&|c, i| {
+                let direction = if preconditioned { c.z[i] } else { c.g[i] };
+                c.t[i] = c.mask[i] * (direction + beta * c.t[i]);
+                []
+            });
             // 3. Step length tau = <g, t> / <r - mean(r), t> over I_c, r = C t.
-            conv.apply(&t, &mut r, &mut scratch);
+            conv.apply(&v.t, &mut v.r, &mut scratch);
             // t vanishes off the contact set.
-            let [num, rt, r_sum, t_sum] =
-                lane_sums(n, |i| [g[i] * t[i], r[i] * t[i], mask[i] * r[i], t[i]]);
+            let [num, rt, r_sum, t_sum] = v
+                .cells(h)
+                .sums(&|c, i| [c.g[i] * c.t[i], c.r[i] * c.t[i], c.mask[i] * c.r[i], c.t[i]]);
             let den = rt - r_sum / ncf * t_sum;
             let level = big_g <= ncf * (self.settings.tolerance * mean).powi(2);
             if den <= 0.0 || (level && conjugate) {
                 // The gap is level on the contact set, whose last step opened no overlap:
                 // its rms deviation there, sqrt(G / nc), is below `tolerance` of the
                 // approach (the mean gap).
-                return Ok(finish(problem, f, &u, iteration));
+                return Ok(finish(problem, v.f, &v.u, iteration));
             }
             let tau = num / den;
             // 4. Projected step and overlap cells; count the cells where f departs from
             //    f - tau t (found again below only if few enough to correct u column-wise).
-            f_old.copy_from_slice(&f);
-            let [total, moved, overlaps] = lane_sums(n, |i| {
-                let linear = f[i] - tau * t[i];
+            let [total, moved, overlaps] = v.cells(h).sums(&|c, i| {
+                c.f_old[i] = c.f[i];
+                let linear = c.f[i] - tau * c.t[i];
                 let clipped = linear.max(0.0);
-                let overlap = clipped == 0.0 && g[i] < 0.0;
-                let next = if overlap { -tau * diag * g[i] } else { clipped };
-                f[i] = next;
+                let overlap = clipped == 0.0 && c.g[i] < 0.0;
+                let next = if overlap {
+                    -tau * diag * c.g[i]
+                } else {
+                    clipped
+                };
+                c.f[i] = next;
                 [
                     next,
                     if next != linear { 1.0 } else { 0.0 },
@@ -340,9 +542,9 @@ impl ContactSolver for CgSolver {
             corrections.clear();
             if sparse && moved > 0.0 {
                 for i in 0..n {
-                    let linear = f_old[i] - tau * t[i];
-                    if f[i] != linear {
-                        corrections.push((i, f[i] - linear));
+                    let linear = v.f_old[i] - tau * v.t[i];
+                    if v.f[i] != linear {
+                        corrections.push((i, v.f[i] - linear));
                     }
                 }
             }
@@ -350,22 +552,23 @@ impl ContactSolver for CgSolver {
             //    the few corrected cells (exactly recomputed every 32 iterations, or when
             //    more cells moved than a product costs).
             let scale = load / total;
-            let [change] = lane_sums(n, |i| {
-                f[i] *= scale;
-                [(f[i] - f_old[i]).abs()]
+            let [change] = v.cells(h).sums(&|c, i| {
+                c.f[i] *= scale;
+                [(c.f[i] - c.f_old[i]).abs()]
             });
             let change = change / load;
             // Each corrected cell costs a full pass over u (a kernel column); beyond a few, one
             // FFT product is cheaper and also exact.
             if !sparse {
-                conv.apply(&f, &mut u, &mut scratch);
+                conv.apply(&v.f, &mut v.u, &mut scratch);
             } else {
                 for &(j, df) in &corrections {
-                    problem.kernel.add_column(j, df, &mut u);
+                    problem.kernel.add_column(j, df, &mut v.u);
                 }
-                for i in 0..n {
-                    u[i] = scale * (u[i] - tau * r[i]);
-                }
+                v.cells(h).sums(&|c, i| {
+                    c.u[i] = scale * (c.u[i] - tau * c.r[i]);
+                    []
+                });
             }
             if !change.is_finite() {
                 return Err(SolveFailure {
@@ -374,7 +577,7 @@ impl ContactSolver for CgSolver {
                 });
             }
             if change < self.settings.tolerance {
-                return Ok(finish(problem, f, &u, iteration));
+                return Ok(finish(problem, v.f, &v.u, iteration));
             }
         }
         Err(SolveFailure {
@@ -385,24 +588,18 @@ impl ContactSolver for CgSolver {
 }
 
 /// z = P M P g on the contact set (`mask`), P the mask with the mean over I_c taken off
-/// (g has mean zero there already); `w` is work space. Returns <g, z>.
-fn precondition(
-    m: &FftConvolution,
-    mask: &[f64],
-    g: &[f64],
-    (w, z): (&mut [f64], &mut [f64]),
-    s: &mut ConvolutionScratch,
-) -> f64 {
-    let n = g.len();
-    for i in 0..n {
-        w[i] = mask[i] * g[i];
-    }
-    m.apply(w, z, s);
-    let [nc, zs] = lane_sums(n, |i| [mask[i], mask[i] * z[i]]);
+/// (g has mean zero there already), with w = P g. Returns <g, z>.
+fn precondition(m: &FftConvolution, v: &mut Work, h: &[f64], s: &mut ConvolutionScratch) -> f64 {
+    v.cells(h).sums(&|c, i| {
+        c.w[i] = c.mask[i] * c.g[i];
+        []
+    });
+    m.apply(&v.w, &mut v.z, s);
+    let [nc, zs] = v.cells(h).sums(&|c, i| [c.mask[i], c.mask[i] * c.z[i]]);
     let mean = zs / nc.max(1.0);
-    let [rho] = lane_sums(n, |i| {
-        z[i] = mask[i] * (z[i] - mean);
-        [w[i] * z[i]]
+    let [rho] = v.cells(h).sums(&|c, i| {
+        c.z[i] = c.mask[i] * (c.z[i] - mean);
+        [c.w[i] * c.z[i]]
     });
     rho
 }
@@ -422,5 +619,48 @@ fn finish(problem: &ContactProblem, f: Vec<f64>, u: &[f64], iterations: u32) -> 
         pressure_pa: f.iter().map(|f| f / area).collect(),
         approach_m: sum / nc.max(1) as f64,
         iterations,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Sums of a large grid's vector loop on one thread and on three: bit-equal, and equal
+    /// to the plain sums to round-off; the cell writes reach every cell.
+    #[test]
+    fn chunked_sums_do_not_depend_on_the_thread_count() {
+        let n = PARALLEL_CELLS + 12_345;
+        let h: Vec<f64> = (0..n).map(|i| ((i * 7919) % 101) as f64 * 1e-6).collect();
+        let f: Vec<f64> = (0..n).map(|i| ((i * 104_729) % 13) as f64 - 4.0).collect();
+        let sums_on = |threads: usize| {
+            let mut v = Work::new(f.clone());
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let s = pool.install(|| {
+                v.cells(&h).sums(&|c, i| {
+                    c.mask[i] = if c.f[i] > 0.0 { 1.0 } else { 0.0 };
+                    c.g[i] = c.h[i] + c.f[i];
+                    [c.mask[i], c.g[i] * c.f[i]]
+                })
+            });
+            (s, v.g, v.mask)
+        };
+        let (one, g1, mask1) = sums_on(1);
+        let (three, g3, mask3) = sums_on(3);
+        assert!(
+            one == three && g1 == g3 && mask1 == mask3,
+            "{one:?} vs {three:?}"
+        );
+        let plain: f64 = (0..n).map(|i| (h[i] + f[i]) * f[i]).sum();
+        let contact = f.iter().filter(|&&v| v > 0.0).count() as f64;
+        assert_eq!(one[0], contact);
+        assert!(
+            (one[1] / plain - 1.0).abs() < 1e-12,
+            "{} vs {plain}",
+            one[1]
+        );
     }
 }
