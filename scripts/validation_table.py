@@ -32,6 +32,19 @@ def peaks(f, h, lo, hi):
     return best[1]
 
 
+def neutral_paths(text, out):
+    """No machine paths in a committed file: the output folder becomes OUT, the repository
+    ".", the home folder "~", and any other absolute path under /tmp a placeholder."""
+    repo = Path(__file__).resolve().parent.parent
+    for p, name in [(out.resolve(), "OUT"), (out.absolute(), "OUT"), (out, "OUT"),
+                    (repo, "."), (Path.home(), "~")]:
+        s = str(p)
+        if s not in ("", ".", "/"):
+            # whole path components only: OUT = "out" must not touch "without"
+            text = re.sub(r"(?<![\w.~-])" + re.escape(s) + r"(?![\w.-])", name, text)
+    return re.sub(r"/tmp/[^\s<|`]*", "TMPDIR", text)
+
+
 def summary(path):
     with open(path) as fh:
         return json.load(fh)
@@ -109,7 +122,7 @@ def main():
         t12 = runs / f"fig12-{v}" / "table.txt"
         if t12.exists():
             add(f"rail modes needed (Fig. 12), {what}", "120-mode modal reference, criterion (18) < 2 %",
-                "<pre>" + t12.read_text().strip().replace("\n", "<br>") + "</pre>", "grows with bays and bandwidth")
+                "<pre>" + neutral_paths(t12.read_text().strip(), out).replace("\n", "<br>") + "</pre>", "grows with bays and bandwidth")
 
     for v in (50, 100):
         s = runs / f"fig13-flat-{v}" / "summary.json"
@@ -135,11 +148,12 @@ def main():
     print(f"Written by `scripts/reproduce-paper.sh` on {time.strftime('%Y-%m-%d %H:%M')} "
           f"({platform.machine()}, {platform.system()}). The unit-test validations (Hertz, "
           "mesh convergence, rail and sleeper modes vs FE, static deflection vs FE, energy "
-          "balance) are in the README's tables; each is asserted by a test in the default suite.\n")
+          "balance) are in [validation-tests.md](validation-tests.md); each is asserted by a "
+          "test in the default suite.\n")
     print("| check | reference | measured | target |")
     print("| --- | --- | --- | --- |")
     for r in rows:
-        print("| " + " | ".join(r) + " |")
+        print("| " + " | ".join(neutral_paths(c, out) for c in r) + " |")
     # No machine paths: the file may be committed (reproduce-paper.sh --update-docs).
     print("\nFigures: the `fig/` folder of the output folder of `scripts/reproduce-paper.sh` "
           "(SVG and PNG).")
