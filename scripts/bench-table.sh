@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Run the contact-precompute benchmarks and print the README's benchmark table (markdown).
+# Run the contact-precompute benchmarks and print the benchmark table of docs/performance.md.
 # Usage: scripts/bench-table.sh [--no-run]   (--no-run: only tabulate target/criterion)
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Convergence of wheel-flat impact peaks with the rail-mode bandwidth (issue 11; README
-"Rail modes from a bandwidth").
+"""Convergence of wheel-flat impact peaks with the rail-mode bandwidth (issue 11;
+docs/validation-tests.md, "Rail modes from a bandwidth").
 
 For every case (speed x strike position x flat kind x vehicle) it runs one passage of the
 flat with `railmodal simulate` at several `track.bandwidth_hz` values (the rail and sleeper

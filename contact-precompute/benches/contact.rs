@@ -1,5 +1,5 @@
 //! Contact-solver benchmarks (SPEC §8, issue "fast solver"): run `cargo bench -p
-//! contact-precompute`, then `scripts/bench-table.sh` for the README table.
+//! contact-precompute`, then `scripts/bench-table.sh` for the table of docs/performance.md.
 //!
 //! - `cg_solve/N`: one CG solve of the Hertz problem (round wheel, 100 kN) on about N cells;
 //! - `cg_vs_qp/{cg,qp}/N`: both solvers on the same problem of N cells;

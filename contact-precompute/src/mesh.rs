@@ -226,10 +226,11 @@ pub struct MeshSettings {
 }
 
 impl Default for MeshSettings {
-    /// The fine rule (24 across, 32 at a sharp edge, 64 along, aspect <= 4): under 0.5 % mesh error on delta_e over
-    /// the paper's wheel-flat table, measured against meshes 4x finer in each direction
-    /// (README). Meant for the CG solver: 1500–4000 cells per case, 35k for a fresh flat in
-    /// full contact at 10 kN.
+    /// The fine rule (24 across, 32 at a sharp edge, 64 along, aspect <= 4): under 0.5 % mesh
+    /// error on delta_e over the paper's wheel-flat table, measured against meshes 4x finer in
+    /// each direction (`fine_default_mesh_is_within_half_a_percent_of_a_4x_finer_mesh`,
+    /// `docs/validation-tests.md`). Meant for the CG solver; the cells per case it gives are in
+    /// `docs/user-guide.md`.
     fn default() -> Self {
         MeshSettings {
             cells_across: 24,

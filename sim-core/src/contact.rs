@@ -832,7 +832,7 @@ mod tests {
 
     #[test]
     fn closed_form_hertz_constant_of_the_papers_wheel_and_a_sphere() {
-        // The paper's wheel: contact-precompute's table constant, 96.26e9 (README).
+        // The paper's wheel: contact-precompute's table constant, 96.26e9 (docs/user-guide.md).
         let k = hertz_constant_of(0.5, f64::INFINITY, 0.3, STEEL, STEEL);
         assert!((k / 96.26e9 - 1.0).abs() < 1e-3, "{k}");
         // Two equal spheres' worth of curvature: k = (4/3) E* sqrt(R) (Johnson eq. 3.38).

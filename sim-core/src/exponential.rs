@@ -207,8 +207,8 @@ struct TableInputs {
 }
 
 /// The step tables of the last system integrated in this process, by ladder index: a run
-/// builds the few dozen it uses in about 80 ms (half of a one-passage benchmark run's
-/// integration); the next run on the same system takes them from here.
+/// builds the few dozen it uses (what that costs: `docs/performance.md`); the next run on the
+/// same system takes them from here.
 static SHARED_TABLES: Mutex<Option<SharedTables>> = Mutex::new(None);
 
 /// One system's inputs and its step tables by ladder index.

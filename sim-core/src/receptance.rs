@@ -77,10 +77,8 @@
 //! - The pole–residue form against the direct solve of (16) on the whole (not split) system
 //!   (with the static correction: the frequency-domain elimination of the pad states):
 //!   1e-8 relative asserted, 1e-9 measured ([`ModalTrack::direct_receptance`]).
-//! - Speed (`cargo bench -p sim-core --bench frf`, one core): the benchmark track's blocks
-//!   with the pad states; eigen-decompositions 0.24 s, residues 3 ms, 3 001 frequencies
-//!   12 ms: the 0–3 kHz sweep at 1 Hz in 0.26 s (criterion median 0.22 s), 46 times faster
-//!   than the FE reference's direct solves (16 elements per bay, 3.9 ms per frequency, 12 s).
+//! - Speed (`cargo bench -p sim-core --bench frf`): the measured times, modal and FE, are in
+//!   `docs/performance.md`.
 //! - The resonances of the benchmark track (mid-bay, middle of the track), modal and FE:
 //!   91 Hz (the track on the ballast), 195 Hz (the sleeper's first bending mode), 328 Hz
 //!   (the rail on the pads; plain modal 334 Hz) and 909 / 910 Hz (pinned–pinned), each within 10 % (1 % for
@@ -1457,8 +1455,8 @@ mod tests {
     /// the benchmark track (51 sleepers, 32.5 m), mid-bay in the middle, with the static
     /// correction, **at the defaults**: every rail and sleeper mode up to 6 kHz (266 rail modes,
     /// the second spectrum included; 8 sleeper modes) against the FE with 64 elements per bay.
-    /// Measured: see the README's receptance table. Earlier, with 240 rail modes (to 5.5 kHz):
-    /// 0.93 % on this 5 Hz grid; on 1 Hz against 128
+    /// Measured: see `docs/validation-tests.md`, the receptance table. Earlier, with 240 rail
+    /// modes (to 5.5 kHz): 0.93 % on this 5 Hz grid; on 1 Hz against 128
     /// elements per bay (converged: 64 differ by 0.37 %) 1.12 %, with 200 modes 2.11 %, 174
     /// 2.24 %, 90 37.9 % (their top mode is 2.13 kHz). The FE needs the fine mesh: the
     /// anti-resonance at 2.42 kHz moves with it (16 elements per bay differ from 64 by 7.8 %

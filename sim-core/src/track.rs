@@ -18,7 +18,7 @@ use crate::sleeper_modes::SleeperModes;
 use crate::SimError;
 
 /// Default `track.bandwidth_hz` (Hz): the rail and sleeper modes kept by `"auto"`. The
-/// convergence study of impact peaks (README, "Rail modes from a bandwidth";
+/// convergence study of impact peaks (`docs/validation-tests.md`, "Rail modes from a bandwidth";
 /// `scripts/mode_convergence.py`) puts every peak within 1 % of the converged value from here on.
 pub const DEFAULT_BANDWIDTH_HZ: f64 = 6000.0;
 
@@ -122,7 +122,7 @@ pub struct TrackSettings {
     pub rail_modes: ModeCount,
     /// Bandwidth (Hz) the `"auto"` mode counts keep: every rail and sleeper mode with natural
     /// frequency up to it [default: [`DEFAULT_BANDWIDTH_HZ`], from the convergence study of
-    /// impact peaks in the README, "Rail modes from a bandwidth"].
+    /// impact peaks in `docs/validation-tests.md`, "Rail modes from a bandwidth"].
     pub bandwidth_hz: f64,
     /// Add the static flexibility of the rail modes left out at each contact point, in series
     /// with the contact spring ([`crate::residual_flexibility`]) [default: true; false gives

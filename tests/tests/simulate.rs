@@ -33,7 +33,7 @@ use tables::{
 /// The paper's benchmark (Table 1: 51 sleepers, 90 rail modes, 5 sleeper modes, wheelset,
 /// Hertz) without plots. These tests integrate with Tsit5 through `integrate` (the explicit
 /// path any pad law can take), with the paper's mode counts: at 150 and more rail modes Tsit5
-/// shows a spurious level-rail ripple on this scenario (README, "Known problems").
+/// shows a spurious level-rail ripple on this scenario (docs/user-guide.md, "Known problems").
 fn benchmark() -> Scenario {
     let mut s = Scenario::benchmark();
     s.output.plots = false;

@@ -92,8 +92,7 @@
 //! 4 530 DOFs), one back-substitution with the banded factor (half-bandwidth 19, ≈ 0.17 M
 //! multiply-adds, L stored by rows so that it vectorises: [`RowBandLdlt`]), the contact solve
 //! (n_w × n_w), vector updates; plus four back-substitutions per wheel per element entered.
-//! Measured: ≈ 0.25 ms of CPU per step for the benchmark wheelset (release build, shared
-//! machine).
+//! Measured times per step and against the modal model: `docs/performance.md`.
 //!
 //! # Convergence and the modal model (SPEC §7, measured)
 //! The benchmark's rounded flat (150 mm × 2.15 mm, Hertz, one wheelset), from 0.35 m before
@@ -114,11 +113,11 @@
 //! default 20 kHz output, is within 0.04 % of 5 µs). The modal model meets the SPEC §7 target
 //! of 2 % with its static correction ([`crate::residual_flexibility`]); the plain modal rail
 //! is too stiff statically mid-bay (−4 %), which shows in the peaks. At the default 20 kHz
-//! output, h = 50 µs with 8 elements per bay is within 1 % of the converged FE, and the FE run
-//! then costs about 2.4 times the modal one (benches/fe_vs_modal.rs). On a level rail at
-//! 100 km/h the FE contact force varies by ±7.5 % of P₀ with the sleeper passing; the modal
-//! one (90 modes, static correction) differs from it by at most 0.86 % of P₀ (4.4 % without
-//! the correction).
+//! output, h = 50 µs with 8 elements per bay is within 1 % of the converged FE; what that FE
+//! run costs against the modal one (benches/fe_vs_modal.rs) is in `docs/performance.md`.
+//! On a level rail at 100 km/h the FE contact force varies by ±7.5 % of P₀ with the sleeper
+//! passing; the modal one (90 modes, static correction) differs from it by at most 0.86 % of
+//! P₀ (4.4 % without the correction).
 
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
