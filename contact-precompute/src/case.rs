@@ -380,11 +380,11 @@ impl ContactModel {
             let solution = solver.solve(&problem, start.as_deref()).map_err(|f| {
                 ContactError::SolverFailed {
                     solver: solver.kind().name(),
-                    status: f.status,
+                    hint: f.hint(solver.kind().name()),
+                    failure: f,
                     angle_deg: alpha.to_degrees(),
                     load_n,
                     cells: grid.len(),
-                    hint: f.hint,
                 }
             })?;
             solves += 1;

@@ -21,21 +21,21 @@ pub enum ContactError {
 
     /// The QP or CG solver did not reach a solution.
     #[error(
-        "{solver} solver stopped with status {status} at angle {angle_deg:.4} deg, load {load_n} N \
-         ({cells} cells){hint}"
+        "{solver} solver stopped with status {failure} at angle {angle_deg:.4} deg, load {load_n} N \
+         ({cells} cells){}", if hint.is_empty() { String::new() } else { format!("; {hint}") }
     )]
     SolverFailed {
         /// Solver name.
         solver: &'static str,
         /// The status the solver reported.
-        status: String,
+        failure: crate::problem::SolveFailure,
         /// Case angle (deg).
         angle_deg: f64,
         /// Case load (N).
         load_n: f64,
         /// Cells of the failing solve.
         cells: usize,
-        /// A suggestion.
+        /// What to change, from [`crate::problem::SolveFailure::hint`].
         hint: String,
     },
 

@@ -571,18 +571,14 @@ impl ContactSolver for CgSolver {
                 });
             }
             if !change.is_finite() {
-                return Err(SolveFailure {
-                    status: "NumericalError (non-finite forces)".into(),
-                    hint: "; check the geometry and the load".into(),
-                });
+                return Err(SolveFailure::NonFinite);
             }
             if change < self.settings.tolerance {
                 return Ok(finish(problem, v.f, &v.u, iteration));
             }
         }
-        Err(SolveFailure {
-            status: format!("MaxIterations ({})", self.settings.max_iter),
-            hint: "; raise cg.max_iter or loosen cg.tolerance".into(),
+        Err(SolveFailure::MaxIterations {
+            limit: self.settings.max_iter,
         })
     }
 }

@@ -161,12 +161,9 @@ impl ContactSolver for QpSolver {
     ) -> Result<ContactSolution, SolveFailure> {
         let n = problem.len();
         if n > self.settings.max_cells {
-            return Err(SolveFailure {
-                status: format!(
-                    "grid of {n} cells refused: the dense clarabel solve takes at most qp.max_cells = {}",
-                    self.settings.max_cells
-                ),
-                hint: "; use --solver cg, a coarser mesh (--cells-across, --cell-size-m) or raise qp.max_cells".into(),
+            return Err(SolveFailure::GridTooLarge {
+                cells: n,
+                limit: self.settings.max_cells,
             });
         }
         let ds = problem.approach_scale_m;
@@ -180,23 +177,17 @@ impl ContactSolver for QpSolver {
             SupportedConeT::NonnegativeConeT(n),
         ];
         let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, self.clarabel_settings())
-            .map_err(|e| SolveFailure {
-                status: format!("setup error: {e}"),
-                hint: String::new(),
-            })?;
+            .map_err(|e| SolveFailure::QpSetup(e.to_string()))?;
         solver.solve();
         let sol = &solver.solution;
-        if sol.status != SolverStatus::Solved {
-            return Err(SolveFailure {
-                status: format!("{:?}", sol.status),
-                hint: match sol.status {
-                    SolverStatus::MaxIterations => "; raise qp.max_iter or loosen qp.tolerance".into(),
-                    SolverStatus::AlmostSolved | SolverStatus::InsufficientProgress | SolverStatus::NumericalError => {
-                        "; the tolerance may be too tight for this mesh: loosen qp.tolerance (e.g. 1e-8)".into()
-                    }
-                    _ => String::new(),
-                },
-            });
+        match sol.status {
+            SolverStatus::Solved => {}
+            SolverStatus::MaxIterations => {
+                return Err(SolveFailure::MaxIterations {
+                    limit: self.settings.max_iter,
+                })
+            }
+            status => return Err(SolveFailure::Qp(status)),
         }
         let area = problem.grid.cell_area();
         let pressure_pa = sol
