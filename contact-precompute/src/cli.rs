@@ -10,6 +10,7 @@
 use crate::case::{CaseSettings, ContactModel};
 use crate::config::{FlatKind, GeometryInput, SweepConfig};
 use crate::error::ContactError;
+pub use crate::progress::note;
 use crate::shard::{merge_parts, run_shard_sweep, ShardSpec};
 use crate::sweep::{run_sweep, SolverSpec, SweepOptions, SweepPlan};
 use clap::{Args, Parser, Subcommand};
@@ -498,11 +499,6 @@ pub fn main() -> std::process::ExitCode {
     }
 }
 
-/// Write one diagnostic line to stderr, ignoring a failure to write it.
-pub fn note(line: &str) {
-    let _ = writeln!(std::io::stderr().lock(), "{line}");
-}
-
 /// Ctrl-C, SIGTERM (what Slurm sends on preemption) and SIGHUP: finish the cases in flight,
 /// keep the checkpoint, say how to resume. A second signal stops at once (exit status 130);
 /// the checkpoint then loses at most the records being written, which `--resume` drops.
@@ -605,7 +601,7 @@ fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), ContactError> {
             plan.validate()?;
             options.validate()?;
             if let Some(shard) = shard {
-                shard.check_plan(&plan)?;
+                shard.check_angles(plan.angles_rad.len())?;
             }
             install_interrupt_handler();
             if let Some(shard) = shard {

@@ -10,6 +10,7 @@
 //! y (rustfft), on a transposed spectrum so that both passes run over contiguous memory.
 
 use crate::influence::InfluenceKernel;
+use crate::mesh::PARALLEL_CELLS;
 use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 use rustfft::num_complex::Complex;
 use rustfft::{Fft, FftPlanner};
@@ -62,12 +63,6 @@ thread_local! {
 
 /// Rows transposed together: 8 complex values are two 64-byte cache lines.
 const BLOCK: usize = 8;
-
-/// Grids of at least this many cells apply the operator on all cores (rayon over the rows of
-/// the x pass and the columns of the y pass); smaller ones on the calling thread, which in a
-/// sweep is one of the workers solving cases in parallel. Each row and column is transformed
-/// alone, so the result is the same whatever the thread count. 2^17: a 362 x 362 grid.
-pub const PARALLEL_CELLS: usize = 1 << 17;
 
 /// Columns (or rows) one parallel task transforms: the gathers between the two passes read
 /// `TASK` consecutive complex values (two cache lines) from each row (or column) at once.

@@ -63,7 +63,7 @@ impl InfluenceKernel {
                 *v = corner(a + i as f64 * grid.dx, b + j as f64 * grid.dy);
             }
         };
-        if nx * ny >= crate::convolution::PARALLEL_CELLS {
+        if nx * ny >= crate::mesh::PARALLEL_CELLS {
             use rayon::prelude::*;
             lattice.par_chunks_mut(nx).enumerate().for_each(row);
         } else {

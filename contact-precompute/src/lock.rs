@@ -25,6 +25,13 @@ pub fn lock_path(out: &Path) -> PathBuf {
     PathBuf::from(name)
 }
 
+/// Path of the checkpoint that belongs to the table `out`.
+pub fn checkpoint_path(out: &Path) -> PathBuf {
+    let mut name = out.as_os_str().to_owned();
+    name.push(".partial");
+    PathBuf::from(name)
+}
+
 /// A held lock on an output file; released (and its lock file removed) on drop.
 #[derive(Debug)]
 pub struct OutputLock {
@@ -94,7 +101,7 @@ impl OutputLock {
             let _ = file.flush();
             // Temporary files that a killed writer of this output left behind.
             tables::codec::remove_stale_temporaries(out);
-            tables::codec::remove_stale_temporaries(&crate::sweep::checkpoint_path(out));
+            tables::codec::remove_stale_temporaries(&checkpoint_path(out));
             return Ok(OutputLock { file, path });
         }
         Err(ContactError::invalid(

@@ -3,6 +3,13 @@
 use crate::error::ContactError;
 use serde::{Deserialize, Serialize};
 
+/// Grids of at least this many cells do their per-cell work on all cores: the FFT product
+/// (rayon over the rows of the x pass and the columns of the y pass), the influence lattice
+/// and the CG's vector loops. Smaller ones run on the calling thread, which in a sweep is one
+/// of the workers solving cases in parallel. Each row, column and chunk is computed alone, so
+/// the result is the same whatever the thread count. 2^17: a 362 x 362 grid.
+pub const PARALLEL_CELLS: usize = 1 << 17;
+
 /// A uniform grid of `nx x ny` cells of size `dx x dy`; cell (ix, iy) has its centre at
 /// (x0 + ix dx, y0 + iy dy) and number `iy * nx + ix`.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -7,6 +7,7 @@
 //! the QP  min 1/2 f'Cf + h'f  s.t. f >= 0, sum(f) = F, whose equality multiplier is -delta.
 
 use crate::convolution::{ConvolutionScratch, FftConvolution};
+pub use crate::error::SolveFailure;
 use crate::influence::InfluenceKernel;
 use crate::mesh::Grid;
 use std::sync::OnceLock;
@@ -38,61 +39,6 @@ pub struct ContactSolution {
     pub approach_m: f64,
     /// Iterations the solver took.
     pub iterations: u32,
-}
-
-/// Why a solver gave up: a status, as clarabel's `SolverStatus` (the hint of what to change
-/// is the error's, [`crate::error::ContactError::SolverFailed`], not the solver's).
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum SolveFailure {
-    /// The iteration limit was reached.
-    #[error("MaxIterations ({limit})")]
-    MaxIterations {
-        /// The solver's `max_iter`.
-        limit: u32,
-    },
-    /// The iteration produced non-finite forces.
-    #[error("NumericalError (non-finite forces)")]
-    NonFinite,
-    /// clarabel stopped short of `Solved` with this status (`AlmostSolved`,
-    /// `InsufficientProgress`, `NumericalError`, ...).
-    #[error("{0:?}")]
-    Qp(clarabel::solver::SolverStatus),
-    /// clarabel refused the problem before solving it.
-    #[error("setup error: {0}")]
-    QpSetup(String),
-    /// The grid is larger than the dense solve's `max_cells`.
-    #[error("grid of {cells} cells refused: the dense clarabel solve takes at most qp.max_cells = {limit}")]
-    GridTooLarge {
-        /// Cells of the grid.
-        cells: usize,
-        /// The solver's `max_cells`.
-        limit: usize,
-    },
-}
-
-impl SolveFailure {
-    /// What the user might change (config keys and flags), for `solver` (`"cg"`, `"qp"`).
-    pub fn hint(&self, solver: &str) -> String {
-        use clarabel::solver::SolverStatus;
-        match self {
-            SolveFailure::MaxIterations { .. } => {
-                format!("raise {solver}.max_iter or loosen {solver}.tolerance")
-            }
-            SolveFailure::NonFinite => "check the geometry and the load".into(),
-            SolveFailure::Qp(
-                SolverStatus::AlmostSolved
-                | SolverStatus::InsufficientProgress
-                | SolverStatus::NumericalError,
-            ) => "the tolerance may be too tight for this mesh: loosen qp.tolerance (e.g. 1e-8)"
-                .into(),
-            SolveFailure::GridTooLarge { .. } => {
-                "use --solver cg, a coarser mesh (--cells-across, --cell-size-m) or raise \
-                 qp.max_cells"
-                    .into()
-            }
-            SolveFailure::Qp(_) | SolveFailure::QpSetup(_) => String::new(),
-        }
-    }
 }
 
 /// A normal-contact solver. Both the QP (clarabel) and the CG (FFT) solvers implement it and
@@ -191,46 +137,5 @@ impl ContactProblem {
                 (-p).max(-g).max(p.min(g.abs()))
             })
             .fold(0.0, f64::max)
-    }
-}
-
-#[cfg(test)]
-mod failure_tests {
-    use super::SolveFailure;
-    use crate::error::ContactError;
-
-    /// The message reads "status ...; hint" once, the hint naming the solver's own keys.
-    #[test]
-    fn solver_failures_render_their_status_and_one_hint() {
-        let cases = [
-            (SolveFailure::MaxIterations { limit: 7 }, "cg", "MaxIterations (7)", "cg.max_iter"),
-            (SolveFailure::NonFinite, "cg", "non-finite", "the load"),
-            (
-                SolveFailure::Qp(clarabel::solver::SolverStatus::InsufficientProgress),
-                "qp",
-                "InsufficientProgress",
-                "qp.tolerance",
-            ),
-            (
-                SolveFailure::GridTooLarge { cells: 9, limit: 4 },
-                "qp",
-                "9 cells refused",
-                "--solver cg",
-            ),
-        ];
-        for (failure, solver, status, hint) in cases {
-            let e = ContactError::SolverFailed {
-                solver: if solver == "cg" { "cg" } else { "qp" },
-                hint: failure.hint(solver),
-                failure,
-                angle_deg: 0.0,
-                load_n: 1e5,
-                cells: 9,
-            }
-            .to_string();
-            assert!(e.contains(status) && e.contains(hint), "{e}");
-            assert_eq!(e.matches("; ").count(), 1, "{e}");
-            assert!(!e.contains(";;") && !e.contains("; ;"), "{e}");
-        }
     }
 }

@@ -32,105 +32,17 @@
 //! to the unsharded sweep's.
 
 use crate::error::ContactError;
-use crate::lock::OutputLock;
+use crate::lock::{checkpoint_path, OutputLock};
+/// The shard spec lives in [`crate::shard_spec`], below the sweep loop that runs a shard's cases.
+pub use crate::shard_spec::ShardSpec;
 use crate::sweep::{
-    assemble_table, check_output_path, check_records, checkpoint_path, give_up, solve_cases,
-    CaseRecord, CheckpointHeader, SolveCount, SweepOptions, SweepPlan, SOFTWARE_VERSION,
+    assemble_table, check_output_path, check_records, give_up, solve_cases, CaseRecord,
+    CheckpointHeader, SolveCount, SweepOptions, SweepPlan, SOFTWARE_VERSION,
 };
-use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::fmt;
 use std::path::{Path, PathBuf};
 use tables::codec::{RecordLog, TailStatus};
 use tables::{CaseResult, ContactTable};
-
-/// Shard I of N: which 1/N of a sweep's cases a task computes. See the module docs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub struct ShardSpec {
-    index: u32,
-    count: u32,
-}
-
-impl ShardSpec {
-    /// Shard `index` of `count`, 1 <= index <= count.
-    pub fn new(index: u32, count: u32) -> Result<Self, ContactError> {
-        let spec = ShardSpec { index, count };
-        if count == 0 || index == 0 || index > count {
-            return Err(ContactError::invalid(
-                "--shard",
-                format!(
-                    "{spec}: give I/N with 1 <= I <= N, e.g. --shard 2/8 for the second of 8 shards"
-                ),
-            ));
-        }
-        Ok(spec)
-    }
-
-    /// Parse `I/N`, as given to `--shard`.
-    pub fn parse(text: &str) -> Result<Self, ContactError> {
-        let bad = || {
-            ContactError::invalid(
-                "--shard",
-                format!("'{text}' is not I/N; give two whole numbers with 1 <= I <= N, e.g. 2/8"),
-            )
-        };
-        let (i, n) = text.split_once('/').ok_or_else(bad)?;
-        let number = |s: &str| s.trim().parse::<u32>().map_err(|_| bad());
-        Self::new(number(i)?, number(n)?)
-    }
-
-    /// I, from 1.
-    pub fn index(self) -> u32 {
-        self.index
-    }
-
-    /// N, the number of shards.
-    pub fn count(self) -> u32 {
-        self.count
-    }
-
-    /// Whether this shard owns the angle with index `angle_index` (0-based), and so all of
-    /// that angle's cases.
-    pub fn owns_angle(self, angle_index: usize) -> bool {
-        angle_index % self.count as usize == (self.index - 1) as usize
-    }
-
-    /// The indices of the angles of a sweep with `angles` angles that this shard owns.
-    pub fn angle_indices(self, angles: usize) -> impl Iterator<Item = usize> {
-        ((self.index - 1) as usize..angles).step_by(self.count as usize)
-    }
-
-    /// The number of cases of `plan` this shard owns.
-    pub fn case_count(self, plan: &SweepPlan) -> usize {
-        self.angle_indices(plan.angles_rad.len()).count() * plan.loads_n.len()
-    }
-
-    /// Check that `plan` can be split into this many shards: none of them may be empty.
-    pub fn check_plan(self, plan: &SweepPlan) -> Result<(), ContactError> {
-        let angles = plan.angles_rad.len();
-        if self.count as usize > angles {
-            return Err(ContactError::invalid(
-                "--shard",
-                format!(
-                    "{self}: the sweep has {angles} angles and a shard owns whole angles, so it \
-                     can be split into at most {angles} shards; use a smaller N (and job array)"
-                ),
-            ));
-        }
-        Ok(())
-    }
-
-    /// A shard spec read from a file is one [`ShardSpec::new`] accepts.
-    fn is_valid(self) -> bool {
-        self.count > 0 && (1..=self.count).contains(&self.index)
-    }
-}
-
-impl fmt::Display for ShardSpec {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}/{}", self.index, self.count)
-    }
-}
 
 /// What a finished shard sweep did.
 #[derive(Clone, Debug)]
@@ -161,11 +73,11 @@ pub fn run_shard_sweep(
     shard: ShardSpec,
 ) -> Result<ShardSummary, ContactError> {
     plan.validate()?;
-    shard.check_plan(plan)?;
+    shard.check_angles(plan.angles_rad.len())?;
     options.validate()?;
     let _lock = OutputLock::acquire(&options.out, "sweep --shard")?;
     let angles = shard.angle_indices(plan.angles_rad.len()).count();
-    let cases = shard.case_count(plan);
+    let cases = shard.case_count(plan.angles_rad.len(), plan.loads_n.len());
     let header = CheckpointHeader {
         software_version: SOFTWARE_VERSION.to_string(),
         plan: plan.clone(),
@@ -286,7 +198,7 @@ pub fn merge_parts(parts: &[PathBuf], out: &Path) -> Result<MergeSummary, Contac
     tables::write_file(out, &table)?;
     Ok(MergeSummary {
         table,
-        shards: parts[0].shard.count,
+        shards: parts[0].shard.count(),
     })
 }
 
@@ -382,18 +294,18 @@ fn check_parts_belong_together(parts: &[Part]) -> Result<(), ContactError> {
                 plan_difference(&first.plan, &part.plan)
             )));
         }
-        if part.shard.count != first.shard.count {
+        if part.shard.count() != first.shard.count() {
             return Err(merge_error(format!(
                 "{file} is shard {} but {} is shard {}: they come from sweeps split {} and {} \
                  ways; merge the parts of one split",
                 part.shard,
                 name(&first.path),
                 first.shard,
-                part.shard.count,
-                first.shard.count
+                part.shard.count(),
+                first.shard.count()
             )));
         }
-        if let Some(earlier) = seen.insert(part.shard.index, part) {
+        if let Some(earlier) = seen.insert(part.shard.index(), part) {
             return Err(merge_error(format!(
                 "part {file} is shard {} but {} is shard {} too; give each shard once",
                 part.shard,
@@ -402,7 +314,7 @@ fn check_parts_belong_together(parts: &[Part]) -> Result<(), ContactError> {
             )));
         }
     }
-    let count = first.shard.count;
+    let count = first.shard.count();
     let missing: Vec<String> = (1..=count)
         .filter(|i| !seen.contains_key(i))
         .map(|i| format!("{i}/{count}"))
@@ -426,7 +338,7 @@ fn check_parts_belong_together(parts: &[Part]) -> Result<(), ContactError> {
             if missing.len() == 1 { "it" } else { "them" },
         )));
     }
-    first.shard.check_plan(&first.plan)?;
+    first.shard.check_angles(first.plan.angles_rad.len())?;
     Ok(())
 }
 
@@ -497,7 +409,9 @@ fn collect_cases(plan: &SweepPlan, parts: &[Part]) -> Result<Vec<CaseResult>, Co
             }
             results[index] = Some((record.result, &part.path));
         }
-        let expected = part.shard.case_count(plan);
+        let expected = part
+            .shard
+            .case_count(plan.angles_rad.len(), plan.loads_n.len());
         if part.records.len() != expected {
             return Err(merge_error(format!(
                 "{file} holds {} of the {expected} cases of shard {}: the shard has not \
@@ -517,44 +431,4 @@ fn collect_cases(plan: &SweepPlan, parts: &[Part]) -> Result<Vec<CaseResult>, Co
                 .ok_or_else(|| merge_error(format!("{} is in none of the parts", describe(index))))
         })
         .collect()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn parse_accepts_i_of_n_and_refuses_the_rest() {
-        let s = ShardSpec::parse("2/8").unwrap();
-        assert_eq!((s.index(), s.count()), (2, 8));
-        assert_eq!(s.to_string(), "2/8");
-        assert_eq!(
-            ShardSpec::parse(" 1 / 1 ").unwrap(),
-            ShardSpec::new(1, 1).unwrap()
-        );
-        for bad in [
-            "", "3", "0/4", "5/4", "1/0", "-1/4", "a/b", "1/2/3", "1.5/4",
-        ] {
-            let e = ShardSpec::parse(bad).unwrap_err().to_string();
-            assert!(e.contains("--shard") && e.contains("I/N"), "{bad}: {e}");
-        }
-    }
-
-    #[test]
-    fn shards_own_whole_angles_round_robin_and_cover_each_angle_once() {
-        for n in 1..=7u32 {
-            let shards: Vec<ShardSpec> = (1..=n).map(|i| ShardSpec::new(i, n).unwrap()).collect();
-            for angle in 0..23 {
-                let owners = shards.iter().filter(|s| s.owns_angle(angle)).count();
-                assert_eq!(owners, 1, "angle {angle} of {n} shards");
-            }
-            for s in &shards {
-                let listed: Vec<usize> = s.angle_indices(23).collect();
-                let owned: Vec<usize> = (0..23).filter(|&a| s.owns_angle(a)).collect();
-                assert_eq!(listed, owned);
-            }
-        }
-        let s = ShardSpec::new(2, 3).unwrap();
-        assert_eq!(s.angle_indices(8).collect::<Vec<_>>(), [1, 4, 7]);
-    }
 }

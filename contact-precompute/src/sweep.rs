@@ -17,12 +17,12 @@
 use crate::case::{CasePrior, CaseSettings, ContactModel};
 use crate::error::ContactError;
 use crate::fit::fit_power_law;
-use crate::lock::OutputLock;
+use crate::lock::{checkpoint_path, OutputLock};
 use crate::mesh::BoundingBox;
 use crate::problem::ContactSolver;
-use crate::shard::ShardSpec;
+use crate::progress::{note, progress_bar};
+use crate::shard_spec::ShardSpec;
 use crate::solver::{CgSettings, CgSolver, QpSettings, QpSolver};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -370,13 +370,6 @@ pub fn decode_checkpoint(
     Ok((header, records, tail))
 }
 
-/// Path of the checkpoint that belongs to the table `out`.
-pub fn checkpoint_path(out: &Path) -> PathBuf {
-    let mut name = out.as_os_str().to_owned();
-    name.push(".partial");
-    PathBuf::from(name)
-}
-
 /// Run the sweep and write the table to `options.out`.
 ///
 /// Everything is checked first ([`SweepPlan::validate`], [`SweepOptions::validate`]); then
@@ -434,7 +427,7 @@ pub(crate) fn solve_cases(
     let model = plan.validate()?;
     let solver = plan.solver.build()?;
     if let Some(shard) = shard {
-        shard.check_plan(plan)?;
+        shard.check_angles(plan.angles_rad.len())?;
     }
     let nl = plan.loads_n.len();
     let in_shard = |index: usize| shard.is_none_or(|s| s.owns_angle(index / nl));
@@ -616,7 +609,7 @@ fn open_checkpoint(
     }
     check_records(&path, plan, &records)?;
     if let TailStatus::DroppedIncomplete { bytes, .. } = tail {
-        crate::cli::note(&format!(
+        note(&format!(
             "checkpoint: dropped an incomplete last record ({bytes} bytes) from the interruption"
         ));
     }
@@ -657,25 +650,6 @@ pub(crate) fn check_records(
         }
     }
     Ok(())
-}
-
-fn progress_bar(len: u64, already: u64, label: &str, show: bool) -> ProgressBar {
-    if !show || len == 0 {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{prefix} [{elapsed_precise}] {wide_bar} {pos}/{len} cases, ETA {eta}",
-        )
-        .expect("constant template is valid"),
-    );
-    if already > 0 {
-        bar.set_prefix(format!("{label} ({already} resumed)"));
-    } else {
-        bar.set_prefix(label.to_string());
-    }
-    bar
 }
 
 /// What the finished lower loads of one angle say about the case at `load`: the approach

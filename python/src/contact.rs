@@ -6,7 +6,8 @@ use std::path::PathBuf;
 
 use contact_precompute::case::ContactModel;
 use contact_precompute::config::{GeometryInput, SweepConfig};
-use contact_precompute::sweep::{checkpoint_path, run_sweep, SolverSpec, SweepOptions, SweepPlan};
+use contact_precompute::lock::checkpoint_path;
+use contact_precompute::sweep::{run_sweep, SolverSpec, SweepOptions, SweepPlan};
 use contact_precompute::ContactError;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;

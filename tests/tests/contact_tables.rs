@@ -83,7 +83,7 @@ fn resume_after_interruption_recomputes_nothing_and_gives_the_same_table() {
         other => panic!("expected an interruption, got {other:?}"),
     }
     // Tear the last record, as a kill during a write would.
-    let partial = contact_precompute::sweep::checkpoint_path(&out);
+    let partial = contact_precompute::lock::checkpoint_path(&out);
     let len = std::fs::metadata(&partial).unwrap().len();
     let f = std::fs::OpenOptions::new()
         .write(true)

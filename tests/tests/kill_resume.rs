@@ -156,7 +156,7 @@ fn kill_and_resume(rounds: usize) {
         }
         // A kill between writing the table and removing the checkpoint (or its lock) is
         // finished by the documented rerun with --resume.
-        let checkpoint = contact_precompute::sweep::checkpoint_path(&table);
+        let checkpoint = contact_precompute::lock::checkpoint_path(&table);
         let lock = contact_precompute::lock::lock_path(&table);
         if !table.exists() || checkpoint.exists() || lock.exists() {
             finish(&table, &mut tally);

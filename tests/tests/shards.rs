@@ -1,8 +1,9 @@
 //! End to end: a sweep split into shards (`sweep --shard I/N`) and merged gives the table of
 //! the unsharded sweep, byte for byte; `merge` refuses parts that do not form one sweep.
 
+use contact_precompute::lock::checkpoint_path;
 use contact_precompute::shard::{merge_parts, run_shard_sweep, ShardSpec};
-use contact_precompute::sweep::{checkpoint_path, run_sweep, SweepPlan};
+use contact_precompute::sweep::{run_sweep, SweepPlan};
 use contact_precompute::ContactError;
 use railmodal_e2e::{options, plan, scratch_dir};
 use std::path::{Path, PathBuf};

@@ -23,8 +23,9 @@
 //!
 //! The approach is recovered at the end as the mean of h + C f over the contact set.
 
-use crate::convolution::{ConvolutionScratch, FftConvolution, PARALLEL_CELLS};
+use crate::convolution::{ConvolutionScratch, FftConvolution};
 use crate::error::ContactError;
+use crate::mesh::PARALLEL_CELLS;
 use crate::problem::{ContactProblem, ContactSolution, ContactSolver, SolveFailure};
 use serde::{Deserialize, Serialize};
 use tables::SolverKind;
