@@ -38,6 +38,8 @@ if ! cargo fmt --version >/dev/null 2>&1 || ! cargo clippy --version >/dev/null 
     rustup component add rustfmt clippy
 fi
 cargo fmt --all --check
+# Every relative link and anchor of the README and docs/ resolves.
+python3 scripts/check_doc_links.py
 cargo clippy --workspace --features railmodal-python/python --all-targets -- -D warnings
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --features railmodal-python/python \
     --quiet
