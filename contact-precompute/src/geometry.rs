@@ -16,7 +16,7 @@
 use crate::error::ContactError;
 use crate::mesh::{BoundingBox, Grid};
 use crate::wheel::Wheel;
-use tables::numeric::{brent_root, golden_max};
+use numeric::{brent_root, golden_max, wrap_pi};
 use tables::Geometry;
 
 /// Rigid contact geometry of one wheel and rail.
@@ -129,7 +129,7 @@ impl ContactGeometry {
         }
         // The maximum may sit exactly on a kink (a fresh flat's edge).
         for psi in self.wheel.kinks() {
-            let phi = crate::wheel::wrap_pi(psi - alpha);
+            let phi = wrap_pi(psi - alpha);
             if phi.abs() <= w {
                 let z = self.reach(alpha, phi);
                 if z > best.1 {
@@ -152,7 +152,7 @@ impl ContactGeometry {
         self.wheel
             .sharp_edges()
             .into_iter()
-            .map(|psi| crate::wheel::wrap_pi(psi - touch.alpha))
+            .map(|psi| wrap_pi(psi - touch.alpha))
             .filter(|phi| phi.abs() < 0.5 * std::f64::consts::PI)
             .map(|phi| self.wheel.radius(phi + touch.alpha) * phi.sin())
             .collect()

@@ -5,6 +5,7 @@
 //! plane; the paper's Fig. 4.
 
 use crate::error::ContactError;
+use numeric::wrap_pi;
 use std::f64::consts::PI;
 use std::path::Path;
 use tables::{Geometry, WheelSurface};
@@ -171,19 +172,6 @@ impl Wheel {
             Shape::Rounded { length, .. } => 0.5 * length / self.radius,
             Shape::Profile { .. } => PI,
         }
-    }
-}
-
-/// Wrap an angle into (-pi, pi].
-pub fn wrap_pi(a: f64) -> f64 {
-    if a > -PI && a <= PI {
-        return a;
-    }
-    let w = a.rem_euclid(2.0 * PI);
-    if w > PI {
-        w - 2.0 * PI
-    } else {
-        w
     }
 }
 

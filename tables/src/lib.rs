@@ -122,7 +122,6 @@ pub mod error;
 pub mod export;
 pub mod interp;
 pub mod model;
-pub mod numeric;
 pub mod validate;
 
 #[cfg(test)]

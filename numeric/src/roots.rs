@@ -1,5 +1,5 @@
-//! Small scalar root finding and maximisation, shared by the railmodal crates (the contact
-//! geometry of contact-precompute, the beam frequency equations of sim-core).
+//! Scalar root finding and maximisation: the contact geometry of contact-precompute, the beam
+//! frequency equations of sim-core.
 
 /// Root of `f` in [a, b] by Brent's method (Brent 1973, *Algorithms for Minimization without
 /// Derivatives*, ch. 4). If f(a) and f(b) have the same sign, the end with the smaller |f| is
