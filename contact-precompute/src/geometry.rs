@@ -16,7 +16,7 @@
 use crate::error::ContactError;
 use crate::mesh::{BoundingBox, Grid};
 use crate::wheel::Wheel;
-use numeric::{brent_root, golden_max, wrap_pi};
+use railmodal_numeric::{brent_root, golden_max, wrap_pi};
 use tables::Geometry;
 
 /// Rigid contact geometry of one wheel and rail.

@@ -5,7 +5,7 @@
 //! plane; the paper's Fig. 4.
 
 use crate::error::ContactError;
-use numeric::wrap_pi;
+use railmodal_numeric::wrap_pi;
 use std::f64::consts::PI;
 use std::path::Path;
 use tables::{Geometry, WheelSurface};

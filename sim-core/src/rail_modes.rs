@@ -131,7 +131,7 @@ use crate::beam::BeamSection;
 use crate::fe::band::{BandLdlt, SymBandMatrix};
 use crate::mode_table::{ModeShapes, ModeTable};
 use crate::SimError;
-use numeric::brent_root;
+use railmodal_numeric::brent_root;
 
 /// Elastic rail modes used by the simulator unless told otherwise (the paper's benchmark,
 /// section 5: 90 modes per rail).

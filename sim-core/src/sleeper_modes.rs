@@ -44,7 +44,7 @@ use crate::beam::BeamSection;
 use crate::mode_table::ModeShapes;
 use crate::rail_modes::{c_hat, s_hat_over_alpha, sech_squared};
 use crate::SimError;
-use numeric::brent_root;
+use railmodal_numeric::brent_root;
 
 /// Elastic sleeper modes used unless told otherwise (module docs: up to ~2.3 kHz).
 pub const DEFAULT_SLEEPER_ELASTIC_MODES: usize = 5;
