@@ -17,6 +17,7 @@ use clap::{Args, Parser, Subcommand};
 use serde_json::json;
 use std::io::Write;
 use std::path::PathBuf;
+use tables::SolverKind;
 
 /// Kalker-style normal contact for wheel flats, swept over wheel angle x load into tables.
 #[derive(Debug, Parser)]
@@ -91,8 +92,8 @@ struct GeometryArgs {
     #[arg(long, value_name = "N")]
     cells_across: Option<u32>,
     /// Normal-contact solver: cg (fast, matrix-free) or qp (clarabel, the exact reference) [default: cg]
-    #[arg(long, value_name = "qp|cg")]
-    solver: Option<String>,
+    #[arg(long, value_name = "qp|cg", value_parser = solver_flag)]
+    solver: Option<SolverKind>,
 }
 
 /// The flags the closed form uses: radii and materials (the tread is round, no mesh).
@@ -250,6 +251,11 @@ enum Command {
     },
 }
 
+/// `--solver NAME`: `cg` or `qp`.
+fn solver_flag(s: &str) -> Result<SolverKind, String> {
+    crate::config::parse_solver(s).map_err(|e| e.to_string())
+}
+
 fn parse_shard(s: &str) -> Result<ShardSpec, String> {
     ShardSpec::parse(s).map_err(|e| match e {
         ContactError::Invalid { detail, .. } => detail,
@@ -354,7 +360,7 @@ impl GeometryArgs {
     fn apply(&self, mut config: SweepConfig) -> SweepConfig {
         config.geometry = config.geometry.overridden_by(&self.input());
         if self.solver.is_some() {
-            config.solver.kind = self.solver.clone();
+            config.solver.kind = self.solver;
         }
         config.use_the_solvers_mesh_rule();
         if self.cell_size_m.is_some() {

@@ -172,7 +172,8 @@ pub struct GridInput {
 #[serde(deny_unknown_fields)]
 pub struct SolverInput {
     /// `cg` (default) or `qp` (clarabel).
-    pub kind: Option<String>,
+    #[serde(default, with = "solver_name", skip_serializing_if = "Option::is_none")]
+    pub kind: Option<SolverKind>,
     /// clarabel settings.
     #[serde(default)]
     pub qp: QpSettings,
@@ -217,7 +218,7 @@ impl SweepConfig {
     /// for cg, the coarse one ([`MeshSettings::coarse`]) for the dense qp solve, whose memory
     /// grows as the square of the cell count. A mesh rule the user changed is kept.
     pub fn use_the_solvers_mesh_rule(&mut self) {
-        if self.solver.kind.as_deref() == Some("qp") && self.case.mesh == MeshSettings::default() {
+        if self.solver.kind == Some(SolverKind::Qp) && self.case.mesh == MeshSettings::default() {
             self.case.mesh = MeshSettings::coarse();
         }
     }
@@ -260,7 +261,7 @@ pub fn render_toml(config: &SweepConfig) -> Result<String, ContactError> {
         rail_poisson: Some(g.rail_material.poisson),
     };
     if full.solver.kind.is_none() {
-        full.solver.kind = Some("cg".into());
+        full.solver.kind = Some(SolverKind::Cg);
     }
     let body = toml::to_string_pretty(&full)
         .map_err(|e| ContactError::invalid("config", e.to_string()))?;
@@ -352,13 +353,37 @@ pub fn check_loads(loads: &[f64]) -> Result<(), ContactError> {
 
 /// Parse a solver name.
 pub fn parse_solver(name: &str) -> Result<SolverKind, ContactError> {
-    match name {
-        "qp" => Ok(SolverKind::Qp),
-        "cg" => Ok(SolverKind::Cg),
-        other => Err(ContactError::invalid(
-            "--solver",
-            format!("'{other}'; allowed qp or cg"),
-        )),
+    solver_by_name(name)
+        .ok_or_else(|| ContactError::invalid("--solver", format!("'{name}'; allowed qp or cg")))
+}
+
+/// The solver called `name` (`qp` or `cg`), if any.
+fn solver_by_name(name: &str) -> Option<SolverKind> {
+    [SolverKind::Qp, SolverKind::Cg]
+        .into_iter()
+        .find(|k| k.name() == name)
+}
+
+/// `[solver] kind` in a configuration file: the CLI names `cg` and `qp` (the table header's
+/// [`SolverKind`] keeps its own serde names).
+mod solver_name {
+    use super::SolverKind;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(kind: &Option<SolverKind>, s: S) -> Result<S::Ok, S::Error> {
+        match kind {
+            Some(k) => s.serialize_str(k.name()),
+            None => s.serialize_none(),
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<SolverKind>, D::Error> {
+        let name = Option::<String>::deserialize(d)?;
+        name.map(|n| {
+            super::solver_by_name(&n)
+                .ok_or_else(|| serde::de::Error::custom(format!("solver '{n}'; allowed qp or cg")))
+        })
+        .transpose()
     }
 }
 
@@ -450,11 +475,11 @@ mod tests {
             MeshSettings::default(),
             "cg keeps the fine rule"
         );
-        c.solver.kind = Some("qp".into());
+        c.solver.kind = Some(SolverKind::Qp);
         c.use_the_solvers_mesh_rule();
         assert_eq!(c.case.mesh, MeshSettings::coarse());
         let mut c = SweepConfig::paper();
-        c.solver.kind = Some("qp".into());
+        c.solver.kind = Some(SolverKind::Qp);
         c.case.mesh.cells_across = 20;
         c.use_the_solvers_mesh_rule();
         assert_eq!(c.case.mesh.cells_across, 20);

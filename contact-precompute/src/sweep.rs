@@ -53,7 +53,7 @@ impl SolverSpec {
     /// The solver of a configuration (`[solver]`, default cg), checked.
     pub fn from_config(config: &crate::config::SweepConfig) -> Result<Self, ContactError> {
         let spec = SolverSpec {
-            kind: crate::config::parse_solver(config.solver.kind.as_deref().unwrap_or("cg"))?,
+            kind: config.solver.kind.unwrap_or(SolverKind::Cg),
             qp: config.solver.qp.clone(),
             cg: config.solver.cg.clone(),
         };

@@ -63,8 +63,9 @@ pub fn solve_contact<'py>(
         // As the CLI's flags apply to the default configuration.
         let mut config = SweepConfig::default();
         config.geometry = config.geometry.overridden_by(&geometry_input(geometry)?);
-        if solver.is_some() {
-            config.solver.kind = solver;
+        if let Some(name) = solver {
+            config.solver.kind =
+                Some(contact_precompute::config::parse_solver(&name).map_err(errors::contact)?);
         }
         config.use_the_solvers_mesh_rule();
         if cell_size_m.is_some() {
