@@ -5,7 +5,7 @@ built-in benchmark, 100 km/h, `duration_s=1`), against the library and the CLI.
 
 Each repeat runs, back to back so that a shared machine's load hits all alike:
 
-* `library`: `sim_core::simulate::run_in_memory` alone, timed inside Rust;
+* `library`: `sim_core::io::simulate::run_in_memory` alone, timed inside Rust;
 * `python`: `railmodal.simulate(duration_s=1)` (in memory), timed around the call;
 * `python, out=`: `railmodal.simulate(out=DIR, duration_s=1)`, writing history.csv, summary.json
   (plots off in both file runs);

@@ -1,4 +1,4 @@
-//! Track receptance (`railmodal frf`): the modal method of [`sim_core::receptance`] or the FE
+//! Track receptance (`railmodal frf`): the modal method of [`sim_core::frf::receptance`] or the FE
 //! reference of [`sim_core::fe::harmonic`], on the CLI's uniform grid or at any frequencies.
 
 use std::f64::consts::PI;
@@ -8,7 +8,7 @@ use numpy::{Complex64, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use sim_core::fe::harmonic::FeReceptance;
 use sim_core::fe::track::TrackFe;
-use sim_core::receptance::{modal_receptance, FrequencyGrid, ModalTrack, ReceptanceSettings};
+use sim_core::frf::receptance::{modal_receptance, FrequencyGrid, ModalTrack, ReceptanceSettings};
 use sim_core::SimError;
 
 use crate::convert::{detached, guarded, keyboard_interrupt};
@@ -23,7 +23,7 @@ static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 /// The receptance of the scenario's track; returns (f (Hz), H (m/N), complex).
 #[pyfunction]
-#[pyo3(signature = (scenario=None, x_m=None, f_hz=None, fmin_hz=0.0, fmax_hz=3000.0, df_hz=1.0, method="modal", rail_modes=None, elements_per_bay=sim_core::fe::track::DEFAULT_ELEMENTS_PER_BAY, rail=0))]
+#[pyo3(signature = (scenario=None, x_m=None, f_hz=None, fmin_hz=0.0, fmax_hz=3000.0, df_hz=1.0, method="modal", rail_modes=None, elements_per_bay=sim_core::run::scenario::DEFAULT_ELEMENTS_PER_BAY, rail=0))]
 #[allow(clippy::too_many_arguments)]
 pub fn frf<'py>(
     py: Python<'py>,
@@ -44,8 +44,9 @@ pub fn frf<'py>(
             // Parsed and applied by the CLI's own code (`--rail-modes` of `railmodal simulate`,
             // which `railmodal frf` shares), so every value it accepts works here, with its
             // messages.
-            scenario = sim_core::cli::apply_simulate_flags(scenario, [format!("--rail-modes={n}")])
-                .map_err(errors::sim)?;
+            scenario =
+                sim_core::io::cli::apply_simulate_flags(scenario, [format!("--rail-modes={n}")])
+                    .map_err(errors::sim)?;
         }
         let track = &scenario.track;
         track.validate().map_err(errors::sim)?;

@@ -1,7 +1,7 @@
 //! Simulations (`sim-core`): the scenario as a dict or a TOML file, the overrides as the
 //! flags of `railmodal simulate` (applied by the CLI's own code, so names, rules and messages
-//! are the command line's), and the run in memory ([`sim_core::simulate::run_in_memory`]) or
-//! into an output directory ([`sim_core::simulate::run`]), exactly as the CLI runs it.
+//! are the command line's), and the run in memory ([`sim_core::io::simulate::run_in_memory`]) or
+//! into an output directory ([`sim_core::io::simulate::run`]), exactly as the CLI runs it.
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -10,8 +10,8 @@ use std::time::Instant;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use sim_core::scenario::Scenario;
-use sim_core::simulate::{run, run_in_memory, RunOptions, RunResult};
+use sim_core::io::simulate::{run, run_in_memory, RunOptions, RunResult};
+use sim_core::run::scenario::Scenario;
 
 use crate::convert::{detached, from_python, guarded, keyboard_interrupt, to_python};
 use crate::errors;
@@ -33,7 +33,7 @@ pub fn load_scenario(scenario: Option<&Bound<'_, PyAny>>) -> PyResult<Scenario> 
 /// The scenario with the simulate flags (command-line words) applied.
 fn scenario_with(scenario: Option<&Bound<'_, PyAny>>, flags: Vec<String>) -> PyResult<Scenario> {
     let s = load_scenario(scenario)?;
-    sim_core::cli::apply_simulate_flags(s, flags).map_err(errors::sim)
+    sim_core::io::cli::apply_simulate_flags(s, flags).map_err(errors::sim)
 }
 
 /// The built-in benchmark scenario (`railmodal scenario --default`) as a dict.
@@ -80,7 +80,7 @@ pub fn simulate<'py>(
 ) -> PyResult<(Vec<String>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     guarded(|| {
         let s = scenario_with(scenario, flags)?;
-        let flag = &sim_core::simulate::INTERRUPTED;
+        let flag = &sim_core::io::simulate::INTERRUPTED;
         let ran = detached(py, flag, || {
             let start = Instant::now();
             let r = match &out {

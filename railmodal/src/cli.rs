@@ -1,4 +1,4 @@
-//! The `railmodal` command line (SPEC §10): the simulator's commands ([`sim_core::cli`]) and
+//! The `railmodal` command line (SPEC §10): the simulator's commands ([`sim_core::io::cli`]) and
 //! `study` / `study-merge` ([`crate::study`]).
 
 use std::io::Write;
@@ -31,7 +31,7 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     #[command(flatten)]
-    Sim(sim_core::cli::Command),
+    Sim(sim_core::io::cli::Command),
     /// Run an impact study: the product of the study file's lists of speeds, flats, strike
     /// positions, wheels, vehicles and contact laws; results.csv, summary.json and plots in
     /// --out (`railmodal study --example` prints a commented study file).
@@ -81,7 +81,7 @@ struct StudyMergeArgs {
 /// status 1. Diagnostics never panic, even when stderr cannot be written.
 pub fn main() -> std::process::ExitCode {
     let _ = ctrlc::set_handler(|| {
-        sim_core::simulate::INTERRUPTED.store(true, std::sync::atomic::Ordering::Relaxed);
+        sim_core::io::simulate::INTERRUPTED.store(true, std::sync::atomic::Ordering::Relaxed);
         contact_precompute::sweep::INTERRUPTED.store(true, std::sync::atomic::Ordering::Relaxed);
     });
     let mut out = std::io::stdout();
@@ -94,7 +94,7 @@ pub fn main() -> std::process::ExitCode {
             std::process::ExitCode::SUCCESS
         }
         Err(e) => {
-            sim_core::cli::note(&format!("railmodal: {e}"));
+            sim_core::io::cli::note(&format!("railmodal: {e}"));
             std::process::ExitCode::from(1)
         }
     }
@@ -115,7 +115,7 @@ where
         }
     };
     match cli.command {
-        Command::Sim(c) => Ok(sim_core::cli::run_command(c, out)?),
+        Command::Sim(c) => Ok(sim_core::io::cli::run_command(c, out)?),
         Command::Study(a) => study(&a, out),
         Command::StudyMerge(a) => {
             let n = merge_parts(&a.parts, &a.out)?;

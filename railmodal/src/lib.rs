@@ -1,5 +1,5 @@
 //! The `railmodal` program (SPEC §10): the simulator's commands (`simulate`, `frf`,
-//! `modes-needed`, `scenario`, from [`sim_core::cli`]) and impact studies ([`study`]): grids of
+//! `modes-needed`, `scenario`, from [`sim_core::io::cli`]) and impact studies ([`study`]): grids of
 //! wheel-flat simulations over speed, flat, strike position, wheel, vehicle and contact law,
 //! run in parallel, checkpointed, sharded, with the contact tables they need built on demand
 //! by [`contact_precompute`].

@@ -15,8 +15,9 @@ fn scenario_default_prints_the_benchmark_that_parses_back() {
     let (code, stdout, _) = railmodal(&["scenario", "--default"]);
     assert_eq!(code, 0);
     let parsed =
-        sim_core::scenario::Scenario::from_toml(&stdout, std::path::Path::new("stdout")).unwrap();
-    assert_eq!(parsed, sim_core::scenario::Scenario::benchmark());
+        sim_core::run::scenario::Scenario::from_toml(&stdout, std::path::Path::new("stdout"))
+            .unwrap();
+    assert_eq!(parsed, sim_core::run::scenario::Scenario::benchmark());
     assert!(stdout.contains("sleepers = 51") && stdout.contains("rail_modes = \"auto\""));
 }
 

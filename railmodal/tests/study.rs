@@ -101,7 +101,7 @@ fn num(v: &serde_json::Value) -> f64 {
 fn the_default_run_in_has_settled() {
     use railmodal::study::definition::{RunPoint, RunWindow};
     use railmodal::study::placement::{run_scenario, DEFAULT_RUN_IN_M};
-    let mut base = sim_core::scenario::Scenario::benchmark();
+    let mut base = sim_core::run::scenario::Scenario::benchmark();
     base.output.plots = false;
     let p = RunPoint {
         speed_kmh: 120.0,
@@ -121,7 +121,7 @@ fn the_default_run_in_has_settled() {
             run_out_m: Some(0.5),
         };
         let (s, placement) = run_scenario(&base, &p, &window, None, false).unwrap();
-        let r = sim_core::simulate::run_in_memory(&s, false).unwrap();
+        let r = sim_core::io::simulate::run_in_memory(&s, false).unwrap();
         let x_f = placement.flat_position_m.unwrap();
         let impacts: Vec<_> = r.summary.impacts.iter().filter(|i| i.wheel == 1).collect();
         let strike = impacts

@@ -53,9 +53,9 @@
 
 use std::time::Instant;
 
-use sim_core::fe::dynamic::FeSettings;
-use sim_core::scenario::{Scenario, TrackModel};
-use sim_core::simulate::{run, RunOptions};
+use sim_core::io::simulate::{run, RunOptions};
+use sim_core::run::scenario::FeSettings;
+use sim_core::run::scenario::{Scenario, TrackModel};
 
 /// The impact case at `speed_kmh`, the flat striking `phase` of a bay past sleeper 26.
 fn case(speed_kmh: f64, phase: f64) -> Scenario {

@@ -1,5 +1,5 @@
 //! Wall time of a track receptance sweep (SPEC §8: "a 0–3 kHz FRF sweep in about a second"),
-//! modal (the paper's substructuring, [`sim_core::receptance`]) against the FE reference
+//! modal (the paper's substructuring, [`sim_core::frf::receptance`]) against the FE reference
 //! ([`sim_core::fe::harmonic`]), on the benchmark track at its defaults (51 sleepers, the rail and sleeper modes up to
 //! 6 kHz; FE 16 rail elements per bay, 4 530 DOFs) at the middle of the middle bay, one core
 //! (faer's global parallelism set to sequential).
@@ -18,8 +18,9 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, SamplingMode};
 use sim_core::fe::harmonic::FeReceptance;
-use sim_core::fe::track::{TrackFe, DEFAULT_ELEMENTS_PER_BAY};
-use sim_core::receptance::{mid_bay_point, FrequencyGrid, ModalTrack};
+use sim_core::fe::track::TrackFe;
+use sim_core::frf::receptance::{mid_bay_point, FrequencyGrid, ModalTrack};
+use sim_core::run::scenario::DEFAULT_ELEMENTS_PER_BAY;
 use sim_core::track::TrackSettings;
 
 /// The modal sweep from the track settings to the 1 Hz receptance.

@@ -4,7 +4,7 @@
 //! benchmark's rounded flat (150 mm x 2.15 mm) on wheel 1, contact forces sampled at the default
 //! 20 kHz, each track with two integrators: `tsit5` (the explicit Runge–Kutta at rtol 1e-6,
 //! atol 1e-9, max step 0.2 ms) and `exponential` (the default for linear tracks, at its
-//! defaults; [`sim_core::exponential`]):
+//! defaults; [`sim_core::model::exponential`]):
 //!
 //! | case | track | rail modes |
 //! | --- | --- | --- |
@@ -24,7 +24,7 @@
 //! (the row formatting and writing cost is measured separately, once, in the table:
 //! the `simulate::run` row, which writes history.csv and summary.json to a temporary folder).
 //! The integration is single-threaded. The dense loops use AVX2 + FMA where the CPU has them
-//! (`sim_core::kernels`, chosen at run time; the table's first line says which); the table's
+//! (`sim_core::numeric::kernels`, chosen at run time; the table's first line says which); the table's
 //! `wheelset, portable kernels` row runs the wheelset again with the portable (SSE2) kernels,
 //! a baseline measured in the same process.
 //!
@@ -37,12 +37,13 @@ use std::ops::ControlFlow;
 use std::time::{Duration, Instant};
 
 use criterion::{Criterion, SamplingMode};
-use sim_core::exponential;
 use sim_core::integrate::{integrate, Method, OdeSystem, Stats, TimeSpan};
-use sim_core::kernels;
-use sim_core::model::{Forces, Model};
-use sim_core::scenario::Scenario;
-use sim_core::simulate::{resolved_method, run, RunOptions};
+use sim_core::io::simulate::{resolved_method, run, RunOptions};
+use sim_core::model::exponential;
+use sim_core::model::Model;
+use sim_core::numeric::kernels;
+use sim_core::run::scenario::Scenario;
+use sim_core::run::Forces;
 use sim_core::vehicle::VehicleKind;
 
 /// Simulated time of every case (s).

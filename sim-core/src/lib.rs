@@ -5,71 +5,49 @@
 //! forces; the vehicle is a set of rigid bodies on linear suspensions; the wheel–rail contact
 //! is Hertzian or tabulated (the `tables` crate).
 //!
-//! | stage | module |
-//! |-------|--------|
-//! | beam cross-sections and materials (Table 1) | [`beam`] |
-//! | track layout and settings | [`track`] |
-//! | rail modes: analytic free-free Timoshenko beam | [`rail_modes`] |
-//! | sleeper modes: analytic free-free Euler beam on Winkler foundation | [`sleeper_modes`] |
-//! | mode shapes tabulated for evaluation at moving points | [`mode_table`] |
-//! | the static flexibility of the rail modes left out | [`residual_flexibility`] |
-//! | design quantities: rail and sleeper bending moments, ballast force | [`bending`] |
-//! | finite-element beams (the reference model) | [`fe`] |
-//! | railpad force laws, eq. (10) | [`railpad`] |
-//! | ballast: linear Winkler, tension-less, voided sleepers | [`ballast`] |
-//! | the vehicle: rigid bodies on linear suspensions, eq. (7) | [`vehicle`] |
-//! | wheel–rail contact: Hertz, eq. (8), or a table, eq. (9) | [`contact`] |
-//! | wheel flats, out-of-roundness, corrugation, roughness | [`irregularity`] |
-//! | time integration: adaptive Runge–Kutta and fixed-step RK4 | [`integrate`] |
-//! | time integration of the modal model: exact linear track, collocated interaction forces | [`exponential`] |
-//! | the scenario file (TOML) and the built-in benchmark | [`scenario`] |
-//! | the assembled model and its right-hand side, eqs. (1)–(7) | [`model`] |
-//! | its dense inner loops, with AVX2 + FMA versions chosen at run time | [`kernels`] |
-//! | a run: static equilibrium, integration, history.csv, summary.json | [`simulate`] |
-//! | plots of a run | [`plots`] |
-//! | the energy balance of a run (a test invariant) | [`energy`] |
-//! | track receptance (FRF) by modal substructuring, eqs. (11)–(17) | [`receptance`] |
-//! | modal truncation: criterion (18), rail modes needed (Fig. 12) | [`truncation`] |
-//! | the `railmodal` command line | [`cli`] |
+//! The modules, bottom to top (each depends only on those above it; `scripts/module_cycles.py`
+//! checks it):
+//!
+//! - [`numeric`]: shared numerics: banded LDLᵀ, Gauss–Legendre rules, the dense inner loops
+//!   (AVX2 + FMA versions chosen at run time);
+//! - [`track`]: the track's layout and settings, rail and sleeper modes, mode tables, railpads
+//!   (eq. (10)), ballast and the design quantities (bending moments, ballast force);
+//! - [`vehicle`]: rigid bodies on linear suspensions, eq. (7);
+//! - [`contact`]: wheel–rail contact, Hertz (eq. (8)) or a table (eq. (9)), and the wheel and
+//!   rail irregularities;
+//! - [`integrate`]: time integration: adaptive Runge–Kutta, fixed-step RK4, the collocation
+//!   numerics, the HHT-α scheme;
+//! - [`run`]: what the modal and the FE model share: the scenario file, where the wheels are,
+//!   the forces a model reports, the impacts;
+//! - [`model`]: the modal model, eqs. (1)–(7): assembly, right-hand side, static correction,
+//!   its exponential integrator, the energy balance;
+//! - [`fe`]: finite-element beams and the FE reference model (static, harmonic, time domain);
+//! - [`frf`]: track receptance by modal substructuring, eqs. (11)–(17), and modal truncation,
+//!   criterion (18);
+//! - [`io`]: a run end to end: the `railmodal` commands, the run, `history.csv` and
+//!   `summary.json`, plots.
 //!
 //! Conventions (SPEC §3): x along the rail in the direction of travel, y transverse, z up; SI
 //! units inside.
 
-// Unsafe code only in `kernels` (the AVX2 kernels behind a CPU check), each block with its
-// SAFETY comment.
+// Unsafe code only in `numeric::kernels` (the AVX2 kernels behind a CPU check), each block
+// with its SAFETY comment.
 #![deny(unsafe_code)]
 #![deny(unsafe_op_in_unsafe_fn)]
 #![warn(missing_docs)]
 // `!(x > 0.0)` is the idiom that also rejects NaN in input checks.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod ballast;
-pub mod beam;
-pub mod bending;
-pub mod cli;
 pub mod contact;
-pub mod energy;
 pub mod error;
-pub mod exponential;
 pub mod fe;
-pub mod impacts;
+pub mod frf;
 pub mod integrate;
-pub mod irregularity;
-#[allow(unsafe_code)]
-pub mod kernels;
-pub mod mode_table;
+pub mod io;
 pub mod model;
-pub mod plots;
-pub mod quadrature;
-pub mod rail_modes;
-pub mod railpad;
-pub mod receptance;
-pub mod residual_flexibility;
-pub mod scenario;
-pub mod simulate;
-pub mod sleeper_modes;
+pub mod numeric;
+pub mod run;
 pub mod track;
-pub mod truncation;
 pub mod vehicle;
 
 pub use error::SimError;

@@ -11,9 +11,9 @@
 
 use std::path::PathBuf;
 
-use sim_core::irregularity::FlatKind;
-use sim_core::scenario::{Scenario, TrackModel};
-use sim_core::simulate::{run, RunOptions, RunResult};
+use sim_core::contact::irregularity::FlatKind;
+use sim_core::io::simulate::{run, RunOptions, RunResult};
+use sim_core::run::scenario::{Scenario, TrackModel};
 
 /// A fresh, empty scratch folder for test `name`.
 fn scratch(name: &str) -> PathBuf {

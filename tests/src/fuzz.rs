@@ -152,7 +152,7 @@ impl Seeds {
             table_value,
             checkpoint,
             part,
-            scenario: sim_core::scenario::BENCHMARK_TOML.to_string(),
+            scenario: sim_core::run::scenario::BENCHMARK_TOML.to_string(),
         }
     }
 }
@@ -219,7 +219,7 @@ pub fn run_case(seeds: &Seeds, target: Target, seed: u64) -> Outcome {
 /// Parse, validate and check against a table: what `railmodal simulate` does before it
 /// builds a model.
 fn scenario_case(text: &str, table: &tables::ContactTable) -> bool {
-    let Ok(s) = sim_core::scenario::Scenario::from_toml(text, Path::new("fuzz.toml")) else {
+    let Ok(s) = sim_core::run::scenario::Scenario::from_toml(text, Path::new("fuzz.toml")) else {
         return false;
     };
     if s.validate().is_err() {
@@ -230,7 +230,8 @@ fn scenario_case(text: &str, table: &tables::ContactTable) -> bool {
         .resolved_hertz_constant(s.irregularity.wheel_radius_m);
     // The benchmark's rounded flat does not fit the fresh-flat table: the check must say so
     // (or accept a mutated scenario that fits) without panicking.
-    let _ = sim_core::contact::check_table_against_scenario(table, Path::new("t.rmct"), &s);
+    let _ =
+        sim_core::run::table_check::check_table_against_scenario(table, Path::new("t.rmct"), &s);
     true
 }
 

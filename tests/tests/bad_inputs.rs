@@ -1352,7 +1352,7 @@ fn fixtures(dir: &Path) {
 
 /// The benchmark scenario with a rail crown radius that differs from the tables'.
 fn crown_scenario() -> String {
-    let mut s = sim_core::scenario::Scenario::benchmark();
+    let mut s = sim_core::run::scenario::Scenario::benchmark();
     s.contact.rail_crown_radius_m = Some(0.25);
     s.output.plots = false;
     toml::to_string(&s).unwrap()

@@ -1,4 +1,4 @@
-//! End to end: the exponential collocation integrator (`sim_core::exponential`, the default for
+//! End to end: the exponential collocation integrator (`sim_core::model::exponential`, the default for
 //! linear tracks) against the explicit Tsit5 at a tight tolerance (a converged reference of the
 //! same modal model), across the parameter space: flats striking over a sleeper and mid-bay,
 //! slow and fast, rounded and fresh, one wheel and both, wheelset and car.
@@ -17,11 +17,11 @@
 //! depend on the track's size. Each test prints what it measured (`-- --nocapture`).
 
 use railmodal_e2e::scratch_dir;
+use sim_core::contact::irregularity::{CorrugationSettings, FlatKind, WheelSelection};
 use sim_core::integrate::Method;
-use sim_core::irregularity::{CorrugationSettings, FlatKind, WheelSelection};
-use sim_core::railpad::RailpadLaw;
-use sim_core::scenario::Scenario;
-use sim_core::simulate::{run, RunOptions, RunResult};
+use sim_core::io::simulate::{run, RunOptions, RunResult};
+use sim_core::run::scenario::Scenario;
+use sim_core::track::railpad::RailpadLaw;
 use sim_core::vehicle::VehicleKind;
 
 /// The benchmark on `sleepers` sleepers with `rail_modes` rail modes, no plots, samples at
@@ -311,7 +311,7 @@ fn long_run_on_a_corrugated_rail_is_stable_and_bounded() {
 /// moving contact does no measurable work: it starts mid-bay, where the static deflection is
 /// level). Wheel, rails, pads, sleepers and ballast then exchange the kick's energy through
 /// the contact and the supports, and the total E (kinetic, strain, pad, ballast, contact and
-/// vehicle potential energy, [`sim_core::energy`]) must stay what it was, up to the integrator's
+/// vehicle potential energy, [`sim_core::model::energy`]) must stay what it was, up to the integrator's
 /// error. The exponential step is exact for the linear track and collocates the pad and
 /// contact forces to `force_rtol`; its drift must fall with that tolerance.
 ///
@@ -345,7 +345,7 @@ fn undamped_exponential_run_keeps_its_energy() {
                     let mut solver = s.solver.clone();
                     solver.exponential.force_rtol = force_rtol;
                     let mut keep_going = |_: &Model, _: f64, _: &_| ControlFlow::Continue(());
-                    sim_core::exponential::integrate(
+                    sim_core::model::exponential::integrate(
                         &mut model,
                         &solver,
                         &span,

@@ -19,12 +19,14 @@ use std::f64::consts::PI;
 use std::ops::ControlFlow;
 
 use railmodal_e2e::scratch_dir;
-use sim_core::energy::EnergyAudit;
+use sim_core::contact::irregularity::{
+    CorrugationSettings, FlatKind, RailSelection, WheelSelection,
+};
 use sim_core::integrate::{integrate, OdeSystem, SolverSettings, TimeSpan};
-use sim_core::irregularity::{CorrugationSettings, FlatKind, RailSelection, WheelSelection};
+use sim_core::io::simulate::{run, RunOptions};
+use sim_core::model::energy::EnergyAudit;
 use sim_core::model::Model;
-use sim_core::scenario::Scenario;
-use sim_core::simulate::{run, RunOptions};
+use sim_core::run::scenario::Scenario;
 use tables::{
     AngleFit, CaseResult, ContactTable, Geometry, RigidDropCurve, SolverKind, SolverRecord,
     TableHeader, WheelSurface,
@@ -314,7 +316,7 @@ fn with_round_table(s: &Scenario, mid_run_x: f64) -> Scenario {
 fn round_wheel_table_reproduces_the_hertz_run() {
     let hertz = corrugated();
     let t1 = 0.15;
-    let x0 = sim_core::model::start_position(
+    let x0 = sim_core::run::start_position(
         &hertz,
         &sim_core::vehicle::Vehicle::new(&hertz.vehicle).unwrap(),
     );

@@ -10,10 +10,11 @@
 //! | `a_long_history_is_kept_decimated_in_memory_and_whole_on_disk` | history.csv has every sample |
 
 use railmodal_e2e::{angles_deg, scratch_dir, synthetic_table};
+use sim_core::contact::irregularity::FlatKind;
 use sim_core::contact::{hertz_constant_of, HertzClosedForm};
-use sim_core::irregularity::FlatKind;
-use sim_core::scenario::Scenario;
-use sim_core::simulate::{run, RunOptions, MAX_KEPT_ROWS};
+use sim_core::io::outputs::MAX_KEPT_ROWS;
+use sim_core::io::simulate::{run, RunOptions};
+use sim_core::run::scenario::Scenario;
 use tables::{Geometry, Material, WheelSurface};
 
 /// The benchmark on a short track with few modes, without plots.
@@ -102,7 +103,7 @@ fn forces_beyond_the_tables_top_load_are_counted_and_warned_about() {
     s.run.duration_s = Some(0.002);
     // The flat meets the rail 2 mm after the start (the wheel rolls 56 mm in 2 ms).
     let vehicle = sim_core::vehicle::Vehicle::new(&s.vehicle).unwrap();
-    s.irregularity.flat.position_m = sim_core::model::start_position(&s, &vehicle) + 0.002;
+    s.irregularity.flat.position_m = sim_core::run::start_position(&s, &vehicle) + 0.002;
     let out = dir.join("run");
     let r = run(
         &s,

@@ -8,8 +8,10 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use sim_core::irregularity::{FlatKind, PAPER_FRESH_FLAT_LENGTH_M, PAPER_ROUNDED_FLAT_LENGTH_M};
-use sim_core::scenario::{Scenario, TrackModel};
+use sim_core::contact::irregularity::{
+    FlatKind, PAPER_FRESH_FLAT_LENGTH_M, PAPER_ROUNDED_FLAT_LENGTH_M,
+};
+use sim_core::run::scenario::{Scenario, TrackModel};
 use sim_core::vehicle::VehicleKind;
 
 use crate::StudyError;
@@ -454,7 +456,7 @@ impl Study {
                 _ => vec![None],
             };
             for d in depths {
-                let settings = sim_core::irregularity::WheelFlatSettings {
+                let settings = sim_core::contact::irregularity::WheelFlatSettings {
                     kind,
                     length_m: Some(l),
                     depth_m: d,

@@ -34,9 +34,9 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use sim_core::irregularity::FlatKind;
-use sim_core::model::{default_stop_position, start_position};
-use sim_core::scenario::Scenario;
+use sim_core::contact::irregularity::FlatKind;
+use sim_core::run::scenario::Scenario;
+use sim_core::run::{default_stop_position, start_position};
 use sim_core::vehicle::Vehicle;
 use sim_core::SimError;
 

@@ -11,16 +11,16 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use sim_core::simulate::Summary;
+use sim_core::io::outputs::Summary;
 
 use super::definition::RunPoint;
 use super::placement::Placement;
 use crate::StudyError;
 
 /// The values taken from the run's impact, the passage of the flat at the run's strike
-/// ([`sim_core::impacts::Impact`]), in the order of [`RunOutcome::impact`].
+/// ([`sim_core::run::impacts::Impact`]), in the order of [`RunOutcome::impact`].
 ///
-/// The design quantities are over the impact's window ([`sim_core::bending`]): the largest
+/// The design quantities are over the impact's window ([`sim_core::track::bending`]): the largest
 /// railpad force over every rail seat of the flat wheel's rail and its sleeper (1-based), the
 /// largest ballast force under that sleeper, the extremes of the rail bending moment at the
 /// contact point and of that sleeper's moments at the wheel's rail seat and at its centre.

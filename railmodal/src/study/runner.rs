@@ -37,7 +37,7 @@ use serde::{Deserialize, Serialize};
 
 use contact_precompute::lock::OutputLock;
 use contact_precompute::shard::ShardSpec;
-use sim_core::simulate::{run as run_to_folder, run_in_memory, RunOptions, INTERRUPTED};
+use sim_core::io::simulate::{run as run_to_folder, run_in_memory, RunOptions, INTERRUPTED};
 use sim_core::vehicle::Vehicle;
 use sim_core::SimError;
 use tables::codec::RecordLog;
@@ -142,7 +142,7 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport, S
         .build()
         .map_err(|e| StudyError::Mismatch(format!("cannot start the worker threads: {e}")))?;
     let threads = pool.current_num_threads();
-    let bar = sim_core::cli::progress_bar(options.progress, owned.len(), "runs");
+    let bar = sim_core::io::cli::progress_bar(options.progress, owned.len(), "runs");
     bar.iter().for_each(|b| b.set_position(resumed as u64));
     let log_error: Mutex<Option<StudyError>> = Mutex::new(None);
     let finished: Mutex<Vec<RunRecord>> = Mutex::new(Vec::new());
@@ -317,7 +317,7 @@ fn build_tables(
         let path = cache_path(&dir, &plan);
         let status = built.entry(path.clone()).or_insert_with(|| {
             if options.progress && !path.exists() {
-                sim_core::cli::note(&format!(
+                sim_core::io::cli::note(&format!(
                     "railmodal study: building the contact table of {} ({} cases) into {}",
                     describe(p),
                     plan.case_count(),

@@ -15,7 +15,7 @@ use contact_precompute::config::{FlatKind as ContactFlat, GeometryInput, SweepCo
 use contact_precompute::lock::OutputLock;
 use contact_precompute::sweep::{run_sweep, SweepOptions, SweepPlan};
 use contact_precompute::ContactError;
-use sim_core::scenario::Scenario;
+use sim_core::run::scenario::Scenario;
 
 use super::definition::{RunPoint, TablePlan};
 
@@ -138,7 +138,7 @@ fn wait_for_builder_lock(path: &Path, progress: bool) -> Result<OutputLock, Cont
             Ok(lock) => return Ok(lock),
             Err(e) if e.to_string().contains("is being written by") => {
                 if progress && !said {
-                    sim_core::cli::note(&format!(
+                    sim_core::io::cli::note(&format!(
                         "railmodal study: waiting for another process to build {}",
                         path.display()
                     ));

@@ -3,9 +3,9 @@
 //! Nodes i = 0..=n_elements at x_i = i l (l = length / n_elements); DOF 2i is the displacement
 //! w_i, DOF 2i + 1 the rotation θ_i. The half-bandwidth is 3.
 
-use crate::beam::BeamSection;
-use crate::fe::band::SymBandMatrix;
 use crate::fe::element::{self, ElementMatrix};
+use crate::numeric::band::SymBandMatrix;
+use crate::track::beam::BeamSection;
 use crate::SimError;
 
 /// An assembled free-free beam: K and M over the DOFs (w₀, θ₀, w₁, θ₁, …).

@@ -55,7 +55,7 @@
 //!
 //! In the acceleration form the unknown is a_{n+1}, the effective matrix
 //! K̂ = M + (1 + α) γ h C + (1 + α) β h² K is constant (the track is linear) and is factored
-//! **once** with the banded LDLᵀ of [`crate::fe::band`] (half-bandwidth 19 for the benchmark,
+//! **once** with the banded LDLᵀ of [`crate::numeric::band`] (half-bandwidth 19 for the benchmark,
 //! whatever the rail mesh); the vehicle's few DOFs use a dense inverse of its own K̂_v.
 //!
 //! # The contact in each step
@@ -111,7 +111,7 @@
 //!
 //! The FE peak is converged far below 1 % in step and mesh (the default step, 16.7 µs at the
 //! default 20 kHz output, is within 0.04 % of 5 µs). The modal model meets the SPEC §7 target
-//! of 2 % with its static correction ([`crate::residual_flexibility`]); the plain modal rail
+//! of 2 % with its static correction ([`crate::model::residual_flexibility`]); the plain modal rail
 //! is too stiff statically mid-bay (−4 %), which shows in the peaks. At the default 20 kHz
 //! output, h = 50 µs with 8 elements per bay is within 1 % of the converged FE; what that FE
 //! run costs against the modal one (benches/fe_vs_modal.rs) is in `docs/performance.md`.
@@ -120,27 +120,20 @@
 //! P₀ (4.4 % without the correction).
 
 use nalgebra::{DMatrix, DVector};
-use serde::{Deserialize, Serialize};
 
-use crate::bending::{near_sleepers, DesignSample, SleeperValues};
+use crate::contact::irregularity::{compression, Irregularities};
 use crate::contact::{flat_drop, wheel_angle_and_drop, WheelRailContact, ROUND_WHEEL_ANGLE};
-use crate::fe::band::SymBandMatrix;
-use crate::fe::track::DEFAULT_SLEEPER_ELEMENTS;
-use crate::fe::track::{RailLoad, RailPoint, TrackFe, DEFAULT_ELEMENTS_PER_BAY};
-use crate::irregularity::{compression, Irregularities};
-use crate::kernels::dot;
-use crate::model::{check_wheels_on_rail, start_wheel_positions, Forces};
-use crate::railpad::{pad_compression, RailpadLaw};
-use crate::scenario::Scenario;
+use crate::fe::track::{RailLoad, RailPoint, TrackFe};
+use crate::integrate::hht::Hht;
+use crate::numeric::band::SymBandMatrix;
+use crate::numeric::kernels::dot;
+use crate::run::scenario::FeSettings;
+use crate::run::scenario::Scenario;
+use crate::run::{check_wheels_on_rail, start_wheel_positions, Forces};
+use crate::track::bending::{near_sleepers, DesignSample, SleeperValues};
+use crate::track::railpad::{pad_compression, RailpadLaw};
 use crate::vehicle::Vehicle;
 use crate::SimError;
-
-/// Largest time step unless told otherwise (s): 20 µs, 50 steps per period of 1 kHz (the
-/// P1–P2 band of a wheel-flat impact). The step used divides the output interval.
-pub const DEFAULT_TIME_STEP_S: f64 = 2e-5;
-
-/// HHT-α parameter unless told otherwise (see the module docs for the choice).
-pub const DEFAULT_HHT_ALPHA: f64 = 0.0;
 
 /// Largest Gauss–Seidel sweeps of the contact solve (it takes two or three).
 const CONTACT_SWEEPS: usize = 100;
@@ -150,101 +143,6 @@ const OFFSET_PASSES: usize = 6;
 
 /// Convergence of the contact point with a table (m).
 const OFFSET_TOLERANCE_M: f64 = 1e-7;
-
-/// Settings of the FE reference model (scenario table `[fe]`, used with `run.model = "fe"`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct FeSettings {
-    /// Largest time step h (s) [default: 2e-5]; the step used is the largest that divides the
-    /// output interval into whole steps. Allowed: 1e-8 to 1e-3 s.
-    pub time_step_s: f64,
-    /// Rail elements per sleeper bay [default: 16, the paper's FE model, section 4.3].
-    pub elements_per_bay: usize,
-    /// Elements per sleeper [default: 12; at least 3 so that both rail seats are nodes].
-    pub sleeper_elements: usize,
-    /// HHT-α parameter, −1/3 ≤ α ≤ 0 [default: 0, Newmark's average-acceleration rule; module
-    /// docs].
-    pub hht_alpha: f64,
-}
-
-impl Default for FeSettings {
-    fn default() -> Self {
-        FeSettings {
-            time_step_s: DEFAULT_TIME_STEP_S,
-            elements_per_bay: DEFAULT_ELEMENTS_PER_BAY,
-            sleeper_elements: DEFAULT_SLEEPER_ELEMENTS,
-            hht_alpha: DEFAULT_HHT_ALPHA,
-        }
-    }
-}
-
-impl FeSettings {
-    /// Check the settings (the mesh sizes are checked by [`TrackFe`]).
-    pub fn validate(&self) -> Result<(), SimError> {
-        let h = self.time_step_s;
-        if !(1e-8..=1e-3).contains(&h) {
-            return Err(SimError::invalid(
-                "fe.time_step_s",
-                format!("{h}; allowed 1e-8 to 1e-3 s (default 2e-5)"),
-            ));
-        }
-        Hht::new(self.hht_alpha, h).map(|_| ())
-    }
-}
-
-/// The HHT-α scheme's parameters for a step h (module docs).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Hht {
-    /// α, −⅓ ≤ α ≤ 0.
-    pub alpha: f64,
-    /// β = ¼ (1 − α)².
-    pub beta: f64,
-    /// γ = ½ − α.
-    pub gamma: f64,
-    /// Step h (s).
-    pub step_s: f64,
-}
-
-impl Hht {
-    /// The scheme with parameter `alpha` and step `step_s`.
-    pub fn new(alpha: f64, step_s: f64) -> Result<Self, SimError> {
-        if !(-1.0 / 3.0 - 1e-12..=0.0).contains(&alpha) {
-            return Err(SimError::invalid(
-                "fe.hht_alpha",
-                format!(
-                    "{alpha}; allowed -1/3 <= alpha <= 0 (default 0: Newmark average \
-                     acceleration)"
-                ),
-            ));
-        }
-        if !(step_s > 0.0 && step_s.is_finite()) {
-            return Err(SimError::invalid(
-                "fe.time_step_s",
-                format!("{step_s}; must be positive"),
-            ));
-        }
-        Ok(Hht {
-            alpha,
-            beta: 0.25 * (1.0 - alpha) * (1.0 - alpha),
-            gamma: 0.5 - alpha,
-            step_s,
-        })
-    }
-
-    /// Coefficients (c_C, c_K) of the effective matrix K̂ = M + c_C C + c_K K.
-    pub fn effective_coefficients(&self) -> (f64, f64) {
-        let w = 1.0 + self.alpha;
-        (
-            w * self.gamma * self.step_s,
-            w * self.beta * self.step_s * self.step_s,
-        )
-    }
-
-    /// β h²: the displacement per unit acceleration at the end of a step.
-    fn beta_h2(&self) -> f64 {
-        self.beta * self.step_s * self.step_s
-    }
-}
 
 /// Displacements, velocities and accelerations of a linear structure.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -369,7 +267,7 @@ impl CsrPair {
 }
 
 /// A symmetric positive definite banded matrix factored A = L D Lᵀ without pivoting, as
-/// [`BandLdlt`](crate::fe::band::BandLdlt) (Golub & Van Loan 2013, §4.3), but with the strictly lower part of L stored
+/// [`BandLdlt`](crate::numeric::band::BandLdlt) (Golub & Van Loan 2013, §4.3), but with the strictly lower part of L stored
 /// **by rows**: row i holds L[i, i − b .. i] contiguously. The forward solve is then a
 /// contiguous dot product per row and the backward solve a contiguous axpy per row, which
 /// vectorise; `BandLdlt`'s layout walks a column with a stride of b + 1 in the backward
@@ -824,7 +722,7 @@ impl FeSimulation {
             force: vec![0.0; nw],
             stats: FeStats::default(),
             force_scale,
-            design_wheels: crate::impacts::flat_wheels(scenario, nw)?,
+            design_wheels: crate::run::impacts::flat_wheels(scenario, nw)?,
         };
         sim.check_wheels_on_the_track(0.0)?;
         sim.wheels = (0..nw).map(|w| sim.wheel_contact(w, 0.0, 0.0)).collect();
@@ -1335,7 +1233,7 @@ impl FeSimulation {
             .rail_moment(&self.track_state.u, r, self.wheels[w].xc, &loads)
     }
 
-    /// Wheel `w`'s design quantities ([`crate::bending`]) at the current state.
+    /// Wheel `w`'s design quantities ([`crate::track::bending`]) at the current state.
     fn design_sample(&self, w: usize) -> DesignSample {
         let fe = &self.track;
         let seats: Vec<f64> = (0..fe.sleeper_count()).map(|s| fe.sleeper_x(s)).collect();
@@ -1413,10 +1311,10 @@ fn check_representable(scenario: &Scenario) -> Result<(), SimError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fe::band::BandLdlt;
+    use crate::contact::irregularity::{CorrugationSettings, FlatKind};
     use crate::fe::beam::timoshenko_beam;
     use crate::fe::eigen::{eigenvector, lowest_eigenvalues};
-    use crate::irregularity::{CorrugationSettings, FlatKind};
+    use crate::numeric::band::BandLdlt;
     use crate::track::TrackSettings;
 
     /// The benchmark scenario without a flat, the wheelset's front at `start`.

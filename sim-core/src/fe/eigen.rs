@@ -7,7 +7,7 @@
 //! (O(n b²) each) per eigenvalue. Eigenvectors come from inverse iteration at the converged λ.
 //! A dense solver (faer) is provided for small cross-checks.
 
-use crate::fe::band::{negative_count_shifted, BandLdlt, SymBandMatrix};
+use crate::numeric::band::{negative_count_shifted, BandLdlt, SymBandMatrix};
 use crate::SimError;
 
 /// Number of eigenvalues of K x = λ M x below σ (K symmetric, M symmetric positive definite).
@@ -143,8 +143,8 @@ pub fn dense_eigenvalues(k: &SymBandMatrix, m: &SymBandMatrix) -> Result<Vec<f64
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::beam::BeamSection;
     use crate::fe::beam::{euler_winkler_beam, timoshenko_beam};
+    use crate::track::beam::BeamSection;
 
     /// Sturm bisection reproduces every one of the dense eigenvalues of a 20-element Timoshenko
     /// beam (relative 1e-10 for elastic modes; the two rigid ones within 1e-9 of the first

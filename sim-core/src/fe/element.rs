@@ -5,7 +5,7 @@
 //! counter-clockwise, i.e. θ = dw/dx for an Euler beam) at the left node (local x = 0) and at
 //! the right node (x = l).
 
-use crate::beam::BeamSection;
+use crate::track::beam::BeamSection;
 
 /// A 4 × 4 element matrix in the DOF order (w₁, θ₁, w₂, θ₂).
 pub type ElementMatrix = [[f64; 4]; 4];
@@ -160,7 +160,7 @@ fn add(mut a: ElementMatrix, b: ElementMatrix) -> ElementMatrix {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fe::quadrature::gauss_legendre;
+    use crate::numeric::quadrature::gauss_legendre;
 
     /// A thick element (Φ ≈ 0.5 for the paper rail at l = 0.25 m) so the shear terms matter.
     fn thick() -> (BeamSection, f64) {

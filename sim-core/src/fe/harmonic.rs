@@ -1,5 +1,5 @@
 //! Harmonic response of the FE track: the reference receptance against which the modal one
-//! ([`crate::receptance`], the paper's section 4.2) is checked, as in the paper's Figs. 10–11
+//! ([`crate::frf::receptance`], the paper's section 4.2) is checked, as in the paper's Figs. 10–11
 //! (an FE model with 16 Timoshenko elements per sleeper bay).
 //!
 //! # Method
@@ -39,10 +39,10 @@
 
 use faer::c64;
 
-use crate::fe::band::ComplexSymBand;
 use crate::fe::element::{self, ElementMatrix};
 use crate::fe::track::TrackFe;
-use crate::receptance::{check_on_rail, FrequencyGrid, Frf, ReceptanceSettings};
+use crate::frf::receptance::{check_on_rail, FrequencyGrid, Frf, ReceptanceSettings};
+use crate::numeric::band::ComplexSymBand;
 use crate::track::TrackSettings;
 use crate::SimError;
 
@@ -229,8 +229,8 @@ pub fn fe_receptance(
 mod tests {
     use super::*;
     use crate::fe::track::RailLoad;
-    use crate::fe::track::DEFAULT_ELEMENTS_PER_BAY;
-    use crate::receptance::mid_bay_point;
+    use crate::frf::receptance::mid_bay_point;
+    use crate::run::scenario::DEFAULT_ELEMENTS_PER_BAY;
     use std::f64::consts::PI;
 
     fn unit_up(rail: usize, x: f64) -> RailLoad {

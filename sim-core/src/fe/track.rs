@@ -12,7 +12,7 @@
 //! - **Sleepers**: Euler–Bernoulli Hermite elements on the consistent Winkler foundation
 //!   k_w ∫NᵀN ([`element::euler_stiffness`], [`element::winkler_foundation`]; k_w =
 //!   `track.ballast.stiffness_n_per_m2`, along the whole sleeper as in
-//!   [`crate::sleeper_modes`]), `sleeper_elements` in all (default 12), split over the three
+//!   [`crate::track::sleeper_modes`]), `sleeper_elements` in all (default 12), split over the three
 //!   segments [−L_s/2, −d_r], [−d_r, d_r], [d_r, L_s/2] in proportion to their lengths (at least
 //!   one each) so that both rail seats y = ∓d_r are nodes. y is measured from the sleeper's
 //!   centre, rail 0 (the right rail) sits at y = −d_r, rail 1 at y = +d_r.
@@ -54,7 +54,7 @@
 //! Benchmark track, one wheelset at rest with P₀ = 74.6 kN per wheel, FE with 16 elements per
 //! bay and 12 per sleeper: the FE rail deflection under the wheel is 0.7098 mm mid-bay (between
 //! sleepers 26 and 27) and 0.6704 mm above sleeper 26. The modal model with the benchmark's 90
-//! rail modes and its static correction ([`crate::residual_flexibility`], the default) is
+//! rail modes and its static correction ([`crate::model::residual_flexibility`], the default) is
 //! within 0.039 % at 11 points across the bay (the 5 sleeper modes' truncation, 0.031 % with 7;
 //! with 10 rail modes too). Without the correction (`track.rail_static_correction = false`, the paper's
 //! plain modal rail) it gives 0.6807 mm (−4.09 %) and 0.6646 mm (−0.86 %): the rail's shear
@@ -70,18 +70,13 @@
 //! FE contact point is stiffer than the rail (−0.57 % in the deflection mid-element with 15
 //! elements per bay). The time-domain model is [`crate::fe::dynamic`].
 
-use crate::beam::BeamSection;
-use crate::fe::band::{BandLdlt, SymBandMatrix};
 use crate::fe::element::{self, ElementMatrix};
-use crate::railpad::Railpad;
+use crate::numeric::band::{BandLdlt, SymBandMatrix};
+use crate::run::scenario::DEFAULT_SLEEPER_ELEMENTS;
+use crate::track::beam::BeamSection;
+use crate::track::railpad::Railpad;
 use crate::track::TrackSettings;
 use crate::SimError;
-
-/// Rail elements per sleeper bay unless told otherwise (the paper's FE model, section 4.3).
-pub const DEFAULT_ELEMENTS_PER_BAY: usize = 16;
-
-/// Elements per sleeper unless told otherwise.
-pub const DEFAULT_SLEEPER_ELEMENTS: usize = 12;
 
 /// A vertical point load on a rail: a wheel at rest.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -146,7 +141,7 @@ enum Piece {
 
 impl TrackFe {
     /// The FE model of `track` with `elements_per_bay` rail elements per sleeper bay
-    /// ([`DEFAULT_ELEMENTS_PER_BAY`] = 16) and [`DEFAULT_SLEEPER_ELEMENTS`] per sleeper.
+    /// ([`DEFAULT_ELEMENTS_PER_BAY`](crate::run::scenario::DEFAULT_ELEMENTS_PER_BAY) = 16) and [`DEFAULT_SLEEPER_ELEMENTS`] per sleeper.
     pub fn new(track: &TrackSettings, elements_per_bay: usize) -> Result<Self, SimError> {
         Self::with_sleeper_elements(track, elements_per_bay, DEFAULT_SLEEPER_ELEMENTS)
     }
@@ -560,7 +555,7 @@ impl TrackStatic<'_> {
         let fe = self.fe;
         let v = self.u[fe.rail_w_dof(r, fe.sleeper_station[s])];
         let u = self.u[fe.sleeper_w_dof(s, fe.seat_node[r])];
-        fe.pad_stiffness * crate::railpad::pad_compression(v, u)
+        fe.pad_stiffness * crate::track::railpad::pad_compression(v, u)
     }
 
     /// Total ballast reaction under sleeper `s` (N, pushing the sleeper up): −k_w ∫ u dy with
@@ -642,7 +637,7 @@ impl TrackFe {
             + self.ballast_damping * self.sleeper_integral(v, s))
     }
 
-    /// Rail `r`'s bending moment (N m, sagging +, [`crate::bending`]) at `x` in the field
+    /// Rail `r`'s bending moment (N m, sagging +, [`crate::track::bending`]) at `x` in the field
     /// `u`, with the point forces `loads` = (x, F up) on that rail: the IIE element's
     /// M = EI dθ/dx (linear in an element) plus, for a force inside x's element, the moment of
     /// that element clamped at both ends under it (the kink the interpolation misses; as
@@ -808,6 +803,7 @@ fn add(mut a: ElementMatrix, b: ElementMatrix) -> ElementMatrix {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::run::scenario::DEFAULT_ELEMENTS_PER_BAY;
 
     fn wheelset(x: f64, load: [f64; 2]) -> [RailLoad; 2] {
         [
@@ -1012,7 +1008,7 @@ mod tests {
             c * a / tau.cos().powi(2)
         };
         let want = p / std::f64::consts::PI
-            * crate::fe::quadrature::integrate(g, 0.0, 0.5 * std::f64::consts::PI, 64, 8);
+            * crate::numeric::quadrature::integrate(g, 0.0, 0.5 * std::f64::consts::PI, 64, 8);
         for x in [15.0, 15.05] {
             let st = fe.static_solve(&wheelset(x, [p, p])).unwrap();
             let w = -st.rail_displacement(0, x);
@@ -1046,9 +1042,9 @@ mod tests {
 
     /// As [`modal_static`] on `track`, also returning the railpad forces `[r N_s + s]`.
     fn modal_static_on(track: &TrackSettings, x: f64, rail_modes: usize) -> (Vec<Wheel>, Vec<f64>) {
-        let mut sc = crate::scenario::Scenario::benchmark();
+        let mut sc = crate::run::scenario::Scenario::benchmark();
         sc.track = track.clone();
-        sc.irregularity.flat.kind = crate::irregularity::FlatKind::None;
+        sc.irregularity.flat.kind = crate::contact::irregularity::FlatKind::None;
         sc.run.start_m = Some(x);
         sc.track.rail_modes = rail_modes.into();
         let mut m = crate::model::Model::new(&sc).unwrap();
@@ -1105,7 +1101,7 @@ mod tests {
     /// SPEC §7, "static deflection under the static wheel load vs FE within 1 %": a wheelset
     /// at rest at 11 positions across the middle bay (sleeper 26 to 27, 1-based), the modal
     /// model with the benchmark's 90 rail modes and its static correction
-    /// ([`crate::residual_flexibility`]). Measured: −0.039 % above a sleeper, −0.036 %
+    /// ([`crate::model::residual_flexibility`]). Measured: −0.039 % above a sleeper, −0.036 %
     /// mid-bay (what is left is the 5 sleeper modes' truncation, see
     /// [`modal_truncation_study`]); without the correction −0.86 % and −4.09 %.
     #[test]
@@ -1129,7 +1125,7 @@ mod tests {
     /// switches the static correction off, then shows it on). Prints, for the
     /// wheel on rail 0, mid-bay and above a sleeper, the modal deflection against the FE with
     /// 90, 120, 150 and 174 rail modes (174 = all modes below the Timoshenko critical
-    /// frequency, the most [`crate::rail_modes`] provides), the same plus the static response
+    /// frequency, the most [`crate::track::rail_modes`] provides), the same plus the static response
     /// of the truncated modes up to 174 (residual flexibility with the modal pad and contact
     /// forces), the same study for a shear-stiff rail (κ × 10⁴, Euler-like) and, for that rail,
     /// the effect of the sleeper modes. Measured (modal vs FE, mid-bay / above a sleeper):
@@ -1157,10 +1153,12 @@ mod tests {
         euler.rail.shear_coefficient *= 1e4;
         for (label, t) in [("Timoshenko rail", &base), ("shear-stiff rail", &euler)] {
             let fe = TrackFe::new(t, DEFAULT_ELEMENTS_PER_BAY).unwrap();
-            let top = crate::rail_modes::elastic_modes_below_critical(&t.rail, t.rail_length_m())
-                .unwrap()
-                .min(174);
-            let modes = crate::rail_modes::RailModes::new(&t.rail, t.rail_length_m(), top).unwrap();
+            let top =
+                crate::track::rail_modes::elastic_modes_below_critical(&t.rail, t.rail_length_m())
+                    .unwrap()
+                    .min(174);
+            let modes =
+                crate::track::rail_modes::RailModes::new(&t.rail, t.rail_length_m(), top).unwrap();
             let omega = modes.angular_frequencies();
             for x in [
                 t.sleeper_x_m(25) + 0.5 * t.sleeper_spacing_m,

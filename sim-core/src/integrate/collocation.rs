@@ -1,5 +1,5 @@
 //! Exact propagation of linear systems driven by polynomial inputs: the numerics of the
-//! exponential collocation integrator ([`crate::exponential`]).
+//! exponential collocation integrator ([`crate::model::exponential`]).
 //!
 //! Over a step [t, t + h] an input u(τ) is represented by its interpolation polynomial through
 //! the values u_i at the collocation nodes τ_i = t + c_i h (Lobatto nodes: c_0 = 0, …, c_s = 1),

@@ -88,6 +88,7 @@ use serde::{Deserialize, Serialize};
 use crate::SimError;
 
 pub mod collocation;
+pub mod hht;
 mod rk4;
 mod tsit5;
 
@@ -338,7 +339,7 @@ pub enum Method {
     /// (and for any other system) (the default).
     #[default]
     Auto,
-    /// The exponential collocation method of [`crate::exponential`]: the linear track and
+    /// The exponential collocation method of [`crate::model::exponential`]: the linear track and
     /// vehicle exact, the interaction forces solved at Lobatto nodes (modal model only).
     Exponential,
     /// Adaptive Tsitouras 5(4) with error control and dense output.
@@ -424,7 +425,7 @@ pub struct SolverSettings {
 }
 
 /// The `exponential` method's settings, the `[solver.exponential]` table
-/// ([`crate::exponential`]). Every field has a default; unknown keys are an error.
+/// ([`crate::model::exponential`]). Every field has a default; unknown keys are an error.
 ///
 /// The defaults were chosen by measurement against Tsit5 at rtol 1e-9 on the same modal model
 /// (benchmark wheelset, 1 s at 100 km/h, nine impacts with loss of contact; 90 and 240 rail
@@ -884,7 +885,7 @@ where
         Method::Exponential => Err(Box::new(IntegrationError::invalid(
             SimError::invalid(
                 "solver.method",
-                "\"exponential\" integrates the modal model only (sim_core::exponential); use \
+                "\"exponential\" integrates the modal model only (sim_core::model::exponential); use \
                  \"tsit5\" or \"rk4\" for other systems",
             ),
             method,

@@ -106,11 +106,11 @@ const FAC_MAX: f64 = 10.0;
 /// Shrink factor after a non-finite error estimate.
 const FAC_NON_FINITE: f64 = 0.25;
 
-/// `out = y + h Σ a_m k_m` over the given stages ([`crate::kernels::lincomb`]: AVX2 + FMA
+/// `out = y + h Σ a_m k_m` over the given stages ([`crate::numeric::kernels::lincomb`]: AVX2 + FMA
 /// where the CPU has them).
 #[inline(always)]
 fn combine<const S: usize>(out: &mut [f64], y: &[f64], h: f64, a: [f64; S], k: [&[f64]; S]) {
-    crate::kernels::lincomb(out, Some(y), h, a, k);
+    crate::numeric::kernels::lincomb(out, Some(y), h, a, k);
 }
 
 /// Workspace of one Tsit5 integration: the state, the stages and the scratch vectors.
@@ -223,7 +223,7 @@ impl Tsit5Work {
             &k7[..],
         ];
         let weights = [E1, E2, E3, E4, E5, E6, E7];
-        let sum = crate::kernels::error_sum(h, weights, ks, y, y_new, atol, rtol);
+        let sum = crate::numeric::kernels::error_sum(h, weights, ks, y, y_new, atol, rtol);
         Attempt {
             err: (sum / n.max(1) as f64).sqrt(),
             switched,

@@ -1,6 +1,19 @@
-//! The assembled vehicle–track model and its right-hand side: eqs. (1), (2), (4), (6), (7).
+//! The modal model of the paper: the assembled vehicle–track model and its right-hand side
+//! (this module), and around it
 //!
-//! The state vector is, in this order,
+//! - [`residual_flexibility`]: the static flexibility of the rail modes left out;
+//! - [`exponential`]: its own time integrator (the linear track exact, the interaction forces
+//!   collocated), which exploits the model's structure and so lives next to it;
+//! - [`energy`]: the energy balance of a run (a test invariant).
+//!
+//! The model reads the scenario and reports its forces in the shared run vocabulary of
+//! [`crate::run`], which the FE reference ([`crate::fe::dynamic`]) uses too. A new track
+//! component is assembled here and in the FE reference; a new generic integrator goes in
+//! [`crate::integrate`] and sees the model only through [`crate::integrate::OdeSystem`].
+//!
+//! # The state and the forces
+//! The model's equations are eqs. (1), (2), (4), (6), (7) of the paper. The state vector is,
+//! in this order,
 //!
 //! | block | size | what |
 //! | --- | --- | --- |
@@ -14,48 +27,35 @@
 //! f_rm = Σ_s F_p φ_m(b_s) − Σ_w F_c φ_m(x_c) for the rails (eq. (2) with z up) and
 //! f_sn = −Σ_r F_p ψ_n(±d_r) + (nonlinear ballast corrections) for the sleepers (eq. (1)).
 //!
-//! The compression of a wheel is δ = (v + r) − (w + η) ([`crate::irregularity::compression`]):
+//! The compression of a wheel is δ = (v + r) − (w + η) ([`crate::contact::irregularity::compression`]):
 //! v the rail displacement and r the rail irregularity at the contact point, w the wheel's
 //! vertical displacement and η its rigid drop (flat, out-of-roundness). With a contact table,
 //! η(α) and the pressure-centre offset e(α, F) come from the table and the contact point is
 //! x_c = x_wheel + e; e is evaluated with the force at x_wheel, then the force again at x_c.
 
-use crate::ballast::Ballast;
+pub mod energy;
+pub mod exponential;
+pub mod residual_flexibility;
+
+use crate::track::ballast::Ballast;
 use std::sync::{Arc, Mutex};
 
-use crate::bending::{near_sleepers, DesignSample, RailBending, SleeperBending, SleeperValues};
+use crate::contact::irregularity::{compression, Irregularities};
 use crate::contact::{flat_drop, wheel_angle_and_drop, WheelRailContact, ROUND_WHEEL_ANGLE};
 use crate::integrate::OdeSystem;
-use crate::irregularity::{compression, Irregularities};
-use crate::kernels;
-use crate::mode_table::ModeTable;
-use crate::rail_modes::{RailModes, DEFAULT_TABLE_SPACING_M};
-use crate::railpad::Railpad;
-use crate::residual_flexibility::ResidualFlexibility;
-use crate::scenario::Scenario;
+use crate::model::residual_flexibility::ResidualFlexibility;
+use crate::numeric::kernels;
+use crate::run::scenario::Scenario;
+use crate::run::{check_wheels_on_rail, start_wheel_positions, Forces};
+use crate::track::bending::{
+    near_sleepers, DesignSample, RailBending, SleeperBending, SleeperValues,
+};
+use crate::track::mode_table::ModeTable;
+use crate::track::rail_modes::{RailModes, DEFAULT_TABLE_SPACING_M};
+use crate::track::railpad::Railpad;
 use crate::track::TrackSettings;
 use crate::vehicle::Vehicle;
 use crate::SimError;
-
-/// What the right-hand side computed at one state: the interaction forces.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Forces {
-    /// Contact force per wheel (N, >= 0).
-    pub contact_n: Vec<f64>,
-    /// Contact point x_c per wheel (m).
-    pub contact_x_m: Vec<f64>,
-    /// Rail displacement at each wheel's contact point (m, z up).
-    pub rail_z_m: Vec<f64>,
-    /// Wheel vertical displacement per wheel (m, z up).
-    pub wheel_z_m: Vec<f64>,
-    /// Compression per wheel (m).
-    pub compression_m: Vec<f64>,
-    /// Railpad force, `[r * N_s + s]` (N, compression > 0).
-    pub railpad_n: Vec<f64>,
-    /// The design quantities of each flat wheel ([`crate::impacts::flat_wheels`]), at output
-    /// samples only (empty after a right-hand side; [`Model::evaluate_design`]).
-    pub design: Vec<DesignSample>,
-}
 
 /// The model, built once from a [`Scenario`].
 pub struct Model {
@@ -87,7 +87,7 @@ pub struct Model {
     pub(crate) rail_residual: Option<Arc<ResidualFlexibility>>,
     pub(crate) pad: Railpad,
     /// The pad law (the exponential integrator needs a linear one).
-    pub(crate) pad_law: crate::railpad::RailpadLaw,
+    pub(crate) pad_law: crate::track::railpad::RailpadLaw,
     pub(crate) ballast: Ballast,
     /// The vehicle.
     pub vehicle: Vehicle,
@@ -108,7 +108,7 @@ pub struct Model {
     pub forces: Forces,
     /// Branches the non-smooth laws took at the last right-hand side (see [`OdeSystem::regime`]).
     regime: u64,
-    /// The rail's bending moments ([`crate::bending`]).
+    /// The rail's bending moments ([`crate::track::bending`]).
     pub(crate) rail_bending: Arc<RailBending>,
     /// The sleepers' bending moments and ballast force.
     pub(crate) sleeper_bending: SleeperBending,
@@ -224,7 +224,7 @@ impl Model {
         };
         let seat_psi_weights = seat_psi_weights(&seat_psi, &sleeper_c);
         let sleeper_bending = SleeperBending::new(&sleeper, [t.rail_y_m(0), t.rail_y_m(1)]);
-        let design_wheels = crate::impacts::flat_wheels(scenario, nw)?;
+        let design_wheels = crate::run::impacts::flat_wheels(scenario, nw)?;
         let model = Model {
             rail_bending: parts.bending.clone(),
             sleeper_bending,
@@ -359,7 +359,7 @@ impl Model {
             // faer's blocked LU: a thousand unknowns at the defaults, where an unblocked
             // factorisation took half a second of the set-up. On one thread: the same bits
             // for every thread count.
-            let step: Vec<f64> = crate::kernels::sequential_lu_solve(
+            let step: Vec<f64> = crate::numeric::kernels::sequential_lu_solve(
                 jac,
                 faer::Mat::from_fn(g.len(), 1, |i, _| g[i]),
             )
@@ -572,34 +572,6 @@ pub struct StaticSolution {
     pub forces: Forces,
 }
 
-/// Every wheel, at `xs` (m) at time `t`, must be on the rail of length `rail_length` (both
-/// the modal and the FE model check it); the error names the flags that move the wheels.
-pub fn check_wheels_on_rail(xs: &[f64], t: f64, rail_length: f64) -> Result<(), SimError> {
-    for (w, &x) in xs.iter().enumerate() {
-        if !(x >= 0.0 && x <= rail_length) {
-            return Err(SimError::invalid(
-                "run.start_m / run.to_m (--start-m, --to-m, --duration-s)",
-                format!(
-                    "wheel {} is at x = {x:.3} m at t = {t:.4} s, off the {rail_length:.2} m rail; \
-                     start further in, stop earlier or lengthen the track",
-                    w + 1,
-                ),
-            ));
-        }
-    }
-    Ok(())
-}
-
-/// Every wheel's position at the start (m): [`start_position`] plus its offset.
-pub fn start_wheel_positions(scenario: &Scenario, vehicle: &Vehicle) -> Vec<f64> {
-    let start = start_position(scenario, vehicle);
-    vehicle
-        .wheels()
-        .iter()
-        .map(|w| start + w.x_offset_m)
-        .collect()
-}
-
 /// The rail's modal data of a track: its modes, their table at moving points, the static
 /// correction and the bending-moment tables. They depend on the track settings alone and are
 /// most of a short run's set-up (measured: `docs/performance.md`), so the
@@ -635,7 +607,7 @@ fn build_rail_parts(t: &TrackSettings) -> Result<RailParts, SimError> {
     let rail_residual = t
         .rail_static_correction
         .then(|| {
-            if t.railpad.law != crate::railpad::RailpadLaw::Linear {
+            if t.railpad.law != crate::track::railpad::RailpadLaw::Linear {
                 return Err(SimError::invalid(
                     "track.rail_static_correction",
                     "the static correction needs linear railpads (track.railpad.law = \"linear\"); \
@@ -647,35 +619,13 @@ fn build_rail_parts(t: &TrackSettings) -> Result<RailParts, SimError> {
             Ok::<_, SimError>(ResidualFlexibility::new(&rail, &rail_table, &seats, k_p))
         })
         .transpose()?;
-    let bending = RailBending::new(&rail, crate::bending::DYNAMIC_MOMENT_MAX_HZ)?;
+    let bending = RailBending::new(&rail, crate::track::bending::DYNAMIC_MOMENT_MAX_HZ)?;
     Ok(RailParts {
         modes: rail,
         table: Arc::new(rail_table),
         residual: rail_residual.map(Arc::new),
         bending: Arc::new(bending),
     })
-}
-
-/// Where the front wheelset starts: `run.start_m`, or the rearmost wheelset in the middle of
-/// the third sleeper bay.
-pub fn start_position(scenario: &Scenario, vehicle: &Vehicle) -> f64 {
-    if let Some(x) = scenario.run.start_m {
-        return x;
-    }
-    let t = &scenario.track;
-    let rearmost = vehicle
-        .wheels()
-        .iter()
-        .map(|w| w.x_offset_m)
-        .fold(0.0, f64::min);
-    t.sleeper_x_m(2) + 0.5 * t.sleeper_spacing_m - rearmost
-}
-
-/// Where the front wheelset stops by default: the middle of the third sleeper bay from the
-/// far end.
-pub fn default_stop_position(scenario: &Scenario) -> f64 {
-    let t = &scenario.track;
-    t.sleeper_x_m(t.sleepers - 3) - 0.5 * t.sleeper_spacing_m
 }
 
 /// The rows of [`Model::seat_psi_weights`] from ψ at the two rail seats (`[r * n_s + n]`) and
@@ -820,7 +770,7 @@ impl Model {
     }
 
     /// The rail bending moment (N m, sagging +) at wheel `w`'s contact point in state `y`
-    /// with the forces of [`Model::forces`] ([`crate::bending`]).
+    /// with the forces of [`Model::forces`] ([`crate::track::bending`]).
     pub fn rail_moment(&self, y: &[f64], w: usize) -> f64 {
         let (nr, n_s) = (self.rail_mode_count, self.sleeper_count);
         let n = self.rail_bending.modes();
@@ -1035,7 +985,7 @@ mod tests {
         if kind == "car" {
             s.track.sleepers = 81;
         }
-        s.irregularity.flat.kind = crate::irregularity::FlatKind::None;
+        s.irregularity.flat.kind = crate::contact::irregularity::FlatKind::None;
         s
     }
 
@@ -1044,7 +994,7 @@ mod tests {
     #[test]
     fn static_correction_with_nonlinear_pads_is_refused_with_the_way_out() {
         let mut s = benchmark("wheelset");
-        s.track.railpad.law = crate::railpad::RailpadLaw::TensionLess;
+        s.track.railpad.law = crate::track::railpad::RailpadLaw::TensionLess;
         let err = Model::new(&s).err().expect("refused").to_string();
         assert!(
             err.contains("track.rail_static_correction") && err.contains("false"),

@@ -12,13 +12,15 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use serde::Serialize;
-
 use crate::fe::dynamic::FeSimulation;
-use crate::impacts::{Impact, ImpactTracker};
 use crate::integrate::{integrate, Method, OdeSystem, TimeSpan};
-use crate::model::{default_stop_position, Forces, Model};
-use crate::scenario::{Scenario, TrackModel};
+use crate::io::outputs::{
+    History, OutOfRange, Summary, BELOW_RANGE_WARNING_SHARE, MAX_KEPT_ROWS, MAX_OUTPUT_SAMPLES,
+};
+use crate::model::Model;
+use crate::run::impacts::ImpactTracker;
+use crate::run::scenario::{Scenario, TrackModel};
+use crate::run::{default_stop_position, Forces};
 use crate::SimError;
 
 /// Options of a run that are not part of the scenario.
@@ -28,131 +30,6 @@ pub struct RunOptions {
     pub out: PathBuf,
     /// Show a progress bar.
     pub progress: bool,
-}
-
-/// `summary.json` (SPEC §10 keys first; arrays are per wheel).
-#[derive(Clone, Debug, Default, Serialize)]
-pub struct Summary {
-    /// Static contact force per wheel (N).
-    pub static_contact_force_n: Vec<f64>,
-    /// Static rail deflection under each wheel (m, z up: negative is down).
-    pub static_rail_deflection_m: Vec<f64>,
-    /// Largest contact force per wheel (N).
-    pub peak_contact_force_n: Vec<f64>,
-    /// Smallest contact force per wheel (N).
-    pub min_contact_force_n: Vec<f64>,
-    /// Time without contact per wheel (s), summed over the output samples.
-    pub loss_of_contact_s: Vec<f64>,
-    /// Integration steps (accepted; the FE model's time steps).
-    pub steps: u64,
-    /// Wall time of the integration (s).
-    pub wall_time_s: f64,
-    /// "finished", "diverged" or "interrupted".
-    pub status: String,
-    /// The error, if the run did not finish.
-    pub message: Option<String>,
-    /// Simulated time (s).
-    pub simulated_s: f64,
-    /// Rejected steps.
-    pub rejected_steps: u64,
-    /// Right-hand-side evaluations (the FE model: back-substitutions with its factored
-    /// effective matrix).
-    pub rhs_evaluations: u64,
-    /// Largest railpad force of the recorded rail seats (N).
-    pub peak_rail_seat_force_n: f64,
-    /// Speed (m/s).
-    pub speed_m_s: f64,
-    /// States of the model (the FE model: 2 × its DOFs, as first-order equations count them).
-    pub states: usize,
-    /// The track model: "modal" or "fe".
-    pub model: String,
-    /// Elastic rail modes per rail (the modal model; 0 for the FE model).
-    pub rail_modes: usize,
-    /// Elastic sleeper modes per sleeper (the modal model; 0 for the FE model).
-    pub sleeper_modes: usize,
-    /// The track's discretisation in words: the mode counts and their top frequencies, or the
-    /// FE mesh.
-    pub track_discretisation: String,
-    /// The time integrator that ran: "exponential", "tsit5" or "rk4" (modal), "hht-alpha"
-    /// (the FE model's fixed-step stepper).
-    pub integrator: String,
-    /// How the contact forces compared with the contact table's range (table runs only).
-    pub out_of_range: Option<OutOfRange>,
-    /// Warnings (also printed by the CLI): a table that does not quite match the scenario,
-    /// forces beyond the table's load range, a run cut short by the track's length.
-    pub warnings: Vec<String>,
-    /// The load case in words ([`Scenario::describe_load_case`]).
-    pub load_case: String,
-    /// The track's layout in words ([`crate::track::TrackSettings::describe_layout`]).
-    pub track_layout: String,
-    /// Each wheel's name, in the order of the per-wheel arrays and of history.csv's
-    /// columns `_1`, `_2`, ...: "wheelset 1 right", "wheelset 1 left", ...
-    pub wheel_names: Vec<String>,
-    /// The wheels with the flat (1-based).
-    pub flat_wheels: Vec<usize>,
-    /// Each passage of the flat under its wheel ([`crate::impacts`]): peak, minimum and
-    /// contact-loss time per impact, and the design quantities over its window (peak
-    /// rail-seat force and its sleeper, ballast force, rail and sleeper bending moments).
-    pub impacts: Vec<Impact>,
-    /// Static rail bending moment under each wheel (N m, sagging +; [`crate::bending`]).
-    pub static_rail_bending_moment_nm: Vec<f64>,
-}
-
-/// Contact forces outside the contact table's load range, as counted over the output samples
-/// (per wheel) and, for the modal model, over every evaluation of the table's law
-/// ([`tables::ContactLaw::out_of_range`]; the integrator's stages and its rejected steps
-/// included). Past the table's top load the force is extrapolated by each angle's power law.
-#[derive(Clone, Debug, Default, Serialize)]
-pub struct OutOfRange {
-    /// The table's smallest and largest load (N).
-    pub table_load_range_n: [f64; 2],
-    /// The table's first and last angle (rad).
-    pub table_angle_range_rad: [f64; 2],
-    /// Output samples with the wheel in contact, per wheel.
-    pub samples_in_contact: Vec<u64>,
-    /// Output samples with a force above the table's largest load, per wheel.
-    pub samples_above_load_range: Vec<u64>,
-    /// Output samples with a positive force below the table's smallest load, per wheel.
-    pub samples_below_load_range: Vec<u64>,
-    /// Evaluations of the table's law below its load range (modal model).
-    pub evaluations_below_load_range: Option<u64>,
-    /// Evaluations above its load range (modal model).
-    pub evaluations_above_load_range: Option<u64>,
-    /// Evaluations outside its angle range, where the round wheel's law applies: normal away
-    /// from the flat (modal model).
-    pub evaluations_outside_angle_range: Option<u64>,
-}
-
-/// Share of the in-contact output samples below the table's smallest load above which a run
-/// warns (forces above its largest load warn from the first sample: they are the impact
-/// peaks).
-pub const BELOW_RANGE_WARNING_SHARE: f64 = 0.01;
-
-/// Most output samples a run may write (`history.csv` rows).
-pub const MAX_OUTPUT_SAMPLES: f64 = 1e8;
-
-/// Most rows of the history kept in memory ([`History`]); a longer run keeps every
-/// [`History::every`]-th sample (history.csv has them all).
-pub const MAX_KEPT_ROWS: usize = 100_000;
-
-/// The recorded history (streamed to `history.csv`; in memory at most [`MAX_KEPT_ROWS`] rows).
-#[derive(Clone, Debug, Default)]
-pub struct History {
-    /// Column names.
-    pub columns: Vec<String>,
-    /// Rows, one per kept output sample: every sample of a run of up to [`MAX_KEPT_ROWS`]
-    /// samples, else every [`History::every`]-th.
-    pub rows: Vec<Vec<f64>>,
-    /// Samples per kept row (1: every sample is kept); a power of 2.
-    pub every: usize,
-}
-
-impl History {
-    /// Column `name` as a vector.
-    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
-        let k = self.columns.iter().position(|c| c == name)?;
-        Some(self.rows.iter().map(|r| r[k]).collect())
-    }
 }
 
 /// The result of [`run`].
@@ -237,7 +114,7 @@ struct TableInfo {
 
 impl Provenance {
     /// Read and check the contact table of `scenario`, if it has one
-    /// ([`crate::contact::check_table_against_scenario`]).
+    /// ([`crate::run::table_check::check_table_against_scenario`]).
     fn of(scenario: &Scenario) -> Result<Self, SimError> {
         scenario.validate()?;
         let c = &scenario.contact;
@@ -252,7 +129,7 @@ impl Provenance {
         }
         let path = PathBuf::from(&c.model);
         let table = crate::contact::read_table(&path)?;
-        let check = crate::contact::check_table_against_scenario(&table, &path, scenario)?;
+        let check = crate::run::table_check::check_table_against_scenario(&table, &path, scenario)?;
         let last = |v: &[f64]| v[v.len() - 1];
         Ok(Provenance {
             table: Some(TableInfo {
@@ -372,7 +249,7 @@ fn run_modal(
             let x: Vec<f64> = (0..m.wheel_count()).map(|w| m.wheel_x(w, t)).collect();
             rec.sample(t, &x, forces)
         };
-        crate::exponential::integrate(&mut model, &solver, &span, &st.state, &mut observer)
+        crate::model::exponential::integrate(&mut model, &solver, &span, &st.state, &mut observer)
     } else {
         let mut observer = |m: &mut Model, t: f64, y: &[f64]| {
             // Evaluate the forces at exactly this state.
@@ -404,10 +281,10 @@ fn run_modal(
 }
 
 /// The method `method` resolves to for `model`: `auto` is `exponential` when the model's
-/// couplings are linear ([`crate::exponential::unsupported_reason`]), else `tsit5`.
+/// couplings are linear ([`crate::model::exponential::unsupported_reason`]), else `tsit5`.
 pub fn resolved_method(model: &Model, method: Method) -> Method {
     match method {
-        Method::Auto if crate::exponential::unsupported_reason(model).is_none() => {
+        Method::Auto if crate::model::exponential::unsupported_reason(model).is_none() => {
             Method::Exponential
         }
         Method::Auto => Method::Tsit5,
@@ -715,7 +592,7 @@ impl Recording {
         if let Some(dir) = out {
             write_summary(&dir.join("summary.json"), &self.summary)?;
             if scenario.output.plots && !self.history.rows.is_empty() {
-                crate::plots::write_plots(&self.history, &self.summary, dir)?;
+                crate::io::plots::write_plots(&self.history, &self.summary, dir)?;
             }
         }
         result.map(|()| RunResult {

@@ -30,7 +30,7 @@
 //!   size (step sizes come from a ladder 2^(k/4) s, so a run uses a few dozen), split in the
 //!   track's lateral symmetric and antisymmetric parts (the two rails are identical and every
 //!   sleeper mode is even or odd). K_s = k_p (I + k_p C_ss)⁻¹ with the static correction
-//!   ([`crate::residual_flexibility`]), k_p I without.
+//!   ([`crate::model::residual_flexibility`]), k_p I without.
 //! * **Contacts**: F_j = F(α_j, δ_j) with δ_j the compression at node j, solved by Newton's
 //!   method on all wheels' node forces at once (they are coupled through the rail within the
 //!   step and through the vehicle), with the rail's residual compliance in series and, with a
@@ -79,7 +79,7 @@ use std::sync::{Arc, Mutex};
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::bending::{near_sleepers, DesignSample, NEAR_SLEEPERS};
+use crate::contact::irregularity::compression;
 use crate::contact::{wheel_angle_and_drop, WheelRailContact, ROUND_WHEEL_ANGLE};
 use crate::integrate::collocation::{
     polynomial_input_response, DenseModal, ModalPropagator, Nodes, PolynomialResponse,
@@ -87,10 +87,11 @@ use crate::integrate::collocation::{
 use crate::integrate::{
     Failure, IntegrationError, Method, OdeSystem, Outcome, SolverSettings, Stats, TimeSpan,
 };
-use crate::irregularity::compression;
-use crate::kernels;
-use crate::model::{Forces, Model};
-use crate::railpad::RailpadLaw;
+use crate::model::Model;
+use crate::numeric::kernels;
+use crate::run::Forces;
+use crate::track::bending::{near_sleepers, DesignSample, NEAR_SLEEPERS};
+use crate::track::railpad::RailpadLaw;
 use crate::SimError;
 
 /// Step sizes per octave on the ladder h = 2^(k/4) s.
@@ -2094,7 +2095,7 @@ impl Exponential {
         self.last.sub = sub;
     }
 
-    /// The flat wheels' design quantities ([`crate::bending`]) at every
+    /// The flat wheels' design quantities ([`crate::track::bending`]) at every
     /// [`DESIGN_STRIDE`]-th sub-point θ = k/K of the accepted step (before the state moves
     /// on), into `last.design_sub`: the kept rail modes' and the nearby sleepers' exact
     /// response there to the step's node forces (as [`Exponential::dense_output`] for the

@@ -21,13 +21,13 @@
 //!   p = max(0, k_w (-u - g) - c_w u_dot): the ballast only pushes once u < -g.
 //!
 //! As for the tension-less railpad, the clamp acts on the total (spring + dashpot) pressure,
-//! which keeps p continuous in (u, u_dot); see [`crate::railpad`]. The model adds the
+//! which keeps p continuous in (u, u_dot); see [`crate::track::railpad`]. The model adds the
 //! **correction** c = p - p_lin, projected on the sleeper modes with a quadrature rule
 //! ([`Quadrature`]): f_n = sum_j w_j c(u(y_j), u_dot(y_j)) psi_n(y_j).
 
 use serde::{Deserialize, Serialize};
 
-use crate::quadrature::gauss_legendre;
+use crate::numeric::quadrature::gauss_legendre;
 use crate::SimError;
 
 /// Ballast pressure law under one sleeper.

@@ -11,16 +11,16 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use crate::contact::irregularity::IrregularitySettings;
 use crate::contact::ContactSettings;
-use crate::fe::dynamic::FeSettings;
+use crate::integrate::hht::Hht;
 use crate::integrate::SolverSettings;
-use crate::irregularity::IrregularitySettings;
 use crate::track::TrackSettings;
 use crate::vehicle::VehicleSettings;
 use crate::SimError;
 
 /// The built-in benchmark scenario, as commented TOML.
-pub const BENCHMARK_TOML: &str = include_str!("../scenarios/benchmark.toml");
+pub const BENCHMARK_TOML: &str = include_str!("../../scenarios/benchmark.toml");
 
 /// Largest output rate (`run.output_rate_hz`), Hz: each sample costs about one evaluation of
 /// the forces, so 1 MHz is already 20 times the integration's own work on the benchmark.
@@ -160,7 +160,7 @@ impl Scenario {
         )];
         let flat = ir.flat.describe(r)?;
         parts.push(match ir.flat.kind {
-            crate::irregularity::FlatKind::None => flat,
+            crate::contact::irregularity::FlatKind::None => flat,
             _ => format!("{flat} on {}", describe_wheels(&ir.flat.wheels)),
         });
         if !ir.corrugation.is_empty() {
@@ -263,8 +263,8 @@ impl Scenario {
 }
 
 /// Wheels in words: `"wheelset 1 right"`, `"every wheel"`, or a list of wheel names.
-fn describe_wheels(w: &crate::irregularity::WheelSelection) -> String {
-    use crate::irregularity::WheelSelection;
+fn describe_wheels(w: &crate::contact::irregularity::WheelSelection) -> String {
+    use crate::contact::irregularity::WheelSelection;
     match w {
         WheelSelection::First => crate::vehicle::wheel_name(0),
         WheelSelection::All => "every wheel".into(),
@@ -273,6 +273,60 @@ fn describe_wheels(w: &crate::irregularity::WheelSelection) -> String {
             .map(|&n| crate::vehicle::wheel_name(n.saturating_sub(1)))
             .collect::<Vec<_>>()
             .join(", "),
+    }
+}
+
+/// Rail elements per sleeper bay unless told otherwise (the paper's FE model, section 4.3).
+pub const DEFAULT_ELEMENTS_PER_BAY: usize = 16;
+
+/// Elements per sleeper unless told otherwise.
+pub const DEFAULT_SLEEPER_ELEMENTS: usize = 12;
+
+/// Largest time step unless told otherwise (s): 20 µs, 50 steps per period of 1 kHz (the
+/// P1–P2 band of a wheel-flat impact). The step used divides the output interval.
+pub const DEFAULT_TIME_STEP_S: f64 = 2e-5;
+
+/// HHT-α parameter unless told otherwise (see [`crate::fe::dynamic`] for the choice).
+pub const DEFAULT_HHT_ALPHA: f64 = 0.0;
+
+/// Settings of the FE reference model (scenario table `[fe]`, used with `run.model = "fe"`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FeSettings {
+    /// Largest time step h (s) [default: 2e-5]; the step used is the largest that divides the
+    /// output interval into whole steps. Allowed: 1e-8 to 1e-3 s.
+    pub time_step_s: f64,
+    /// Rail elements per sleeper bay [default: 16, the paper's FE model, section 4.3].
+    pub elements_per_bay: usize,
+    /// Elements per sleeper [default: 12; at least 3 so that both rail seats are nodes].
+    pub sleeper_elements: usize,
+    /// HHT-α parameter, −1/3 ≤ α ≤ 0 [default: 0, Newmark's average-acceleration rule; module
+    /// docs].
+    pub hht_alpha: f64,
+}
+
+impl Default for FeSettings {
+    fn default() -> Self {
+        FeSettings {
+            time_step_s: DEFAULT_TIME_STEP_S,
+            elements_per_bay: DEFAULT_ELEMENTS_PER_BAY,
+            sleeper_elements: DEFAULT_SLEEPER_ELEMENTS,
+            hht_alpha: DEFAULT_HHT_ALPHA,
+        }
+    }
+}
+
+impl FeSettings {
+    /// Check the settings (the mesh sizes are checked by [`crate::fe::track::TrackFe`]).
+    pub fn validate(&self) -> Result<(), SimError> {
+        let h = self.time_step_s;
+        if !(1e-8..=1e-3).contains(&h) {
+            return Err(SimError::invalid(
+                "fe.time_step_s",
+                format!("{h}; allowed 1e-8 to 1e-3 s (default 2e-5)"),
+            ));
+        }
+        Hht::new(self.hht_alpha, h).map(|_| ())
     }
 }
 

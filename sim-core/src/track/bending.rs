@@ -1,6 +1,6 @@
 //! Design quantities: the rail's bending moment under a wheel, the sleepers' bending moments at
 //! the rail seat and at the centre, and the ballast force under a sleeper, from the modal state
-//! (`summary.json` `impacts`, [`crate::impacts`]).
+//! (`summary.json` `impacts`, [`crate::run::impacts`]).
 //!
 //! # Sign convention
 //! z up, so M = EI dψ/dx (rail, Timoshenko: ψ the cross-section rotation) and M = EI u''
@@ -16,7 +16,7 @@
 //! `static_moments_match_the_fe_model`). The moment is therefore taken by the
 //! **mode-acceleration method** (Craig & Kurdila, *Fundamentals of Structural Dynamics*,
 //! 2006, §14.4; the moment's counterpart of the displacement's residual flexibility in
-//! [`crate::residual_flexibility`]): the static moment of the loads acting now, in closed
+//! [`crate::model::residual_flexibility`]): the static moment of the loads acting now, in closed
 //! form, plus the dynamic part of the kept modes,
 //!
 //! ```text
@@ -26,16 +26,16 @@
 //! F_j the forces on the beam (z up: pad forces, contact forces with a minus), f_m = Σ_j F_j
 //! φ_m(ξ_j) their modal forces and M_G(x, ξ) the static moment at x of a unit upward force at
 //! ξ (rail: the free-free beam balanced by its rigid-body inertia, as G of
-//! [`crate::residual_flexibility`]; sleeper: the free-free beam on the Winkler ballast,
+//! [`crate::model::residual_flexibility`]; sleeper: the free-free beam on the Winkler ballast,
 //! Hetényi's finite beam). In statics q_m = f_m / λ_m² and the moment is the exact one of the
 //! loads. The dynamic sum of the rail runs over the modes up to
 //! [`DYNAMIC_MOMENT_MAX_HZ`] (the modes above respond quasi-statically to a wheel-flat
 //! impact; this keeps the per-sample cost small), the sleeper's over all its modes.
 
-use crate::beam::BeamSection;
-use crate::mode_table::ModeTable;
-use crate::rail_modes::{RailModes, DEFAULT_TABLE_SPACING_M};
-use crate::sleeper_modes::SleeperModes;
+use crate::track::beam::BeamSection;
+use crate::track::mode_table::ModeTable;
+use crate::track::rail_modes::{RailModes, DEFAULT_TABLE_SPACING_M};
+use crate::track::sleeper_modes::SleeperModes;
 use crate::SimError;
 
 /// Rail modes up to this frequency (Hz) enter the dynamic part of the rail moment; the others
@@ -150,7 +150,7 @@ impl RailBending {
 
     /// M_G(x, ξ) (N m per N): the static moment at `x` of a unit upward force at `xi` on the
     /// free-free rail balanced by its rigid-body inertia (the derivative of EI ψ of
-    /// [`crate::residual_flexibility`]'s closed form; the rigid modes have ψ' = 0):
+    /// [`crate::model::residual_flexibility`]'s closed form; the rigid modes have ψ' = 0):
     /// EI ψ' = ⟨x − ξ⟩ − a x²/2 − b (x³/6 − L x²/4) − m₀ x.
     pub fn static_moment(&self, x: f64, xi: f64) -> f64 {
         let l = self.length;
@@ -475,10 +475,10 @@ mod tests {
     }
 
     /// The benchmark wheelset with its rounded flat at `flat_x`, starting at `start`.
-    fn wheelset(start: f64, flat_x: f64) -> crate::scenario::Scenario {
-        let mut s = crate::scenario::Scenario::benchmark();
+    fn wheelset(start: f64, flat_x: f64) -> crate::run::scenario::Scenario {
+        let mut s = crate::run::scenario::Scenario::benchmark();
         s.output.plots = false;
-        s.irregularity.flat.kind = crate::irregularity::FlatKind::Rounded;
+        s.irregularity.flat.kind = crate::contact::irregularity::FlatKind::Rounded;
         s.irregularity.flat.position_m = flat_x;
         s.run.start_m = Some(start);
         s
@@ -569,9 +569,13 @@ mod tests {
         ] {
             let mut s = wheelset(flat - 0.8, flat);
             s.run.to_m = Some(flat + 0.6);
-            let modal = crate::simulate::run_in_memory(&s, false).unwrap().summary;
-            s.run.model = crate::scenario::TrackModel::Fe;
-            let fe = crate::simulate::run_in_memory(&s, false).unwrap().summary;
+            let modal = crate::io::simulate::run_in_memory(&s, false)
+                .unwrap()
+                .summary;
+            s.run.model = crate::run::scenario::TrackModel::Fe;
+            let fe = crate::io::simulate::run_in_memory(&s, false)
+                .unwrap()
+                .summary;
             let (a, b) = (&modal.impacts[0], &fe.impacts[0]);
             assert_eq!(a.peak_rail_seat_sleeper, b.peak_rail_seat_sleeper, "{case}");
             println!(
@@ -625,12 +629,16 @@ mod tests {
         let flat = t.sleeper_x_m(25) + 0.5 * t.sleeper_spacing_m;
         let mut s = wheelset(flat - 0.8, flat);
         s.run.to_m = Some(flat + 0.6);
-        let exp = crate::simulate::run_in_memory(&s, false).unwrap().summary;
+        let exp = crate::io::simulate::run_in_memory(&s, false)
+            .unwrap()
+            .summary;
         s.solver.method = crate::integrate::Method::Tsit5;
         s.solver.rtol = 1e-6;
         s.solver.atol = 1e-9;
         s.solver.max_step_s = 2e-5;
-        let rk = crate::simulate::run_in_memory(&s, false).unwrap().summary;
+        let rk = crate::io::simulate::run_in_memory(&s, false)
+            .unwrap()
+            .summary;
         let (a, b) = (&exp.impacts[0], &rk.impacts[0]);
         for (what, x, y) in [
             (

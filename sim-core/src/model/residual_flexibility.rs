@@ -21,7 +21,7 @@
 //! # The free-free flexibility in closed form
 //! G is the static response of the free-free Timoshenko beam to a unit force at ξ balanced by
 //! its own rigid-body inertia loads ("inertia relief": the load f − M Φ_r Φ_rᵀ f, Φ_r the two
-//! mass-normalised rigid modes of [`crate::rail_modes`]), made M-orthogonal to the rigid
+//! mass-normalised rigid modes of [`crate::track::rail_modes`]), made M-orthogonal to the rigid
 //! modes. With h(x) = x − L/2, a = 1/L, b = ρA c² h(ξ), m₀ = −ρI c² h(ξ) and
 //! c² = 1/(ρA L³/12 + ρI L), the load is a unit force at ξ, the distributed force
 //! −a − b h(x) and the distributed moment m₀; integrating V' = −q, EI ψ'' = −V − m₀ from the
@@ -41,9 +41,9 @@
 
 use nalgebra::DMatrix;
 
-use crate::mode_table::ModeTable;
-use crate::quadrature::gauss_legendre;
-use crate::rail_modes::RailModes;
+use crate::numeric::quadrature::gauss_legendre;
+use crate::track::mode_table::ModeTable;
+use crate::track::rail_modes::RailModes;
 
 /// Gauss points per segment for the projection integrals (degree ≤ 6: 4 are exact).
 const PROJECTION_POINTS: usize = 4;
@@ -329,7 +329,7 @@ impl ResidualFlexibility {
     /// uses the tabulated one, [`ResidualFlexibility::contact_terms`]).
     pub fn seat_kernel(&self, x: f64, phi: &[f64], g: &mut [f64]) {
         let mut kept = vec![[0.0]; g.len()];
-        crate::kernels::row_dots(
+        crate::numeric::kernels::row_dots(
             &self.seat_phi_scaled[..g.len() * self.n_modes],
             self.n_modes,
             [phi],
@@ -362,7 +362,7 @@ impl ResidualFlexibility {
         let ns = self.n_seats;
         assert_eq!(pad_forces.len(), 2 * ns, "pad forces of both rails");
         let (p0, p1) = pad_forces.split_at(ns);
-        crate::kernels::row_dots(&self.a_inverse, ns, [p0, p1], tmp);
+        crate::numeric::kernels::row_dots(&self.a_inverse, ns, [p0, p1], tmp);
         let (p0, p1) = pad_forces.split_at_mut(ns);
         for ((a, b), t) in p0.iter_mut().zip(p1.iter_mut()).zip(tmp.iter()) {
             (*a, *b) = (t[0], t[1]);
@@ -379,8 +379,8 @@ impl ResidualFlexibility {
         let row = |k: usize| &self.rows[rows[k] * st..(rows[k] + 1) * st];
         let rows = [row(0), row(1), row(2), row(3)];
         let c_eff: f64 = rows.iter().zip(&w).map(|(r, wi)| wi * r[1]).sum();
-        crate::kernels::lincomb(g, None, 1.0, w, rows.map(|r| &r[2..2 + ns]));
-        crate::kernels::lincomb(r1, None, 1.0, w, rows.map(|r| &r[2 + ns..]));
+        crate::numeric::kernels::lincomb(g, None, 1.0, w, rows.map(|r| &r[2..2 + ns]));
+        crate::numeric::kernels::lincomb(r1, None, 1.0, w, rows.map(|r| &r[2 + ns..]));
         let explicit: f64 = g.iter().zip(r0).map(|(a, b)| a * b).sum();
         (explicit, c_eff.max(0.0))
     }
@@ -410,8 +410,8 @@ impl ResidualFlexibility {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::beam::BeamSection;
-    use crate::rail_modes::{elastic_modes_below_critical, DEFAULT_TABLE_SPACING_M};
+    use crate::track::beam::BeamSection;
+    use crate::track::rail_modes::{elastic_modes_below_critical, DEFAULT_TABLE_SPACING_M};
 
     fn modal_sum(modes: &RailModes, x: f64, xi: f64, from: usize) -> f64 {
         let w = modes.angular_frequencies();

@@ -15,7 +15,7 @@
 //!   [`Railpad::linear_coefficients`] (the tangent about the unloaded pad, as in the FE model
 //!   [`crate::fe::track`]).
 //! - Ballast: inside the sleeper modes (eq. 3): ω_n² contains k_w/ρA and the uniform foundation
-//!   damping is exactly modal, 2ξ_nω_n = c_w/ρA ([`crate::sleeper_modes`]). Nonlinear ballast
+//!   damping is exactly modal, 2ξ_nω_n = c_w/ρA ([`crate::track::sleeper_modes`]). Nonlinear ballast
 //!   laws (tension-less, voided sleepers) are not represented: every sleeper rests on the
 //!   linear foundation (the ballast in contact).
 //! - Rail modal damping 2ζλ_m (eq. 5), ζ = `track.rail_damping_ratio` (0 in Table 1).
@@ -93,7 +93,7 @@
 //! # The static correction (`track.rail_static_correction`, default true)
 //! The rail modes left out respond quasi-statically: the rail seats move by the residual
 //! u = C_ss R + g F besides φ·q, and the response point by c_res(x, x) F + gᵀR
-//! ([`crate::residual_flexibility`]). Each pad then acts through a massless coordinate u
+//! ([`crate::model::residual_flexibility`]). Each pad then acts through a massless coordinate u
 //! between the pad and the modal rail, a first-order state when the pad is damped (the poles
 //! gain one real pole per pad), and is eliminated into the relieved spring K̃ = (C_ss + I/k_p)⁻¹
 //! when it is not. The symmetry split carries over (C_ss is symmetric under the track's
@@ -108,11 +108,11 @@ use std::path::Path;
 use faer::linalg::solvers::{PartialPivLu, Solve};
 use faer::{c64, Mat};
 
-use crate::rail_modes::RailModes;
-use crate::railpad::Railpad;
-use crate::residual_flexibility::free_free_flexibility;
+use crate::model::residual_flexibility::free_free_flexibility;
+use crate::track::rail_modes::RailModes;
+use crate::track::railpad::Railpad;
 #[cfg(doc)]
-use crate::sleeper_modes::SleeperModes;
+use crate::track::sleeper_modes::SleeperModes;
 use crate::track::TrackSettings;
 use crate::SimError;
 
@@ -335,7 +335,7 @@ pub struct ModalTrack {
 }
 
 /// The truncated rail modes' static flexibility at the rail seats (module docs,
-/// [`crate::residual_flexibility`]): the rail seat b_j moves by the modal φ(b_j)·q plus the
+/// [`crate::model::residual_flexibility`]): the rail seat b_j moves by the modal φ(b_j)·q plus the
 /// residual u = C_ss R + g F under the pad forces R and a force F at x (g_j = c_res(b_j, x)),
 /// and x by c_res(x, x) F + gᵀR more. The residual modes respond quasi-statically, so u is a
 /// massless coordinate between the pad and the modal rail: the pad force is R = C_ss⁻¹(u − gF)
@@ -1231,7 +1231,7 @@ pub fn modal_receptance(
 mod tests {
     use super::*;
     use crate::fe::harmonic::fe_receptance;
-    use crate::truncation::criterion_pct;
+    use crate::frf::truncation::criterion_pct;
     use std::f64::consts::PI;
 
     fn benchmark() -> TrackSettings {
@@ -1254,7 +1254,7 @@ mod tests {
             grid: g.clone(),
             ..ReceptanceSettings::default()
         };
-        let fe = fe_receptance(t, &s, crate::fe::track::DEFAULT_ELEMENTS_PER_BAY, || {});
+        let fe = fe_receptance(t, &s, crate::run::scenario::DEFAULT_ELEMENTS_PER_BAY, || {});
         (modal_receptance(t, &s).unwrap(), fe.unwrap())
     }
 
@@ -1531,8 +1531,13 @@ mod tests {
             };
             match modes {
                 Some(_) => modal_receptance(&t, &s).unwrap(),
-                None => fe_receptance(&t, &s, crate::fe::track::DEFAULT_ELEMENTS_PER_BAY, || {})
-                    .unwrap(),
+                None => fe_receptance(
+                    &t,
+                    &s,
+                    crate::run::scenario::DEFAULT_ELEMENTS_PER_BAY,
+                    || {},
+                )
+                .unwrap(),
             }
         };
         let fe = at(None);
@@ -1616,7 +1621,7 @@ mod tests {
         let (a, b, c) = (mr * ms, mr * (kp + kb) + ms * kp, kp * kb);
         let disc = (b * b - 4.0 * a * c).sqrt();
         let hz = |w2: f64| w2.sqrt() / (2.0 * PI);
-        let sleeper = crate::sleeper_modes::SleeperModes::new(
+        let sleeper = crate::track::sleeper_modes::SleeperModes::new(
             &t.sleeper,
             t.sleeper_length_m,
             t.ballast.stiffness_n_per_m2,

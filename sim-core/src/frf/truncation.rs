@@ -27,7 +27,7 @@
 //! a full scan.
 //!
 //! # The static correction
-//! The receptances are the scenario's modal ones ([`crate::receptance`]), so with
+//! The receptances are the scenario's modal ones ([`crate::frf::receptance`]), so with
 //! `track.rail_static_correction` (the default) both the estimate and the reference include
 //! the truncated modes' static flexibility, and far fewer modes are needed than in the
 //! paper's plain modal study (`rail_static_correction = false`, the paper's Fig. 12;
@@ -36,14 +36,14 @@
 //! beam (for that, the receptance tests against the FE reference).
 //!
 //! # Availability
-//! [`RailModes::new`](crate::rail_modes::RailModes::new) provides the modes below and above
+//! [`RailModes::new`](crate::track::rail_modes::RailModes::new) provides the modes below and above
 //! the Timoshenko critical frequency (the second spectrum), up to
-//! [`MAX_ELASTIC_MODES`](crate::rail_modes::MAX_ELASTIC_MODES), so a short track's 120-mode
+//! [`MAX_ELASTIC_MODES`](crate::track::rail_modes::MAX_ELASTIC_MODES), so a short track's 120-mode
 //! reference exists; the reference is limited to 400 modes (`--reference-modes`).
 
 use faer::c64;
 
-use crate::receptance::{mid_bay_point, FrequencyGrid, Frf, ModalTrack};
+use crate::frf::receptance::{mid_bay_point, FrequencyGrid, Frf, ModalTrack};
 use crate::track::TrackSettings;
 use crate::SimError;
 
@@ -224,7 +224,7 @@ pub fn write_csv(rows: &[ModesNeeded], path: &std::path::Path) -> Result<(), Sim
 
 /// Natural frequency (Hz) of elastic rail mode `modes` of `track`.
 fn top_mode_hz(track: &TrackSettings, modes: usize) -> Result<f64, SimError> {
-    let rail = crate::rail_modes::RailModes::new(&track.rail, track.rail_length_m(), modes)?;
+    let rail = crate::track::rail_modes::RailModes::new(&track.rail, track.rail_length_m(), modes)?;
     let w = rail.angular_frequencies().last().copied().unwrap_or(0.0);
     Ok(w / (2.0 * std::f64::consts::PI))
 }
@@ -417,7 +417,7 @@ mod tests {
     #[test]
     fn a_short_track_reference_uses_the_second_spectrum() {
         let base = TrackSettings::default();
-        let available = crate::rail_modes::elastic_modes_below_critical(
+        let available = crate::track::rail_modes::elastic_modes_below_critical(
             &base.rail,
             study_track(&base, 3).rail_length_m(),
         )

@@ -190,8 +190,8 @@ impl ModeTable {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::beam::BeamSection;
-    use crate::rail_modes::{RailModes, DEFAULT_TABLE_SPACING_M};
+    use crate::track::beam::BeamSection;
+    use crate::track::rail_modes::{RailModes, DEFAULT_TABLE_SPACING_M};
 
     /// Deterministic pseudo-random numbers in [0, 1) (SplitMix64).
     fn uniform(seed: &mut u64) -> f64 {

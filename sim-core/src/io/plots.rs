@@ -6,9 +6,9 @@ use std::path::Path;
 
 use railmodal_plot::{write_figure, Figure, Series};
 
-use crate::receptance::Frf;
-use crate::simulate::{History, Summary};
-use crate::truncation::ModesNeeded;
+use crate::frf::receptance::Frf;
+use crate::frf::truncation::ModesNeeded;
+use crate::io::outputs::{History, Summary};
 use crate::SimError;
 
 /// Most impacts drawn in the impact zoom figure (the first ones of the run): as many as the

@@ -40,9 +40,9 @@
 
 use std::f64::consts::PI;
 
-use crate::beam::BeamSection;
-use crate::mode_table::ModeShapes;
-use crate::rail_modes::{c_hat, s_hat_over_alpha, sech_squared};
+use crate::track::beam::BeamSection;
+use crate::track::mode_table::ModeShapes;
+use crate::track::rail_modes::{c_hat, s_hat_over_alpha, sech_squared};
 use crate::SimError;
 use tables::numeric::brent_root;
 
@@ -288,7 +288,7 @@ impl SleeperModes {
     }
 
     /// Curvature d²u_mode/dy² at y: EI times it is the mode's bending moment (sagging
-    /// positive with z up; [`crate::bending`]).
+    /// positive with z up; [`crate::track::bending`]).
     pub fn curvature(&self, mode: usize, y: f64) -> f64 {
         self.shapes[mode].curvature(y, 0.5 * self.length)
     }
@@ -325,7 +325,7 @@ fn check(v: f64, what: &str, unit: &str, zero_ok: bool) -> Result<(), SimError> 
 mod tests {
     use super::*;
     use crate::fe;
-    use crate::quadrature::integrate;
+    use crate::numeric::quadrature::integrate;
 
     const LEN: f64 = 2.36;
     const KW: f64 = 67.8e6;

@@ -1,6 +1,22 @@
-//! The track layout and its settings: rails, sleepers, railpads and ballast (section 2.1 of the
-//! paper, Table 1).
+//! The track: its layout and settings (this module), and its components in the modules below
+//! (section 2.1 of the paper, Table 1).
 //!
+//! - [`beam`]: beam cross-sections and materials (Table 1);
+//! - [`rail_modes`]: the rail's modes, an analytic free-free Timoshenko beam;
+//! - [`sleeper_modes`]: the sleepers' modes, an analytic free-free Euler beam on a Winkler
+//!   foundation;
+//! - [`mode_table`]: mode shapes tabulated for evaluation at moving points;
+//! - [`railpad`]: railpad force laws, eq. (10);
+//! - [`ballast`]: linear Winkler, tension-less, voided sleepers;
+//! - [`bending`]: design quantities from the modes: rail and sleeper bending moments, ballast
+//!   force.
+//!
+//! A new track component (a pad or ballast law, a new kind of support) goes in its own module
+//! here, with its settings in [`TrackSettings`]; the modal model ([`crate::model`]) and the FE
+//! reference ([`crate::fe`]) both assemble it and must both get it. New modes of a beam go in
+//! [`rail_modes`] or [`sleeper_modes`] and reach the model through [`mode_table`].
+//!
+//! # Layout
 //! The sleepers s = 1..N_s sit at x = b_s = overhang + (s − 1) D_s along the rail, and the rail
 //! is L_r = (N_s − 1) D_s + 2 overhang long. The rails are at y = ∓ `rail_seat_m` (rail 1, the
 //! right rail, at y < 0; y points to the left of the direction of travel), which is also where
@@ -8,13 +24,21 @@
 //! touch the rails. Defaults: the paper's benchmark, 51 sleepers at 0.65 m, no overhang (the
 //! first and last sleepers at the rail ends, L_r = 32.5 m), rail seats at ±0.75 m.
 
+pub mod ballast;
+pub mod beam;
+pub mod bending;
+pub mod mode_table;
+pub mod rail_modes;
+pub mod railpad;
+pub mod sleeper_modes;
+
 use serde::{Deserialize, Serialize};
 
-use crate::ballast::BallastSettings;
-use crate::beam::BeamSection;
-use crate::rail_modes::{RailModes, MAX_ELASTIC_MODES};
-use crate::railpad::RailpadSettings;
-use crate::sleeper_modes::SleeperModes;
+use crate::track::ballast::BallastSettings;
+use crate::track::beam::BeamSection;
+use crate::track::rail_modes::{RailModes, MAX_ELASTIC_MODES};
+use crate::track::railpad::RailpadSettings;
+use crate::track::sleeper_modes::SleeperModes;
 use crate::SimError;
 
 /// Default `track.bandwidth_hz` (Hz): the rail and sleeper modes kept by `"auto"`. The
@@ -125,7 +149,7 @@ pub struct TrackSettings {
     /// impact peaks in `docs/validation-tests.md`, "Rail modes from a bandwidth"].
     pub bandwidth_hz: f64,
     /// Add the static flexibility of the rail modes left out at each contact point, in series
-    /// with the contact spring ([`crate::residual_flexibility`]) [default: true; false gives
+    /// with the contact spring ([`crate::model::residual_flexibility`]) [default: true; false gives
     /// the paper's plain modal rail, which is a few per cent too stiff under a wheel].
     pub rail_static_correction: bool,
     /// Modal damping ratio ζ of every rail mode [default: 0: Table 1 gives none; the pads and
@@ -137,7 +161,7 @@ pub struct TrackSettings {
     pub sleeper_length_m: f64,
     /// Elastic sleeper modes N_ms per sleeper, besides the two rigid-body modes [default:
     /// `"auto"`: every mode up to `bandwidth_hz`, at most [`MAX_AUTO_SLEEPER_MODES`]; see
-    /// [`crate::sleeper_modes`]].
+    /// [`crate::track::sleeper_modes`]].
     pub sleeper_modes: ModeCount,
     /// Railpads [default: linear, Table 1].
     pub railpad: RailpadSettings,

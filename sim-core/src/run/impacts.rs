@@ -8,12 +8,12 @@
 //! impacts' windows tile the track: each is one wheel circumference long, centred on its
 //! strike point, and the per-impact contact-loss times add up to the wheel's total.
 //!
-//! Each impact also carries the design quantities of [`crate::bending`] over its window: the
+//! Each impact also carries the design quantities of [`crate::track::bending`] over its window: the
 //! largest railpad force over every rail seat of the wheel's rail and its sleeper, the
 //! largest ballast force under that sleeper, the extremes of the rail bending moment under the
 //! wheel and of that sleeper's moments at the wheel's rail seat and at its centre (sagging
 //! positive, so the max is the sagging peak and the min the hogging one). A sleeper's
-//! quantities are sampled while it is one of the [`crate::bending::NEAR_SLEEPERS`] around the
+//! quantities are sampled while it is one of the [`crate::track::bending::NEAR_SLEEPERS`] around the
 //! wheel; one never sampled there (not expected: the peak railpad force is next to the wheel)
 //! reports null.
 
@@ -21,10 +21,10 @@ use std::f64::consts::TAU;
 
 use serde::Serialize;
 
-use crate::bending::NEAR_SLEEPERS;
-use crate::irregularity::FlatKind;
-use crate::model::Forces;
-use crate::scenario::Scenario;
+use crate::contact::irregularity::FlatKind;
+use crate::run::scenario::Scenario;
+use crate::run::Forces;
+use crate::track::bending::NEAR_SLEEPERS;
 use crate::vehicle::wheel_name;
 use crate::SimError;
 
@@ -266,7 +266,7 @@ impl ImpactTracker {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::irregularity::WheelSelection;
+    use crate::contact::irregularity::WheelSelection;
 
     fn scenario_with_flat(wheels: WheelSelection) -> Scenario {
         let mut s = Scenario::benchmark();

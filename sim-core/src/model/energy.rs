@@ -13,7 +13,7 @@
 //!   ballast's (the foundation is inside the sleeper frequencies);
 //! * U_p(χ) = ∫₀^χ F_p(s, 0) ds, the pad law at zero rate: ½ k_p χ² for the linear law;
 //! * U_c(δ) = ∫₀^δ F(s) ds, (2/5) k_H δ^{5/2} for Hertz (0 without contact);
-//! * with the rail's static correction ([`crate::residual_flexibility`]; linear pads) the pads
+//! * with the rail's static correction ([`crate::model::residual_flexibility`]; linear pads) the pads
 //!   store R_s²/(2 k_p) (R_s their spring forces after the correction, so U_p of the pads'
 //!   actual compression), the rails' residual flexibility ½ fᵀ C f for the interface forces
 //!   f (pads up, contacts down), and δ in U_c is the contact's own share of the compression.
@@ -63,11 +63,11 @@
 //! Every function here allocates (a state-sized buffer) and calls the right-hand side: they
 //! are for tests and diagnostics, not for the time loop.
 
-use crate::ballast::BallastLaw;
 use crate::contact::{WheelRailContact, ROUND_WHEEL_ANGLE};
 use crate::integrate::OdeSystem;
 use crate::model::Model;
-use crate::quadrature::gauss_legendre;
+use crate::numeric::quadrature::gauss_legendre;
+use crate::track::ballast::BallastLaw;
 
 /// The terms of the energy of one state (J). See the module docs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -12,14 +12,14 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 
+use crate::contact::irregularity::{CorrugationSettings, FlatKind, WheelSelection};
 use crate::fe::harmonic::fe_receptance;
-use crate::irregularity::{CorrugationSettings, FlatKind, WheelSelection};
-use crate::plots::{write_frf_plot, write_modes_needed_plot};
-use crate::receptance::{modal_receptance, FrequencyGrid, Frf, ReceptanceSettings};
-use crate::scenario::{Scenario, TrackModel, BENCHMARK_TOML};
-use crate::simulate::{run as run_simulation, RunOptions};
+use crate::frf::receptance::{modal_receptance, FrequencyGrid, Frf, ReceptanceSettings};
+use crate::frf::truncation::{self, ModesNeeded, TruncationSettings};
+use crate::io::plots::{write_frf_plot, write_modes_needed_plot};
+use crate::io::simulate::{run as run_simulation, RunOptions};
+use crate::run::scenario::{Scenario, TrackModel, BENCHMARK_TOML};
 use crate::track::ModeCount;
-use crate::truncation::{self, ModesNeeded, TruncationSettings};
 use crate::vehicle::VehicleKind;
 use crate::SimError;
 
@@ -177,7 +177,7 @@ pub struct FrfArgs {
     #[arg(long, default_value = "modal", value_name = "modal|fe")]
     method: String,
     /// Rail elements per sleeper bay (fe method)
-    #[arg(long, default_value_t = crate::fe::track::DEFAULT_ELEMENTS_PER_BAY)]
+    #[arg(long, default_value_t = crate::run::scenario::DEFAULT_ELEMENTS_PER_BAY)]
     elements_per_bay: usize,
     /// Output directory
     #[arg(long)]
@@ -558,7 +558,10 @@ fn write_run_header(scenario: &Scenario, out: &mut dyn Write) -> Result<(), SimE
 const MAX_LISTED_IMPACTS: usize = 12;
 
 /// One line per impact: where, its peak and its contact loss.
-fn write_impacts(impacts: &[crate::impacts::Impact], out: &mut dyn Write) -> Result<(), SimError> {
+fn write_impacts(
+    impacts: &[crate::run::impacts::Impact],
+    out: &mut dyn Write,
+) -> Result<(), SimError> {
     if impacts.is_empty() {
         return Ok(());
     }

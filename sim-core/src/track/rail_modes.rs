@@ -127,9 +127,9 @@
 
 use std::f64::consts::PI;
 
-use crate::beam::BeamSection;
-use crate::fe::band::{BandLdlt, SymBandMatrix};
-use crate::mode_table::{ModeShapes, ModeTable};
+use crate::numeric::band::{BandLdlt, SymBandMatrix};
+use crate::track::beam::BeamSection;
+use crate::track::mode_table::{ModeShapes, ModeTable};
 use crate::SimError;
 use tables::numeric::brent_root;
 
@@ -1086,17 +1086,17 @@ impl RailModes {
     }
 
     /// (dψ_mode/dx, d²ψ_mode/dx²) at x: EI times the first is the mode's bending moment
-    /// M = EI dψ/dx (sagging positive with z up; [`crate::bending`]).
+    /// M = EI dψ/dx (sagging positive with z up; [`crate::track::bending`]).
     pub fn rotation_derivatives(&self, mode: usize, x: f64) -> (f64, f64) {
         let h = 0.5 * self.length;
         self.shapes[mode].rotation_derivatives(x - h, h)
     }
 
     /// Upper bound of the cubic Hermite interpolation error of mode `mode` on a grid of spacing
-    /// `spacing_m`: h⁴ max|φ''''| / 384 ([`crate::mode_table::hermite_error_bound`]).
+    /// `spacing_m`: h⁴ max|φ''''| / 384 ([`crate::track::mode_table::hermite_error_bound`]).
     pub fn interpolation_error_bound(&self, mode: usize, spacing_m: f64) -> f64 {
         let d4 = self.shapes[mode].fourth_derivative_bound(0.5 * self.length);
-        crate::mode_table::hermite_error_bound(spacing_m, d4)
+        crate::track::mode_table::hermite_error_bound(spacing_m, d4)
     }
 
     /// Tabulate φ and dφ/dx of all modes on a uniform grid of spacing at most `spacing_m` over
@@ -1153,7 +1153,7 @@ fn uncertified(s: &BeamSection, length_m: f64, asked: usize, why: &str) -> SimEr
 mod tests {
     use super::*;
     use crate::fe;
-    use crate::quadrature::integrate;
+    use crate::numeric::quadrature::integrate;
 
     const L: f64 = 32.5;
 

@@ -1,0 +1,17 @@
+//! A run end to end and what it writes: the command line, the run driver, the output files and
+//! the plots.
+//!
+//! - [`cli`]: the simulator's commands of the `railmodal` command line;
+//! - [`simulate`]: a run: static equilibrium, integration with the modal model or the FE
+//!   reference, and the outputs as they are sampled;
+//! - [`outputs`]: what a run records: `summary.json` ([`outputs::Summary`]) and the history
+//!   (`history.csv`, [`outputs::History`]);
+//! - [`plots`]: the plots of a run, of a receptance and of the rail modes needed.
+//!
+//! A new output column or summary key goes in [`outputs`] and is filled in [`simulate`]; a
+//! new command goes in [`cli`]. Nothing below this module depends on it.
+
+pub mod cli;
+pub mod outputs;
+pub mod plots;
+pub mod simulate;
