@@ -17,16 +17,15 @@
 //! 100 km/h needs 1.6 + 20.5 + 27.8 m of rail, more than the benchmark's 32.5 m; 101 sleepers
 //! (65 m) hold it.
 //!
-//! What is timed: the time integration from the static equilibrium (built and solved before
-//! the clock starts), with an observer that evaluates the forces at every output sample
-//! (`Model::evaluate_forces`) and stores the contact forces in memory, as `simulate::run`
-//! does, but writes no `history.csv`
-//! (the row formatting and writing cost is measured separately, once, in the table:
-//! the `simulate::run` row, which writes history.csv and summary.json to a temporary folder).
-//! The integration is single-threaded. The dense loops use AVX2 + FMA where the CPU has them
-//! (`sim_core::numeric::kernels`, chosen at run time; the table's first line says which); the table's
-//! `wheelset, portable kernels` row runs the wheelset again with the portable (SSE2) kernels,
-//! a baseline measured in the same process.
+//! What is timed: the time integration from the static equilibrium (built and solved before the
+//! clock starts), with an observer that evaluates the forces at every output sample
+//! (`Model::evaluate_forces`) and stores the contact forces in memory, as `simulate::run` does, but
+//! writes no `history.csv` (the row formatting and writing cost is measured separately, once, in
+//! the table: the `simulate::run` row, which writes history.csv and summary.json to a temporary
+//! folder). The integration is single-threaded. The dense loops use AVX2 + FMA where the CPU has
+//! them (`sim_core::numeric::kernels`, chosen at run time; the table's first line says which); the
+//! table's `wheelset, portable kernels` row runs the wheelset again with the portable (SSE2)
+//! kernels, a baseline measured in the same process.
 //!
 //! Run: `cargo bench -p sim-core --bench simulate`. A table (one run per case) is printed
 //! first; then criterion measures each case with 10 samples of one run each

@@ -1,7 +1,7 @@
-//! End to end: the exponential collocation integrator (`sim_core::model::exponential`, the default for
-//! linear tracks) against the explicit Tsit5 at a tight tolerance (a converged reference of the
-//! same modal model), across the parameter space: flats striking over a sleeper and mid-bay,
-//! slow and fast, rounded and fresh, one wheel and both, wheelset and car.
+//! End to end: the exponential collocation integrator (`sim_core::model::exponential`, the default
+//! for linear tracks) against the explicit Tsit5 at a tight tolerance (a converged reference of the
+//! same modal model), across the parameter space: flats striking over a sleeper and mid-bay, slow
+//! and fast, rounded and fresh, one wheel and both, wheelset and car.
 //!
 //! | test | truth |
 //! | --- | --- |
@@ -305,15 +305,15 @@ fn long_run_on_a_corrugated_rail_is_stable_and_bounded() {
     assert!((mean / p0 - 1.0).abs() < 0.01, "mean {mean} N");
 }
 
-/// Energy balance, undamped, of the exponential integrator: every damper off (pads, ballast,
-/// rail modes; a lone wheelset has no suspension), Hertz contact, a level rail, and the
-/// wheelset's bounce kicked by 0.02 m/s at the static state, at creep speed (1e-4 km/h, so the
-/// moving contact does no measurable work: it starts mid-bay, where the static deflection is
-/// level). Wheel, rails, pads, sleepers and ballast then exchange the kick's energy through
-/// the contact and the supports, and the total E (kinetic, strain, pad, ballast, contact and
-/// vehicle potential energy, [`sim_core::model::energy`]) must stay what it was, up to the integrator's
-/// error. The exponential step is exact for the linear track and collocates the pad and
-/// contact forces to `force_rtol`; its drift must fall with that tolerance.
+/// Energy balance, undamped, of the exponential integrator: every damper off (pads, ballast, rail
+/// modes; a lone wheelset has no suspension), Hertz contact, a level rail, and the wheelset's
+/// bounce kicked by 0.02 m/s at the static state, at creep speed (1e-4 km/h, so the moving contact
+/// does no measurable work: it starts mid-bay, where the static deflection is level). Wheel, rails,
+/// pads, sleepers and ballast then exchange the kick's energy through the contact and the supports,
+/// and the total E (kinetic, strain, pad, ballast, contact and vehicle potential energy,
+/// [`sim_core::model::energy`]) must stay what it was, up to the integrator's error. The
+/// exponential step is exact for the linear track and collocates the pad and contact forces to
+/// `force_rtol`; its drift must fall with that tolerance.
 ///
 /// Measured over 0.1 s (max |E - E0| / E_kick at 0.02, 0.05, 0.1 s): force_rtol 1e-3 (the
 /// default) 8.3e-3 in 338 steps, 1e-4 3.4e-4, 1e-5 3.1e-5 in 1 662 steps; Tsit5 at rtol 1e-9

@@ -141,7 +141,8 @@ enum Piece {
 
 impl TrackFe {
     /// The FE model of `track` with `elements_per_bay` rail elements per sleeper bay
-    /// ([`DEFAULT_ELEMENTS_PER_BAY`](crate::run::scenario::DEFAULT_ELEMENTS_PER_BAY) = 16) and [`DEFAULT_SLEEPER_ELEMENTS`] per sleeper.
+    /// ([`DEFAULT_ELEMENTS_PER_BAY`](crate::run::scenario::DEFAULT_ELEMENTS_PER_BAY) = 16) and
+    /// [`DEFAULT_SLEEPER_ELEMENTS`] per sleeper.
     pub fn new(track: &TrackSettings, elements_per_bay: usize) -> Result<Self, SimError> {
         Self::with_sleeper_elements(track, elements_per_bay, DEFAULT_SLEEPER_ELEMENTS)
     }
@@ -1122,13 +1123,13 @@ mod tests {
     }
 
     /// Why the plain modal deflection mid-bay is too small: rail-mode truncation (this study
-    /// switches the static correction off, then shows it on). Prints, for the
-    /// wheel on rail 0, mid-bay and above a sleeper, the modal deflection against the FE with
-    /// 90, 120, 150 and 174 rail modes (174 = all modes below the Timoshenko critical
-    /// frequency, the most [`crate::track::rail_modes`] provides), the same plus the static response
-    /// of the truncated modes up to 174 (residual flexibility with the modal pad and contact
-    /// forces), the same study for a shear-stiff rail (κ × 10⁴, Euler-like) and, for that rail,
-    /// the effect of the sleeper modes. Measured (modal vs FE, mid-bay / above a sleeper):
+    /// switches the static correction off, then shows it on). Prints, for the wheel on rail 0,
+    /// mid-bay and above a sleeper, the modal deflection against the FE with 90, 120, 150 and 174
+    /// rail modes (174 = all modes below the Timoshenko critical frequency, the most
+    /// [`crate::track::rail_modes`] provides), the same plus the static response of the truncated
+    /// modes up to 174 (residual flexibility with the modal pad and contact forces), the same study
+    /// for a shear-stiff rail (κ × 10⁴, Euler-like) and, for that rail, the effect of the sleeper
+    /// modes. Measured (modal vs FE, mid-bay / above a sleeper):
     ///
     /// | rail modes | Timoshenko rail | shear-stiff rail |
     /// | --- | --- | --- |

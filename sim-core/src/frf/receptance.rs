@@ -15,8 +15,8 @@
 //!   [`Railpad::linear_coefficients`] (the tangent about the unloaded pad, as in the FE model
 //!   [`crate::fe::track`]).
 //! - Ballast: inside the sleeper modes (eq. 3): ω_n² contains k_w/ρA and the uniform foundation
-//!   damping is exactly modal, 2ξ_nω_n = c_w/ρA ([`crate::track::sleeper_modes`]). Nonlinear ballast
-//!   laws (tension-less, voided sleepers) are not represented: every sleeper rests on the
+//!   damping is exactly modal, 2ξ_nω_n = c_w/ρA ([`crate::track::sleeper_modes`]). Nonlinear
+//!   ballast laws (tension-less, voided sleepers) are not represented: every sleeper rests on the
 //!   linear foundation (the ballast in contact).
 //! - Rail modal damping 2ζλ_m (eq. 5), ζ = `track.rail_damping_ratio` (0 in Table 1).
 //!

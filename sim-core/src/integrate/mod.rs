@@ -57,6 +57,16 @@
 //! Every output sample up to the failure has already been handed to the observer, so the caller
 //! can write what was computed so far; the error also carries the last good state.
 //!
+//! # The folder
+//!
+//! This module holds the generic integrators (they see a model only through [`OdeSystem`]):
+//! Tsit5 (`tsit5.rs`), RK4 (`rk4.rs`), the numerics of the exponential collocation method
+//! ([`collocation`]; the method itself exploits the modal model's structure and lives next to
+//! it, [`crate::model::exponential`]) and the HHT-α scheme of the FE time domain ([`hht`]). A
+//! new generic integrator goes here: a variant of [`Method`], its settings in
+//! [`SolverSettings`] (or a table of its own, like [`ExponentialSettings`]) and its dispatch in
+//! [`integrate`] and [`crate::io::simulate`].
+//!
 //! # Example
 //!
 //! ```
@@ -885,8 +895,8 @@ where
         Method::Exponential => Err(Box::new(IntegrationError::invalid(
             SimError::invalid(
                 "solver.method",
-                "\"exponential\" integrates the modal model only (sim_core::model::exponential); use \
-                 \"tsit5\" or \"rk4\" for other systems",
+                "\"exponential\" integrates the modal model only \
+                 (sim_core::model::exponential); use \"tsit5\" or \"rk4\" for other systems",
             ),
             method,
         ))),

@@ -13,8 +13,8 @@
 //!   ballast's (the foundation is inside the sleeper frequencies);
 //! * U_p(χ) = ∫₀^χ F_p(s, 0) ds, the pad law at zero rate: ½ k_p χ² for the linear law;
 //! * U_c(δ) = ∫₀^δ F(s) ds, (2/5) k_H δ^{5/2} for Hertz (0 without contact);
-//! * with the rail's static correction ([`crate::model::residual_flexibility`]; linear pads) the pads
-//!   store R_s²/(2 k_p) (R_s their spring forces after the correction, so U_p of the pads'
+//! * with the rail's static correction ([`crate::model::residual_flexibility`]; linear pads) the
+//!   pads store R_s²/(2 k_p) (R_s their spring forces after the correction, so U_p of the pads'
 //!   actual compression), the rails' residual flexibility ½ fᵀ C f for the interface forces
 //!   f (pads up, contacts down), and δ in U_c is the contact's own share of the compression.
 //!   Exact for one wheel per rail (the wheels' mutual residual terms are not in the model);

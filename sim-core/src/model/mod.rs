@@ -27,11 +27,12 @@
 //! f_rm = Σ_s F_p φ_m(b_s) − Σ_w F_c φ_m(x_c) for the rails (eq. (2) with z up) and
 //! f_sn = −Σ_r F_p ψ_n(±d_r) + (nonlinear ballast corrections) for the sleepers (eq. (1)).
 //!
-//! The compression of a wheel is δ = (v + r) − (w + η) ([`crate::contact::irregularity::compression`]):
-//! v the rail displacement and r the rail irregularity at the contact point, w the wheel's
-//! vertical displacement and η its rigid drop (flat, out-of-roundness). With a contact table,
-//! η(α) and the pressure-centre offset e(α, F) come from the table and the contact point is
-//! x_c = x_wheel + e; e is evaluated with the force at x_wheel, then the force again at x_c.
+//! The compression of a wheel is δ = (v + r) − (w + η)
+//! ([`crate::contact::irregularity::compression`]): v the rail displacement and r the rail
+//! irregularity at the contact point, w the wheel's vertical displacement and η its rigid drop
+//! (flat, out-of-roundness). With a contact table, η(α) and the pressure-centre offset e(α, F) come
+//! from the table and the contact point is x_c = x_wheel + e; e is evaluated with the force at
+//! x_wheel, then the force again at x_c.
 
 pub mod energy;
 pub mod exponential;

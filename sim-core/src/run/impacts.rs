@@ -13,8 +13,8 @@
 //! largest ballast force under that sleeper, the extremes of the rail bending moment under the
 //! wheel and of that sleeper's moments at the wheel's rail seat and at its centre (sagging
 //! positive, so the max is the sagging peak and the min the hogging one). A sleeper's
-//! quantities are sampled while it is one of the [`crate::track::bending::NEAR_SLEEPERS`] around the
-//! wheel; one never sampled there (not expected: the peak railpad force is next to the wheel)
+//! quantities are sampled while it is one of the [`crate::track::bending::NEAR_SLEEPERS`] around
+//! the wheel; one never sampled there (not expected: the peak railpad force is next to the wheel)
 //! reports null.
 
 use std::f64::consts::TAU;

@@ -6,11 +6,11 @@ use crate::numeric::kernels::dot;
 use crate::SimError;
 
 /// A symmetric positive definite banded matrix factored A = L D Lᵀ without pivoting, as
-/// [`BandLdlt`](crate::numeric::band::BandLdlt) (Golub & Van Loan 2013, §4.3), but with the strictly lower part of L stored
-/// **by rows**: row i holds L[i, i − b .. i] contiguously. The forward solve is then a
-/// contiguous dot product per row and the backward solve a contiguous axpy per row, which
-/// vectorise; `BandLdlt`'s layout walks a column with a stride of b + 1 in the backward
-/// solve. This is what each time step of the FE model spends most of its time in.
+/// [`BandLdlt`](crate::numeric::band::BandLdlt) (Golub & Van Loan 2013, §4.3), but with the
+/// strictly lower part of L stored **by rows**: row i holds L[i, i − b .. i] contiguously. The
+/// forward solve is then a contiguous dot product per row and the backward solve a contiguous axpy
+/// per row, which vectorise; `BandLdlt`'s layout walks a column with a stride of b + 1 in the
+/// backward solve. This is what each time step of the FE model spends most of its time in.
 #[derive(Clone, Debug)]
 pub struct RowBandLdlt {
     pub(super) n: usize,
