@@ -21,9 +21,9 @@
 //!   the forces a model reports, the impacts;
 //! - [`model`]: the modal model, eqs. (1)–(7): assembly, right-hand side, static correction,
 //!   its exponential integrator, the energy balance;
-//! - [`fe`]: finite-element beams and the FE reference model (static, harmonic, time domain);
 //! - [`frf`]: track receptance by modal substructuring, eqs. (11)–(17), and modal truncation,
 //!   criterion (18);
+//! - [`fe`]: finite-element beams and the FE reference model (static, harmonic, time domain);
 //! - [`io`]: a run end to end: the `railmodal` commands, the run, `history.csv` and
 //!   `summary.json`, plots.
 //!

@@ -31,7 +31,7 @@
 //! numbered just before the rail DOFs and the other half just after. A rail element then spans
 //! at most half a sleeper, and the half-bandwidth stays small (19 for the benchmark with 12
 //! sleeper elements, whatever the number of elements per bay): K, M and C are stored as
-//! [`SymBandMatrix`] and K is factored once with the banded LDLᵀ of [`super::band`]
+//! [`SymBandMatrix`] and K is factored once with the banded LDLᵀ of [`crate::numeric::band`]
 //! (K is symmetric positive definite: every rail is held by several pads, every sleeper by the
 //! ballast). For the benchmark (51 sleepers, 16 elements per bay) that is 4 530 DOFs and a
 //! factorisation of about 0.8 M multiply-adds (n b² / 2).

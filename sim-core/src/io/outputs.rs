@@ -57,7 +57,7 @@ pub struct Summary {
     /// Warnings (also printed by the CLI): a table that does not quite match the scenario,
     /// forces beyond the table's load range, a run cut short by the track's length.
     pub warnings: Vec<String>,
-    /// The load case in words ([`Scenario::describe_load_case`]).
+    /// The load case in words ([`crate::run::scenario::Scenario::describe_load_case`]).
     pub load_case: String,
     /// The track's layout in words ([`crate::track::TrackSettings::describe_layout`]).
     pub track_layout: String,

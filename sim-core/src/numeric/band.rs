@@ -3,11 +3,11 @@
 //! A beam (or a whole track with its DOFs numbered along x) assembles into a symmetric matrix
 //! whose non-zeros lie within a narrow band |i − j| ≤ b. Storing the lower band only, the
 //! LDLᵀ factorisation costs O(n b²) and the inertia of K − σM (Sylvester's law) gives the number
-//! of eigenvalues below σ (the Sturm-sequence property used in [`super::eigen`]).
+//! of eigenvalues below σ (the Sturm-sequence property used in [`crate::fe::eigen`]).
 //!
 //! The same factorisation, in complex arithmetic, solves the complex symmetric (not Hermitian)
 //! dynamic stiffness K − ω²M + iωC of a harmonic analysis ([`ComplexSymBand`],
-//! [`super::harmonic`]); both share one generic kernel.
+//! [`crate::fe::harmonic`]); both share one generic kernel.
 
 use std::ops::{Add, Div, Mul, Sub};
 

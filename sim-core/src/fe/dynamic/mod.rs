@@ -127,6 +127,17 @@
 //!   [`crate::integrate::hht::Hht`]);
 //! - `contact.rs`: the contact solve of a step ([`solve_contact`]);
 //! - `driver.rs`: the simulation ([`FeSimulation`]): build, static equilibrium, steps, outputs.
+//!
+//! [`TrackFe`]: crate::fe::track::TrackFe
+//! [`TrackFe::rail_point`]: crate::fe::track::TrackFe::rail_point
+//! [`TrackFe::clamped_element_response`]: crate::fe::track::TrackFe::clamped_element_response
+//! [`TrackFe::static_solve`]: crate::fe::track::TrackFe::static_solve
+//! [`Vehicle`]: crate::vehicle::Vehicle
+//! [`compression`]: crate::contact::irregularity::compression
+//! [`FeSettings::elements_per_bay`]: crate::run::scenario::FeSettings::elements_per_bay
+//! [`FeSettings::sleeper_elements`]: crate::run::scenario::FeSettings::sleeper_elements
+//! [`FeSettings::time_step_s`]: crate::run::scenario::FeSettings::time_step_s
+//! [`DEFAULT_HHT_ALPHA`]: crate::run::scenario::DEFAULT_HHT_ALPHA
 
 mod band;
 mod contact;
