@@ -4,7 +4,7 @@
 //! benchmark's rounded flat (150 mm x 2.15 mm) on wheel 1, contact forces sampled at the default
 //! 20 kHz, each track with two integrators: `tsit5` (the explicit Runge–Kutta at rtol 1e-6,
 //! atol 1e-9, max step 0.2 ms) and `exponential` (the default for linear tracks, at its
-//! defaults; [`sim_core::exponential`]):
+//! defaults; [`sim_core::model::exponential`]):
 //!
 //! | case | track | rail modes |
 //! | --- | --- | --- |
@@ -17,16 +17,15 @@
 //! 100 km/h needs 1.6 + 20.5 + 27.8 m of rail, more than the benchmark's 32.5 m; 101 sleepers
 //! (65 m) hold it.
 //!
-//! What is timed: the time integration from the static equilibrium (built and solved before
-//! the clock starts), with an observer that evaluates the forces at every output sample
-//! (`Model::evaluate_forces`) and stores the contact forces in memory, as `simulate::run`
-//! does, but writes no `history.csv`
-//! (the row formatting and writing cost is measured separately, once, in the table:
-//! the `simulate::run` row, which writes history.csv and summary.json to a temporary folder).
-//! The integration is single-threaded. The dense loops use AVX2 + FMA where the CPU has them
-//! (`sim_core::kernels`, chosen at run time; the table's first line says which); the table's
-//! `wheelset, portable kernels` row runs the wheelset again with the portable (SSE2) kernels,
-//! a baseline measured in the same process.
+//! What is timed: the time integration from the static equilibrium (built and solved before the
+//! clock starts), with an observer that evaluates the forces at every output sample
+//! (`Model::evaluate_forces`) and stores the contact forces in memory, as `simulate::run` does, but
+//! writes no `history.csv` (the row formatting and writing cost is measured separately, once, in
+//! the table: the `simulate::run` row, which writes history.csv and summary.json to a temporary
+//! folder). The integration is single-threaded. The dense loops use AVX2 + FMA where the CPU has
+//! them (`sim_core::numeric::kernels`, chosen at run time; the table's first line says which); the
+//! table's `wheelset, portable kernels` row runs the wheelset again with the portable (SSE2)
+//! kernels, a baseline measured in the same process.
 //!
 //! Run: `cargo bench -p sim-core --bench simulate`. A table (one run per case) is printed
 //! first; then criterion measures each case with 10 samples of one run each
@@ -37,12 +36,13 @@ use std::ops::ControlFlow;
 use std::time::{Duration, Instant};
 
 use criterion::{Criterion, SamplingMode};
-use sim_core::exponential;
 use sim_core::integrate::{integrate, Method, OdeSystem, Stats, TimeSpan};
-use sim_core::kernels;
-use sim_core::model::{Forces, Model};
-use sim_core::scenario::Scenario;
-use sim_core::simulate::{resolved_method, run, RunOptions};
+use sim_core::io::simulate::{resolved_method, run, RunOptions};
+use sim_core::model::exponential;
+use sim_core::model::Model;
+use sim_core::numeric::kernels;
+use sim_core::run::scenario::Scenario;
+use sim_core::run::Forces;
 use sim_core::vehicle::VehicleKind;
 
 /// Simulated time of every case (s).

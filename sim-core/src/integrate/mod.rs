@@ -57,6 +57,16 @@
 //! Every output sample up to the failure has already been handed to the observer, so the caller
 //! can write what was computed so far; the error also carries the last good state.
 //!
+//! # The folder
+//!
+//! This module holds the generic integrators (they see a model only through [`OdeSystem`]):
+//! Tsit5 (`tsit5.rs`), RK4 (`rk4.rs`), the numerics of the exponential collocation method
+//! ([`collocation`]; the method itself exploits the modal model's structure and lives next to
+//! it, [`crate::model::exponential`]) and the HHT-α scheme of the FE time domain ([`hht`]). A
+//! new generic integrator goes here: a variant of [`Method`], its settings in
+//! [`SolverSettings`] (or a table of its own, like [`ExponentialSettings`]) and its dispatch in
+//! [`integrate`] and [`crate::io::simulate`].
+//!
 //! # Example
 //!
 //! ```
@@ -88,6 +98,7 @@ use serde::{Deserialize, Serialize};
 use crate::SimError;
 
 pub mod collocation;
+pub mod hht;
 mod rk4;
 mod tsit5;
 
@@ -338,7 +349,7 @@ pub enum Method {
     /// (and for any other system) (the default).
     #[default]
     Auto,
-    /// The exponential collocation method of [`crate::exponential`]: the linear track and
+    /// The exponential collocation method of [`crate::model::exponential`]: the linear track and
     /// vehicle exact, the interaction forces solved at Lobatto nodes (modal model only).
     Exponential,
     /// Adaptive Tsitouras 5(4) with error control and dense output.
@@ -424,7 +435,7 @@ pub struct SolverSettings {
 }
 
 /// The `exponential` method's settings, the `[solver.exponential]` table
-/// ([`crate::exponential`]). Every field has a default; unknown keys are an error.
+/// ([`crate::model::exponential`]). Every field has a default; unknown keys are an error.
 ///
 /// The defaults were chosen by measurement against Tsit5 at rtol 1e-9 on the same modal model
 /// (benchmark wheelset, 1 s at 100 km/h, nine impacts with loss of contact; 90 and 240 rail
@@ -884,8 +895,8 @@ where
         Method::Exponential => Err(Box::new(IntegrationError::invalid(
             SimError::invalid(
                 "solver.method",
-                "\"exponential\" integrates the modal model only (sim_core::exponential); use \
-                 \"tsit5\" or \"rk4\" for other systems",
+                "\"exponential\" integrates the modal model only \
+                 (sim_core::model::exponential); use \"tsit5\" or \"rk4\" for other systems",
             ),
             method,
         ))),
