@@ -40,6 +40,9 @@ fi
 cargo fmt --all --check
 # Every relative link and anchor of the README and docs/ resolves.
 python3 scripts/check_doc_links.py
+# No module cycles in any crate (issue 15: each crate's modules form a layered graph).
+for src in */src; do python3 scripts/module_cycles.py "$src" >/dev/null || {
+    python3 scripts/module_cycles.py --edges "$src"; exit 1; }; done
 cargo clippy --workspace --features railmodal-python/python --all-targets -- -D warnings
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --features railmodal-python/python \
     --quiet
