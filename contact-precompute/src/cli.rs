@@ -324,7 +324,7 @@ impl GeometryArgs {
             profile_csv: s.profile_csv.or_else(|| top.profile_csv.clone()),
             cell_size_m: s.cell_size_m.or(top.cell_size_m),
             cells_across: s.cells_across.or(top.cells_across),
-            solver: s.solver.or_else(|| top.solver.clone()),
+            solver: s.solver.or(top.solver),
         }
     }
 
