@@ -8,7 +8,7 @@
 //! silently: each command's help lists only the flags it uses.
 
 use crate::case::{CaseSettings, ContactModel};
-use crate::config::{FlatKind, GeometryInput, SweepConfig};
+use crate::config::{GeometryInput, SweepConfig};
 use crate::error::ContactError;
 pub use crate::progress::note;
 use crate::shard::{merge_parts, run_shard_sweep, ShardSpec};
@@ -17,7 +17,7 @@ use clap::{Args, Parser, Subcommand};
 use serde_json::json;
 use std::io::Write;
 use std::path::PathBuf;
-use tables::SolverKind;
+use tables::{FlatKind, SolverKind};
 
 /// Kalker-style normal contact for wheel flats, swept over wheel angle x load into tables.
 #[derive(Debug, Parser)]

@@ -7,23 +7,11 @@ use crate::mesh::MeshSettings;
 use crate::solver::{CgSettings, QpSettings};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use tables::{Geometry, Material, SolverKind, WheelSurface};
+use tables::{FlatKind, Geometry, Material, SolverKind, WheelSurface};
 
 /// The paper's flat lengths (the fresh one also sets the default rounded-flat depth) and the
 /// fresh flat's depth, shared with the simulator (`tables::model`).
 pub use tables::model::{fresh_flat_depth, PAPER_FRESH_FLAT_LENGTH_M, PAPER_ROUNDED_FLAT_LENGTH_M};
-
-/// Tread kinds selectable with `--flat`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum FlatKind {
-    /// Round wheel.
-    None,
-    /// Fresh flat: an exact chord.
-    Fresh,
-    /// Rounded flat: a raised-cosine radius deficit.
-    Rounded,
-}
 
 /// Geometry as given by the user: every field optional, defaults applied by [`resolve`].
 ///

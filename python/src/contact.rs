@@ -36,7 +36,7 @@ pub fn hertz<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     guarded(|| {
         let mut input = geometry_input(geometry)?;
-        input.flat = Some(contact_precompute::config::FlatKind::None);
+        input.flat = Some(tables::FlatKind::None);
         input.flat_length_m = None;
         input.flat_depth_m = None;
         input.profile_csv = None;

@@ -11,9 +11,9 @@
 
 use std::path::PathBuf;
 
-use sim_core::contact::irregularity::FlatKind;
 use sim_core::io::simulate::{run, RunOptions, RunResult};
 use sim_core::run::scenario::{Scenario, TrackModel};
+use tables::FlatKind;
 
 /// A fresh, empty scratch folder for test `name`.
 fn scratch(name: &str) -> PathBuf {

@@ -132,6 +132,6 @@ pub use error::TableError;
 pub use export::{export_csv, export_npy, header_json};
 pub use interp::{ContactLaw, ForceEval, ForceModel, OutOfRangeCounts};
 pub use model::{
-    AngleFit, CaseResult, ContactTable, Geometry, Material, RigidDropCurve, SolverKind,
+    AngleFit, CaseResult, ContactTable, FlatKind, Geometry, Material, RigidDropCurve, SolverKind,
     SolverRecord, TableHeader, WheelSurface,
 };

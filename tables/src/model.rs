@@ -34,6 +34,41 @@ pub fn effective_modulus(a: &Material, b: &Material) -> f64 {
     1.0 / (a.plane_strain_compliance() + b.plane_strain_compliance())
 }
 
+/// The kind of wheel flat, as the `--flat` flag of both programs, the `[geometry] flat` key of
+/// a sweep and the `[irregularity.flat] kind` key of a scenario name it (`none`, `fresh`,
+/// `rounded`). With the `clap` feature it is a `clap::ValueEnum`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "snake_case")]
+pub enum FlatKind {
+    /// Round wheel.
+    #[default]
+    None,
+    /// Fresh flat: an exact chord.
+    Fresh,
+    /// Rounded flat: a raised-cosine radius deficit.
+    Rounded,
+}
+
+impl FlatKind {
+    /// Every kind, in the order of the flag's help.
+    pub const ALL: [FlatKind; 3] = [FlatKind::None, FlatKind::Fresh, FlatKind::Rounded];
+
+    /// The name the flags and files use.
+    pub fn name(self) -> &'static str {
+        match self {
+            FlatKind::None => "none",
+            FlatKind::Fresh => "fresh",
+            FlatKind::Rounded => "rounded",
+        }
+    }
+
+    /// The kind called `name`, if any.
+    pub fn from_name(name: &str) -> Option<FlatKind> {
+        FlatKind::ALL.into_iter().find(|k| k.name() == name)
+    }
+}
+
 /// Shape of the wheel tread along its circumference.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum WheelSurface {

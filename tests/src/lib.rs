@@ -152,7 +152,7 @@ pub fn angles_deg(lo_deg: f64, hi_deg: f64, n: usize) -> Vec<f64> {
 /// wheelset has no suspension): the set-up of the energy-balance tests, where nothing
 /// dissipates.
 pub fn undamped_level_rail(s: &mut sim_core::run::scenario::Scenario) {
-    s.irregularity.flat.kind = sim_core::contact::irregularity::FlatKind::None;
+    s.irregularity.flat.kind = tables::FlatKind::None;
     s.track.railpad.damping_n_s_per_m = 0.0;
     s.track.ballast.damping_n_s_per_m2 = 0.0;
     s.track.rail_damping_ratio = 0.0;

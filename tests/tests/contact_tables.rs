@@ -247,7 +247,7 @@ fn flags_and_config_resolve_to_the_same_geometry() {
     )
     .unwrap();
     let from_flags = GeometryInput {
-        flat: Some(contact_precompute::config::FlatKind::Rounded),
+        flat: Some(tables::FlatKind::Rounded),
         flat_length_m: Some(0.12),
         ..Default::default()
     };

@@ -17,12 +17,13 @@
 //! depend on the track's size. Each test prints what it measured (`-- --nocapture`).
 
 use railmodal_e2e::scratch_dir;
-use sim_core::contact::irregularity::{CorrugationSettings, FlatKind, WheelSelection};
+use sim_core::contact::irregularity::{CorrugationSettings, WheelSelection};
 use sim_core::integrate::Method;
 use sim_core::io::simulate::{run, RunOptions, RunResult};
 use sim_core::run::scenario::Scenario;
 use sim_core::track::railpad::RailpadLaw;
 use sim_core::vehicle::VehicleKind;
+use tables::FlatKind;
 
 /// The benchmark on `sleepers` sleepers with `rail_modes` rail modes, no plots, samples at
 /// 100 kHz (so that sampling the peak costs less than 0.1 %).

@@ -17,11 +17,10 @@
 
 use std::f64::consts::PI;
 use std::ops::ControlFlow;
+use tables::FlatKind;
 
 use railmodal_e2e::scratch_dir;
-use sim_core::contact::irregularity::{
-    CorrugationSettings, FlatKind, RailSelection, WheelSelection,
-};
+use sim_core::contact::irregularity::{CorrugationSettings, RailSelection, WheelSelection};
 use sim_core::integrate::{integrate, OdeSystem, SolverSettings, TimeSpan};
 use sim_core::io::simulate::{run, RunOptions};
 use sim_core::model::energy::EnergyAudit;

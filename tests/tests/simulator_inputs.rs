@@ -10,11 +10,11 @@
 //! | `a_long_history_is_kept_decimated_in_memory_and_whole_on_disk` | history.csv has every sample |
 
 use railmodal_e2e::{angles_deg, scratch_dir, synthetic_table};
-use sim_core::contact::irregularity::FlatKind;
 use sim_core::contact::{hertz_constant_of, HertzClosedForm};
 use sim_core::io::outputs::MAX_KEPT_ROWS;
 use sim_core::io::simulate::{run, RunOptions};
 use sim_core::run::scenario::Scenario;
+use tables::FlatKind;
 use tables::{Geometry, Material, WheelSurface};
 
 /// The benchmark on a short track with few modes, without plots.

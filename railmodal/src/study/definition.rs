@@ -8,13 +8,12 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use sim_core::contact::irregularity::{
-    FlatKind, PAPER_FRESH_FLAT_LENGTH_M, PAPER_ROUNDED_FLAT_LENGTH_M,
-};
+use sim_core::contact::irregularity::{PAPER_FRESH_FLAT_LENGTH_M, PAPER_ROUNDED_FLAT_LENGTH_M};
 use sim_core::run::scenario::{Scenario, TrackModel};
 use sim_core::vehicle::VehicleKind;
 
 use crate::StudyError;
+use tables::FlatKind;
 
 /// The commented example study (`railmodal study --example`): the benchmark issue's 5 speeds
 /// x 4 strike positions x 3 flats.
@@ -422,12 +421,7 @@ impl Study {
     fn base_flat(&self) -> FlatEntry {
         let f = &self.base.irregularity.flat;
         FlatEntry {
-            kind: match f.kind {
-                FlatKind::None => "none",
-                FlatKind::Fresh => "fresh",
-                FlatKind::Rounded => "rounded",
-            }
-            .to_string(),
+            kind: f.kind.name().to_string(),
             length_m: f.length_m.map(|l| vec![l]),
             depth_m: f.depth_m.map(|d| vec![d]),
         }
@@ -490,12 +484,7 @@ pub fn vehicle_kind(name: &str) -> Option<VehicleKind> {
 
 /// The flat kind named `name`.
 pub fn flat_kind(name: &str) -> Option<FlatKind> {
-    match name {
-        "none" => Some(FlatKind::None),
-        "fresh" => Some(FlatKind::Fresh),
-        "rounded" => Some(FlatKind::Rounded),
-        _ => None,
-    }
+    FlatKind::from_name(name)
 }
 
 /// The track model named `name`.

@@ -34,11 +34,11 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use sim_core::contact::irregularity::FlatKind;
 use sim_core::run::scenario::Scenario;
 use sim_core::run::{default_stop_position, start_position};
 use sim_core::vehicle::Vehicle;
 use sim_core::SimError;
+use tables::FlatKind;
 
 use super::definition::{flat_kind, track_model, vehicle_kind, RunPoint, RunWindow};
 

@@ -11,11 +11,12 @@
 
 use std::path::{Path, PathBuf};
 
-use contact_precompute::config::{FlatKind as ContactFlat, GeometryInput, SweepConfig};
+use contact_precompute::config::{GeometryInput, SweepConfig};
 use contact_precompute::lock::OutputLock;
 use contact_precompute::sweep::{run_sweep, SweepOptions, SweepPlan};
 use contact_precompute::ContactError;
 use sim_core::run::scenario::Scenario;
+use tables::FlatKind;
 
 use super::definition::{RunPoint, TablePlan};
 
@@ -28,17 +29,13 @@ pub fn table_plan(
     plan: &TablePlan,
 ) -> Result<SweepPlan, ContactError> {
     let c = &base.contact;
-    let flat = match p.flat_kind.as_str() {
-        "fresh" => ContactFlat::Fresh,
-        "rounded" => ContactFlat::Rounded,
-        _ => ContactFlat::None,
-    };
+    let flat = FlatKind::from_name(&p.flat_kind).unwrap_or(FlatKind::None);
     let mut config = SweepConfig::paper();
     config.geometry = GeometryInput {
         wheel_radius_m: Some(p.wheel_radius_m),
         flat: Some(flat),
         flat_length_m: p.flat_length_m,
-        flat_depth_m: if flat == ContactFlat::Rounded {
+        flat_depth_m: if flat == FlatKind::Rounded {
             p.flat_depth_m
         } else {
             None

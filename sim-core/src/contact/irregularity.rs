@@ -32,6 +32,7 @@ use serde::de::{self, SeqAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use crate::SimError;
+use tables::FlatKind;
 
 use std::f64::consts::{PI, TAU};
 
@@ -76,19 +77,6 @@ pub fn rounded_flat_drop(length: f64, depth: f64, s: f64) -> f64 {
     } else {
         0.0
     }
-}
-
-/// Wheel flat type.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum FlatKind {
-    /// No flat.
-    #[default]
-    None,
-    /// A fresh flat: an exact chord (sharp edges).
-    Fresh,
-    /// A rounded flat: the cosine wheel-centre irregularity.
-    Rounded,
 }
 
 /// Which wheels an irregularity is on: `"first"` (wheel 1, the front wheelset's right wheel),

@@ -1045,7 +1045,7 @@ mod tests {
     fn modal_static_on(track: &TrackSettings, x: f64, rail_modes: usize) -> (Vec<Wheel>, Vec<f64>) {
         let mut sc = crate::run::scenario::Scenario::benchmark();
         sc.track = track.clone();
-        sc.irregularity.flat.kind = crate::contact::irregularity::FlatKind::None;
+        sc.irregularity.flat.kind = tables::FlatKind::None;
         sc.run.start_m = Some(x);
         sc.track.rail_modes = rail_modes.into();
         let mut m = crate::model::Model::new(&sc).unwrap();

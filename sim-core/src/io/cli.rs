@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 
-use crate::contact::irregularity::{CorrugationSettings, FlatKind, WheelSelection};
+use crate::contact::irregularity::{CorrugationSettings, WheelSelection};
 use crate::fe::harmonic::fe_receptance;
 use crate::frf::receptance::{modal_receptance, FrequencyGrid, Frf, ReceptanceSettings};
 use crate::frf::truncation::{self, ModesNeeded, TruncationSettings};
@@ -22,6 +22,7 @@ use crate::run::scenario::{Scenario, TrackModel, BENCHMARK_TOML};
 use crate::track::ModeCount;
 use crate::vehicle::VehicleKind;
 use crate::SimError;
+use tables::FlatKind;
 
 /// The simulator's commands alone, as a program: how [`apply_simulate_flags`] and [`run`]
 /// parse their words.
@@ -655,17 +656,9 @@ fn apply_flags(mut s: Scenario, a: &SimulateArgs) -> Result<Scenario, SimError> 
         s.contact.model = c.clone();
     }
     if let Some(f) = &a.flat {
-        let kind = match f.as_str() {
-            "none" => FlatKind::None,
-            "fresh" => FlatKind::Fresh,
-            "rounded" => FlatKind::Rounded,
-            _ => {
-                return Err(SimError::invalid(
-                    "--flat",
-                    format!("{f:?}; allowed none, fresh or rounded"),
-                ))
-            }
-        };
+        let kind = FlatKind::from_name(f).ok_or_else(|| {
+            SimError::invalid("--flat", format!("{f:?}; allowed none, fresh or rounded"))
+        })?;
         if kind != s.irregularity.flat.kind {
             // The scenario's length and depth were for its own flat kind; the flags below
             // give this kind's, and the kind's defaults fill in the rest.

@@ -986,7 +986,7 @@ mod tests {
         if kind == "car" {
             s.track.sleepers = 81;
         }
-        s.irregularity.flat.kind = crate::contact::irregularity::FlatKind::None;
+        s.irregularity.flat.kind = tables::FlatKind::None;
         s
     }
 

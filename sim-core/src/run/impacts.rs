@@ -21,12 +21,12 @@ use std::f64::consts::TAU;
 
 use serde::Serialize;
 
-use crate::contact::irregularity::FlatKind;
 use crate::run::scenario::Scenario;
 use crate::run::Forces;
 use crate::track::bending::NEAR_SLEEPERS;
 use crate::vehicle::wheel_name;
 use crate::SimError;
+use tables::FlatKind;
 
 /// One passage of a flat (a `summary.json` `impacts` entry).
 #[derive(Clone, Debug, PartialEq, Serialize)]

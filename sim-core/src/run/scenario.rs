@@ -160,7 +160,7 @@ impl Scenario {
         )];
         let flat = ir.flat.describe(r)?;
         parts.push(match ir.flat.kind {
-            crate::contact::irregularity::FlatKind::None => flat,
+            tables::FlatKind::None => flat,
             _ => format!("{flat} on {}", describe_wheels(&ir.flat.wheels)),
         });
         if !ir.corrugation.is_empty() {

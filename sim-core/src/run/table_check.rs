@@ -6,10 +6,10 @@ use std::path::Path;
 
 use tables::{ContactTable, WheelSurface};
 
-use crate::contact::irregularity::FlatKind;
 use crate::contact::HertzClosedForm;
 use crate::run::scenario::Scenario;
 use crate::SimError;
+use tables::FlatKind;
 
 /// What [`check_table_against_scenario`] found.
 #[derive(Clone, Debug, Default)]

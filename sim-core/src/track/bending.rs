@@ -478,7 +478,7 @@ mod tests {
     fn wheelset(start: f64, flat_x: f64) -> crate::run::scenario::Scenario {
         let mut s = crate::run::scenario::Scenario::benchmark();
         s.output.plots = false;
-        s.irregularity.flat.kind = crate::contact::irregularity::FlatKind::Rounded;
+        s.irregularity.flat.kind = tables::FlatKind::Rounded;
         s.irregularity.flat.position_m = flat_x;
         s.run.start_m = Some(start);
         s

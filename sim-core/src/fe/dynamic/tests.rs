@@ -1,6 +1,6 @@
 use super::storage::CsrPair;
 use super::*;
-use crate::contact::irregularity::{CorrugationSettings, FlatKind};
+use crate::contact::irregularity::CorrugationSettings;
 use crate::fe::beam::timoshenko_beam;
 use crate::fe::eigen::{eigenvector, lowest_eigenvalues};
 use crate::fe::track::{RailLoad, TrackFe};
@@ -10,6 +10,7 @@ use crate::numeric::band::SymBandMatrix;
 use crate::run::scenario::Scenario;
 use crate::track::railpad::RailpadLaw;
 use crate::track::TrackSettings;
+use tables::FlatKind;
 
 /// The benchmark scenario without a flat, the wheelset's front at `start`.
 fn level(start: f64) -> Scenario {
