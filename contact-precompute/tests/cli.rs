@@ -13,10 +13,7 @@ fn run(args: &[&str]) -> Output {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("cp-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    tables::test_support::scratch_dir("cp-cli", name)
 }
 
 fn json(out: &Output) -> serde_json::Value {

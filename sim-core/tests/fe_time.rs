@@ -17,10 +17,7 @@ use tables::FlatKind;
 
 /// A fresh, empty scratch folder for test `name`.
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("railmodal-fe-time-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    tables::test_support::scratch_dir("fe-time", name)
 }
 
 /// Run `scenario` with `model`, no plots, into a scratch folder.

@@ -124,8 +124,8 @@ pub mod interp;
 pub mod model;
 pub mod validate;
 
-#[cfg(test)]
-mod test_support;
+#[cfg(any(test, feature = "test-support"))]
+pub mod test_support;
 
 pub use codec::{decode, encode, read_file, write_file, FORMAT_VERSION};
 pub use error::TableError;

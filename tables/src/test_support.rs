@@ -1,4 +1,5 @@
-//! Synthetic tables and temporary directories for the unit tests.
+//! Synthetic tables and scratch directories for tests: this crate's unit tests, and (with the
+//! `test-support` feature) the other crates' tests, so that none builds its own copy.
 //!
 //! [`paper_like_table`] obeys F = k_i delta^gamma_i exactly at every case, so the fitted and
 //! the raw force models agree at the nodes, and its pressure-centre offsets are a bilinear
@@ -116,23 +117,29 @@ pub fn profile_table() -> ContactTable {
     t
 }
 
+/// A fresh, empty directory `railmodal-{suite}-{pid}-{n}-{name}` under the system's
+/// temporary directory, unique to this process and call; it is left in place (for a look
+/// after a failing test). [`TempDir`] removes its directory on drop.
+pub fn scratch_dir(suite: &str, name: &str) -> PathBuf {
+    static COUNTER: AtomicUsize = AtomicUsize::new(0);
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let path = std::env::temp_dir().join(format!(
+        "railmodal-{suite}-{}-{n}-{name}",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&path);
+    std::fs::create_dir_all(&path).expect("create a scratch directory");
+    path
+}
+
 /// A fresh directory under the system's temporary directory, removed on drop.
 pub struct TempDir(PathBuf);
 
 impl TempDir {
     /// A new empty directory whose name contains `name`.
     pub fn new(name: &str) -> Self {
-        static COUNTER: AtomicUsize = AtomicUsize::new(0);
-        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let path = std::env::temp_dir().join(format!(
-            "railmodal-tables-{}-{n}-{name}",
-            std::process::id()
-        ));
-        let _ = std::fs::remove_dir_all(&path);
-        std::fs::create_dir_all(&path).expect("create a temporary directory");
-        TempDir(path)
+        TempDir(scratch_dir("tables", name))
     }
-
     /// The directory.
     pub fn path(&self) -> &Path {
         &self.0

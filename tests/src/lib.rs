@@ -5,7 +5,6 @@
 pub mod fuzz;
 
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use contact_precompute::case::CaseSettings;
 use contact_precompute::config::parse_angles_deg;
@@ -43,15 +42,7 @@ pub fn options(out: PathBuf, threads: usize) -> SweepOptions {
 
 /// A fresh, empty scratch directory under the system temp dir, unique to this process and call.
 pub fn scratch_dir(name: &str) -> PathBuf {
-    static COUNTER: AtomicUsize = AtomicUsize::new(0);
-    let dir = std::env::temp_dir().join(format!(
-        "railmodal-e2e-{}-{}-{name}",
-        std::process::id(),
-        COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir is writable");
-    dir
+    tables::test_support::scratch_dir("e2e", name)
 }
 
 /// A synthetic but valid contact table of the paper's wheel (R 0.5 m, crown 0.3 m, steel) with

@@ -19,10 +19,7 @@ pub fn railmodal(args: &[&str]) -> (i32, String, String) {
 
 /// A fresh, empty scratch folder `railmodal-{suite}-{pid}-{name}` in the temporary directory.
 pub fn scratch(suite: &str, name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("railmodal-{suite}-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    tables::test_support::scratch_dir(suite, name)
 }
 
 /// `summary.json` of a run in `dir`, checked to hold every key of the SPEC §10 contract.
