@@ -68,6 +68,25 @@ const BLOCK: usize = 8;
 /// `TASK` consecutive complex values (two cache lines) from each row (or column) at once.
 const TASK: usize = 8;
 
+/// The blocked transpose between the FFT passes: `dst` holds `dst.len() / stride` lines of
+/// length `stride`, and its line c, element l is `src[l * src_stride + first + c]` for every
+/// line l of `src` (`src.len() / src_stride` of them). Each line of `src` gives consecutive
+/// values (whole cache lines), read once.
+fn gather_block(
+    src: &[Complex<f64>],
+    src_stride: usize,
+    first: usize,
+    dst: &mut [Complex<f64>],
+    stride: usize,
+) {
+    let count = dst.len() / stride;
+    for (l, line) in src.chunks_exact(src_stride).enumerate() {
+        for (c, v) in line[first..first + count].iter().enumerate() {
+            dst[c * stride + l] = *v;
+        }
+    }
+}
+
 /// Smallest even length >= n whose prime factors are 2, 3 and 5 (fast FFT sizes).
 pub(crate) fn fast_even_length(n: usize) -> usize {
     let mut m = n.max(2);
@@ -236,12 +255,7 @@ impl FftConvolution {
             .for_each_init(
                 || self.task_scratch(),
                 |(_, work), (task, columns)| {
-                    let (kx0, count) = (task * TASK, columns.len() / my);
-                    for (jy, row) in rows.chunks_exact(half).enumerate() {
-                        for (c, v) in row[kx0..kx0 + count].iter().enumerate() {
-                            columns[c * my + jy] = *v;
-                        }
-                    }
+                    gather_block(&rows, half, task * TASK, columns, my);
                     for column in columns.chunks_exact_mut(my) {
                         self.fft_y.process_with_scratch(column, work);
                     }
@@ -372,15 +386,7 @@ impl FftConvolution {
             .for_each_init(
                 || self.task_scratch(),
                 |(_, work), (task, (columns, k))| {
-                    // Gather the task's columns row by row: each row contributes `TASK`
-                    // consecutive values (whole cache lines), read once.
-                    let (kx0, count) = (task * TASK, columns.len() / my);
-                    for iy in 0..ny {
-                        let src = &rows[iy * half + kx0..iy * half + kx0 + count];
-                        for (c, v) in src.iter().enumerate() {
-                            columns[c * my + iy] = *v;
-                        }
-                    }
+                    gather_block(&rows[..ny * half], half, task * TASK, columns, my);
                     let columns = columns.chunks_exact_mut(my).zip(k.chunks_exact(my));
                     for (column, k) in columns {
                         self.convolve_column(column, k, work);
@@ -395,14 +401,7 @@ impl FftConvolution {
             .for_each_init(
                 || self.task_scratch(),
                 |(row, work), (task, (specs, out))| {
-                    // Gather `TASK` rows at once: each column contributes consecutive values.
-                    let (iy0, count) = (task * TASK, specs.len() / half);
-                    for kx in 0..half {
-                        let src = &spectrum[kx * my + iy0..kx * my + iy0 + count];
-                        for (r, v) in src.iter().enumerate() {
-                            specs[r * half + kx] = *v;
-                        }
-                    }
+                    gather_block(spectrum, my, task * TASK, specs, half);
                     let rows = specs.chunks_exact_mut(half).zip(out.chunks_exact_mut(nx));
                     for (spec, out) in rows {
                         // A real signal has real DC and Nyquist bins; drop the round-off.
