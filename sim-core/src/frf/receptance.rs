@@ -109,8 +109,8 @@ use faer::linalg::solvers::{PartialPivLu, Solve};
 use faer::{c64, Mat};
 
 use crate::model::residual_flexibility::free_free_flexibility;
+use crate::track::linear::LinearTrack;
 use crate::track::rail_modes::RailModes;
-use crate::track::railpad::Railpad;
 #[cfg(doc)]
 use crate::track::sleeper_modes::SleeperModes;
 use crate::track::TrackSettings;
@@ -315,19 +315,12 @@ impl Frf {
     }
 }
 
-/// The linearised modal track of eqs. (11)–(15), assembled from a [`TrackSettings`].
+/// The linearised modal track of eqs. (11)–(15): the [`LinearTrack`] of a [`TrackSettings`]
+/// (shared with the time-domain model) with its pads linear, and the static correction in
+/// the exact frequency-domain form of [`SeatResidual`].
 #[derive(Clone, Debug)]
 pub struct ModalTrack {
-    rail: RailModes,
-    sleepers: usize,
-    rail_omega2: Vec<f64>,
-    rail_c: Vec<f64>,
-    sleeper_omega2: Vec<f64>,
-    sleeper_c: Vec<f64>,
-    /// φ_m(b_s), `[s * n_r + m]`.
-    seat_phi: Vec<f64>,
-    /// ψ_n(y_r) of rail r's seat, `[r][n]`.
-    seat_psi: [Vec<f64>; 2],
+    track: LinearTrack,
     /// Linear railpad (k_p, c_p).
     pad: (f64, f64),
     /// The static correction of the truncated rail modes (`track.rail_static_correction`).
@@ -662,39 +655,20 @@ impl ModalTrack {
     pub fn new(track: &TrackSettings, rail_modes: usize) -> Result<Self, SimError> {
         let mut t = track.clone();
         t.rail_modes = rail_modes.into();
-        t.validate()?;
-        let rail = RailModes::new(&t.rail, t.rail_length_m(), rail_modes)?;
-        let sleeper = t.sleeper_mode_set()?;
-        let nr = rail.len();
-        let seat_phi: Vec<f64> = (0..t.sleepers)
-            .flat_map(|s| (0..nr).map(move |m| (s, m)))
-            .map(|(s, m)| rail.displacement(m, t.sleeper_x_m(s)))
-            .collect();
-        let seat_psi = [0, 1].map(|r| {
-            (0..sleeper.len())
-                .map(|n| sleeper.displacement(n, t.rail_y_m(r)))
-                .collect()
-        });
-        let pad = Railpad::new(&t.railpad)?.linear_coefficients();
+        let track = LinearTrack::new(&t)?;
+        let pad = track.pad_coefficients();
         let residual = if t.rail_static_correction {
             Some(SeatResidual::new(
-                &rail,
-                t.sleeper_positions_m(),
-                &seat_phi,
+                &track.rail,
+                track.seat_x.clone(),
+                &track.seat_phi,
                 pad,
             )?)
         } else {
             None
         };
         Ok(ModalTrack {
-            rail_omega2: squares(rail.angular_frequencies()),
-            rail_c: rail.damping_coefficients(t.rail_damping_ratio),
-            sleeper_omega2: squares(sleeper.angular_frequencies()),
-            sleeper_c: sleeper.damping_coefficients().to_vec(),
-            rail,
-            sleepers: t.sleepers,
-            seat_phi,
-            seat_psi,
+            track,
             pad,
             residual,
         })
@@ -702,18 +676,23 @@ impl ModalTrack {
 
     /// The rail modes.
     pub fn rail_modes(&self) -> &RailModes {
-        &self.rail
+        &self.track.rail
+    }
+
+    /// The linear track this receptance is of.
+    pub fn linear_track(&self) -> &LinearTrack {
+        &self.track
     }
 
     /// Modal coordinates of eq. (15): 2 × rail modes + N_s × sleeper modes.
     pub fn dof_count(&self) -> usize {
-        2 * self.rail.len() + self.sleepers * self.sleeper_omega2.len()
+        self.track.dof_count()
     }
 
     /// The lateral parity of every sleeper mode at the rail seats, ψ_n(d_r) = ±ψ_n(−d_r)
     /// (module docs), or `None` if one is neither.
     fn sleeper_parities(&self) -> Option<Vec<f64>> {
-        let [a, b] = &self.seat_psi;
+        let (a, b) = (self.track.seat_psi_of(0), self.track.seat_psi_of(1));
         a.iter()
             .zip(b)
             .map(|(&p0, &p1)| parity(&[p0], &[p1]))
@@ -723,12 +702,15 @@ impl ModalTrack {
     /// The longitudinal parity of every rail mode at the sleepers, φ_m(b_{N−1−s}) = ±φ_m(b_s)
     /// (module docs), or `None` if one is neither.
     fn rail_parities(&self) -> Option<Vec<f64>> {
-        let nr = self.rail.len();
-        let at = |s: usize, m: usize| self.seat_phi[s * nr + m];
+        let nr = self.track.rail.len();
+        let at = |s: usize, m: usize| self.track.seat_phi[s * nr + m];
         (0..nr)
             .map(|m| {
-                let a: Vec<f64> = (0..self.sleepers).map(|s| at(s, m)).collect();
-                let b: Vec<f64> = (0..self.sleepers).rev().map(|s| at(s, m)).collect();
+                let a: Vec<f64> = (0..self.track.sleeper_count()).map(|s| at(s, m)).collect();
+                let b: Vec<f64> = (0..self.track.sleeper_count())
+                    .rev()
+                    .map(|s| at(s, m))
+                    .collect();
                 parity(&a, &b)
             })
             .collect()
@@ -741,8 +723,8 @@ impl ModalTrack {
         let mut out = Vec::new();
         for lat in classes(&lateral) {
             for lon in classes(&longitudinal) {
-                let rail_modes = members(&longitudinal, self.rail.len(), lon);
-                let sleeper_modes = members(&lateral, self.sleeper_omega2.len(), lat);
+                let rail_modes = members(&longitudinal, self.track.rail.len(), lon);
+                let sleeper_modes = members(&lateral, self.track.sleeper_omega2.len(), lat);
                 out.push(self.layout(rail_modes, sleeper_modes, lat, lon));
             }
         }
@@ -751,7 +733,7 @@ impl ModalTrack {
 
     /// The whole system as one block: rails 0 and 1, then every sleeper's modes.
     fn whole_layout(&self) -> Layout {
-        let (nr, ns) = (self.rail.len(), self.sleeper_omega2.len());
+        let (nr, ns) = (self.track.rail.len(), self.track.sleeper_omega2.len());
         self.layout((0..nr).collect(), (0..ns).collect(), None, None)
     }
 
@@ -766,20 +748,25 @@ impl ModalTrack {
         lat: Option<f64>,
         lon: Option<f64>,
     ) -> Layout {
-        let nr = self.rail.len();
+        let nr = self.track.rail.len();
         // Seat displacement per unit sleeper coordinate under each rail group.
         let seats: Vec<Vec<f64>> = match lat {
             Some(_) => vec![sleeper_modes
                 .iter()
-                .map(|&n| SQRT_2 * self.seat_psi[0][n])
+                .map(|&n| SQRT_2 * self.track.seat_psi_of(0)[n])
                 .collect()],
             None => (0..2)
-                .map(|r| sleeper_modes.iter().map(|&n| self.seat_psi[r][n]).collect())
+                .map(|r| {
+                    sleeper_modes
+                        .iter()
+                        .map(|&n| self.track.seat_psi_of(r)[n])
+                        .collect()
+                })
                 .collect(),
         };
         // Each unit as a combination of sleepers; its first sleeper's seat values are used,
         // the rail shapes scaled by 1/(its coefficient) (√2 for a pair).
-        let n_s = self.sleepers;
+        let n_s = self.track.sleeper_count();
         let units: Vec<Vec<(usize, f64)>> = match lon {
             None => (0..n_s).map(|s| vec![(s, 1.0)]).collect(),
             Some(e) => {
@@ -798,7 +785,7 @@ impl ModalTrack {
                 let factor = 1.0 / coefficient;
                 let rail: Vec<f64> = rail_modes
                     .iter()
-                    .map(|&m| factor * self.seat_phi[s * nr + m])
+                    .map(|&m| factor * self.track.seat_phi[s * nr + m])
                     .collect();
                 let pads = (0..seats.len())
                     .map(|g| Pad {
@@ -838,8 +825,8 @@ impl ModalTrack {
         let mut d = Mat::<f64>::zeros(n, n);
         for g in 0..layout.groups {
             for (i, &m) in layout.rails.modes.iter().enumerate() {
-                k[(g * nb + i, g * nb + i)] = self.rail_omega2[m];
-                d[(g * nb + i, g * nb + i)] = self.rail_c[m];
+                k[(g * nb + i, g * nb + i)] = self.track.rail_omega2[m];
+                d[(g * nb + i, g * nb + i)] = self.track.rail_c[m];
             }
         }
         let (kp, cp) = self.pad;
@@ -848,8 +835,8 @@ impl ModalTrack {
         for (u, unit) in layout.units.iter().enumerate() {
             let o = sleeper0 + u * nm;
             for (j, &mode) in layout.sleeper_modes.iter().enumerate() {
-                k[(o + j, o + j)] = self.sleeper_omega2[mode];
-                d[(o + j, o + j)] = self.sleeper_c[mode];
+                k[(o + j, o + j)] = self.track.sleeper_omega2[mode];
+                d[(o + j, o + j)] = self.track.sleeper_c[mode];
             }
             for pad in &unit.pads {
                 let g0 = pad.group * nb;
@@ -902,7 +889,7 @@ impl ModalTrack {
             .map(|l| BlockModes::new(self.block(l)))
             .collect::<Result<_, _>>()?;
         Ok(TrackModes {
-            rail: self.rail.clone(),
+            rail: self.track.rail.clone(),
             blocks,
             residual: self.residual.clone(),
         })
@@ -921,11 +908,11 @@ impl ModalTrack {
             let m = if i == j { omega * omega } else { 0.0 };
             c64::new(b.k[(i, j)] - m, omega * b.d[(i, j)])
         });
-        let (t, _) = block_input(&b.rails, None, n, &self.rail, rail, x, None);
+        let (t, _) = block_input(&b.rails, None, n, &self.track.rail, rail, x, None);
         let mut s: Vec<c64> = t.iter().map(|&v| c64::new(v, 0.0)).collect();
         let mut direct = c64::new(0.0, 0.0);
         if let (Some(res), Some(br)) = (&self.residual, &b.residual) {
-            let (g, _) = res.point(&self.rail, x);
+            let (g, _) = res.point(&self.track.rail, x);
             let zt = res.series_impedance(omega);
             if res.pad.1 > 0.0 {
                 for rows in &br.rows {
@@ -949,7 +936,7 @@ impl ModalTrack {
                 }
             }
             let gzg: c64 = g.iter().zip(&zg).map(|(a, b)| *b * *a).sum();
-            direct = c64::new(res.flexibility_at(&self.rail, x), 0.0) - gzg;
+            direct = c64::new(res.flexibility_at(&self.track.rail, x), 0.0) - gzg;
         }
         let rhs = Mat::<c64>::from_fn(n, 1, |i, _| s[i]);
         let h = z.partial_piv_lu().solve(rhs);
@@ -961,7 +948,7 @@ impl ModalTrack {
     }
 
     fn check_point(&self, rail: usize, x: f64) -> Result<(), SimError> {
-        check_on_rail(rail, x, self.rail.length())
+        check_on_rail(rail, x, self.track.rail.length())
     }
 }
 
@@ -999,10 +986,6 @@ fn add_outer(m: &mut Mat<f64>, t: &[(usize, f64)], w: f64) {
             m[(i, j)] += w * a * b;
         }
     }
-}
-
-fn squares(v: &[f64]) -> Vec<f64> {
-    v.iter().map(|w| w * w).collect()
 }
 
 /// One block's first-order eigen-decomposition A = V Λ V⁻¹ (module docs).
@@ -1140,7 +1123,7 @@ fn pad_states(a: &mut Mat<f64>, res: &BlockResidual, n: usize, s: f64) -> f64 {
 
 /// The diagonalised modal track: poles of eq. (15) and, per rail point, the residues.
 pub struct TrackModes {
-    rail: RailModes,
+    rail: std::sync::Arc<RailModes>,
     blocks: Vec<BlockModes>,
     residual: Option<SeatResidual>,
 }

@@ -145,18 +145,18 @@ impl Model {
             let o = self.rail_offset(r);
             for m in 0..nr {
                 let (q, p) = (y[o + m], y[o + nr + m]);
-                let qd = p - self.rail_c[m] * q;
+                let qd = p - self.track.rail_c[m] * q;
                 e.rail_kinetic_j += 0.5 * qd * qd;
-                e.rail_strain_j += 0.5 * self.rail_omega2[m] * q * q;
+                e.rail_strain_j += 0.5 * self.track.rail_omega2[m] * q * q;
             }
         }
         for s in 0..n_s {
             let o = self.sleeper_offset(s);
             for n in 0..ns {
                 let (q, p) = (y[o + n], y[o + ns + n]);
-                let qd = p - self.sleeper_c[n] * q;
+                let qd = p - self.track.sleeper_c[n] * q;
                 e.sleeper_kinetic_j += 0.5 * qd * qd;
-                e.sleeper_strain_j += 0.5 * self.sleeper_omega2[n] * q * q;
+                e.sleeper_strain_j += 0.5 * self.track.sleeper_omega2[n] * q * q;
             }
             let law = self.ballast.law(s);
             if !law.is_linear() {
@@ -204,7 +204,7 @@ impl Model {
     /// With the static correction: (Σ R_s² / 2k_p, ½ fᵀ C f) at the last right-hand side.
     fn corrected_interface_energy(&self) -> Option<(f64, f64)> {
         let res = self.rail_residual.as_ref()?;
-        let (k_p, _) = self.pad.linear_coefficients();
+        let (k_p, _) = self.track.pad.linear_coefficients();
         let n_s = self.sleeper_count;
         let pads = self.pad_spring.iter().map(|r| r * r / (2.0 * k_p)).sum();
         let mut residual: f64 = (0..2)
@@ -262,7 +262,7 @@ impl Model {
         for r in 0..2 {
             let o = self.rail_offset(r);
             for m in 0..nr {
-                let c = self.rail_c[m];
+                let c = self.track.rail_c[m];
                 let qd = y[o + nr + m] - c * y[o + m];
                 p += c * qd * qd;
             }
@@ -270,7 +270,7 @@ impl Model {
         for s in 0..n_s {
             let o = self.sleeper_offset(s);
             for n in 0..ns {
-                let c = self.sleeper_c[n];
+                let c = self.track.sleeper_c[n];
                 let qd = y[o + ns + n] - c * y[o + n];
                 p += c * qd * qd;
             }
@@ -289,7 +289,8 @@ impl Model {
             }
             for r in 0..2 {
                 let (chi, chi_dot) = self.pad_compression(y, r, s);
-                p += (self.pad.force(chi, chi_dot) - self.pad.force(chi, 0.0)) * chi_dot;
+                p +=
+                    (self.track.pad.force(chi, chi_dot) - self.track.pad.force(chi, 0.0)) * chi_dot;
             }
         }
         let (_, wd) = self.vehicle_state(y);
@@ -312,19 +313,19 @@ impl Model {
     /// Compression χ and its rate of the pad of rail `r` at sleeper `s`.
     fn pad_compression(&self, y: &[f64], r: usize, s: usize) -> (f64, f64) {
         let (nr, ns) = (self.rail_mode_count, self.sleeper_mode_count);
-        let phi = &self.seat_phi[s * nr..(s + 1) * nr];
-        let psi = &self.seat_psi[r * ns..(r + 1) * ns];
+        let phi = &self.track.seat_phi[s * nr..(s + 1) * nr];
+        let psi = &self.track.seat_psi[r * ns..(r + 1) * ns];
         let (ro, so) = (self.rail_offset(r), self.sleeper_offset(s));
         let (mut chi, mut chi_dot) = (0.0, 0.0);
         for m in 0..nr {
             let (q, p) = (y[ro + m], y[ro + nr + m]);
             chi -= phi[m] * q;
-            chi_dot -= phi[m] * (p - self.rail_c[m] * q);
+            chi_dot -= phi[m] * (p - self.track.rail_c[m] * q);
         }
         for n in 0..ns {
             let (q, p) = (y[so + n], y[so + ns + n]);
             chi += psi[n] * q;
-            chi_dot += psi[n] * (p - self.sleeper_c[n] * q);
+            chi_dot += psi[n] * (p - self.track.sleeper_c[n] * q);
         }
         (chi, chi_dot)
     }
@@ -338,7 +339,7 @@ impl Model {
         for n in 0..ns {
             let (q, p) = (y[o + n], y[o + ns + n]);
             u += psi[n] * q;
-            ud += psi[n] * (p - self.sleeper_c[n] * q);
+            ud += psi[n] * (p - self.track.sleeper_c[n] * q);
         }
         (u, ud)
     }
@@ -355,7 +356,7 @@ impl Model {
         for panel in 0..PAD_PANELS {
             let mid = (panel as f64 + 0.5) * h;
             for (xi, wi) in x.iter().zip(&w) {
-                sum += wi * self.pad.force(mid + 0.5 * h * xi, 0.0);
+                sum += wi * self.track.pad.force(mid + 0.5 * h * xi, 0.0);
             }
         }
         0.5 * h * sum

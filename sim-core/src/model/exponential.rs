@@ -450,7 +450,7 @@ impl Exponential {
         );
         let nw = model.wheel_count();
         let nv = model.vehicle.dof_count();
-        let (kp, cp) = model.pad.linear_coefficients();
+        let (kp, cp) = model.track.pad.linear_coefficients();
         let ks = model.rail_residual.as_ref().map(|r| r.relieved_stiffness());
         let (veh_a, veh_b) = vehicle_first_order(model);
         let mut weights = vec![0.0; model.dim()];
@@ -461,12 +461,12 @@ impl Exponential {
             veh_a: veh_a.clone(),
             veh_b: veh_b.clone(),
             ks: ks.clone(),
-            rail_c: model.rail_c.clone(),
-            rail_omega2: model.rail_omega2.clone(),
-            sleeper_c: model.sleeper_c.clone(),
-            sleeper_omega2: model.sleeper_omega2.clone(),
-            seat_phi: model.seat_phi.clone(),
-            psi: model.seat_psi.clone(),
+            rail_c: model.track.rail_c.clone(),
+            rail_omega2: model.track.rail_omega2.clone(),
+            sleeper_c: model.track.sleeper_c.clone(),
+            sleeper_omega2: model.track.sleeper_omega2.clone(),
+            seat_phi: model.track.seat_phi.clone(),
+            psi: model.track.seat_psi.clone(),
             kp,
             cp,
         });
@@ -481,7 +481,7 @@ impl Exponential {
             kp,
             cp,
             ks,
-            psi: model.seat_psi.clone(),
+            psi: model.track.seat_psi.clone(),
             veh_a,
             veh_b,
             wheel_map: model.vehicle.wheel_map(),
@@ -521,7 +521,7 @@ impl Exponential {
             output_interval: 0.0,
             contraction: 1.0,
             seat_spacing: if n_s > 1 {
-                (model.seat_x[n_s - 1] - model.seat_x[0]) / (n_s - 1) as f64
+                (model.track.seat_x[n_s - 1] - model.track.seat_x[0]) / (n_s - 1) as f64
             } else {
                 1.0
             },
@@ -607,7 +607,7 @@ impl Exponential {
         tr.fill(0.0);
         let (p0, p1) = self.pads[0].split_at(n_s);
         let (f0, f1) = tr.split_at_mut(nr);
-        kernels::accumulate_rows(&model.seat_phi, [p0, p1], [f0, f1]);
+        kernels::accumulate_rows(&model.track.seat_phi, [p0, p1], [f0, f1]);
         let cu = &mut self.cuse[0];
         cu.fill(0.0);
         for w in 0..self.nw {
@@ -682,16 +682,28 @@ impl Exponential {
 
     fn build_tables(&self, model: &Model, h: f64) -> Result<StepTables, SimError> {
         let (s, nr, ns, n_s) = (self.s, self.nr, self.ns, self.n_s);
-        let rail = ModalPropagator::new(&model.rail_c, &model.rail_omega2, &self.nodes, h);
-        let sleeper = ModalPropagator::new(&model.sleeper_c, &model.sleeper_omega2, &self.nodes, h);
+        let rail = ModalPropagator::new(
+            &model.track.rail_c,
+            &model.track.rail_omega2,
+            &self.nodes,
+            h,
+        );
+        let sleeper = ModalPropagator::new(
+            &model.track.sleeper_c,
+            &model.track.sleeper_omega2,
+            &self.nodes,
+            h,
+        );
         let vehicle = PolynomialResponse::new(&self.veh_a, &self.veh_b, &self.nodes, h);
         // Pad influences: G^q_ji = T diag(W^q) Tᵀ, G^q̇_ji = T diag(W^p − c W^q) Tᵀ.
-        let t_mat = DMatrix::from_row_slice(n_s, nr, &model.seat_phi);
+        let t_mat = DMatrix::from_row_slice(n_s, nr, &model.track.seat_phi);
         let (mut g_q, mut g_qd, mut sl_q, mut sl_qd) = (vec![], vec![], vec![], vec![]);
         for j in 0..s {
             for i in 1..=s {
                 let [wq, wp] = &rail.weights[j][i];
-                let wqd: Vec<f64> = (0..nr).map(|m| wp[m] - model.rail_c[m] * wq[m]).collect();
+                let wqd: Vec<f64> = (0..nr)
+                    .map(|m| wp[m] - model.track.rail_c[m] * wq[m])
+                    .collect();
                 for (w, out) in [(wq.as_slice(), &mut g_q), (wqd.as_slice(), &mut g_qd)] {
                     let mut scaled = t_mat.clone();
                     for m in 0..nr {
@@ -702,7 +714,7 @@ impl Exponential {
                 }
                 let [sq, sp] = &sleeper.weights[j][i];
                 let sqd: Vec<f64> = (0..ns)
-                    .map(|n| sp[n] - model.sleeper_c[n] * sq[n])
+                    .map(|n| sp[n] - model.track.sleeper_c[n] * sq[n])
                     .collect();
                 let pair = |w: &[f64]| -> Result<[f64; 2], SimError> {
                     let (p0, p1) = self.psi.split_at(ns);
@@ -788,15 +800,15 @@ impl Exponential {
         let vehicle_node_polynomial =
             polynomial_input_response(&self.veh_a, &self.veh_b, &self.nodes.node_polynomial(), h);
         let dense_rail = DenseModal::new(
-            &model.rail_c,
-            &model.rail_omega2,
+            &model.track.rail_c,
+            &model.track.rail_omega2,
             &self.nodes,
             h,
             DENSE_SUB_STEPS,
         );
         let dense_sleeper = DenseModal::with_rates(
-            &model.sleeper_c,
-            &model.sleeper_omega2,
+            &model.track.sleeper_c,
+            &model.track.sleeper_omega2,
             &self.nodes,
             h,
             DENSE_SUB_STEPS,
@@ -823,7 +835,9 @@ impl Exponential {
                     (0..=s)
                         .map(|i| {
                             let [wq, wp] = &rail.weights[j][i];
-                            (0..nr).map(|m| wp[m] - model.rail_c[m] * wq[m]).collect()
+                            (0..nr)
+                                .map(|m| wp[m] - model.track.rail_c[m] * wq[m])
+                                .collect()
                         })
                         .collect()
                 })
@@ -1063,14 +1077,19 @@ impl Exponential {
                     .iter_mut()
                     .zip(qb.iter())
                     .zip(pb.iter())
-                    .zip(&model.rail_c)
+                    .zip(&model.track.rail_c)
                 {
                     *qd = p - c * q;
                 }
             }
             let (q0, q1) = self.qb[j].split_at(nr);
             let (d0, d1) = self.qdb[j].split_at(nr);
-            kernels::row_dots(&model.seat_phi, nr, [q0, d0, q1, d1], &mut self.seat[j]);
+            kernels::row_dots(
+                &model.track.seat_phi,
+                nr,
+                [q0, d0, q1, d1],
+                &mut self.seat[j],
+            );
         }
     }
 
@@ -1092,7 +1111,7 @@ impl Exponential {
                     let pv = tr[2][n] * q + tr[3][n] * p + wp0[n] * g0;
                     self.sb[j][sl * 2 * ns + n] = qv;
                     self.sb[j][sl * 2 * ns + ns + n] = pv;
-                    let qd = pv - model.sleeper_c[n] * qv;
+                    let qd = pv - model.track.sleeper_c[n] * qv;
                     u0 += psi0[n] * qv;
                     ud0 += psi0[n] * qd;
                     u1 += psi1[n] * qv;
@@ -1179,7 +1198,7 @@ impl Exponential {
             tr.fill(0.0);
             let (p0, p1) = pads.split_at(n_s);
             let (f0, f1) = tr.split_at_mut(nr);
-            kernels::accumulate_rows(&model.seat_phi, [p0, p1], [f0, f1]);
+            kernels::accumulate_rows(&model.track.seat_phi, [p0, p1], [f0, f1]);
         }
         self.pad_scratch = sc;
         if self.ks.is_some() {
@@ -1411,7 +1430,7 @@ impl Exponential {
         let size = s * n_s;
         let h = std::f64::consts::FRAC_1_SQRT_2;
         let local = |xc: f64| -> std::ops::Range<usize> {
-            let a0 = ((xc - model.seat_x[0]) / self.seat_spacing)
+            let a0 = ((xc - model.track.seat_x[0]) / self.seat_spacing)
                 .round()
                 .clamp(0.0, (n_s - 1) as f64) as usize;
             a0.saturating_sub(LOCAL_SEATS)..(a0 + LOCAL_SEATS + 1).min(n_s)
@@ -1441,7 +1460,7 @@ impl Exponential {
                 let mut chid = vec![0.0; n_s];
                 let mut local_dots = vec![[0.0; 2]; seats.len()];
                 kernels::row_dots(
-                    &model.seat_phi[seats.start * nr..seats.end * nr],
+                    &model.track.seat_phi[seats.start * nr..seats.end * nr],
                     nr,
                     [&wphi, &wphid],
                     &mut local_dots,
@@ -1506,7 +1525,7 @@ impl Exponential {
                 }
                 let mut local_dots = vec![[0.0; 1]; seats.len()];
                 kernels::row_dots(
-                    &model.seat_phi[seats.start * nr..seats.end * nr],
+                    &model.track.seat_phi[seats.start * nr..seats.end * nr],
                     nr,
                     [&wphi],
                     &mut local_dots,
@@ -1597,7 +1616,7 @@ impl Exponential {
             pads[..n_s].iter_mut().zip(d0).for_each(|(p, d)| *p += d);
             pads[n_s..].iter_mut().zip(d1).for_each(|(p, d)| *p += d);
             let (f0, f1) = self.tr[j + 1].split_at_mut(nr);
-            kernels::accumulate_rows(&model.seat_phi, [d0, d1], [f0, f1]);
+            kernels::accumulate_rows(&model.track.seat_phi, [d0, d1], [f0, f1]);
         }
     }
 
@@ -1637,7 +1656,7 @@ impl Exponential {
                     for m in 0..nr {
                         let v = d[r * nr + m];
                         dq[r * nr + m] -= wq[m] * v;
-                        dqd[r * nr + m] -= (wp[m] - model.rail_c[m] * wq[m]) * v;
+                        dqd[r * nr + m] -= (wp[m] - model.track.rail_c[m] * wq[m]) * v;
                         self.pb[j][r * nr + m] -= wp[m] * v;
                     }
                 }
@@ -1648,7 +1667,7 @@ impl Exponential {
             }
             let (q0, q1) = dq.split_at(nr);
             let (d0, d1) = dqd.split_at(nr);
-            kernels::row_dots(&model.seat_phi, nr, [q0, d0, q1, d1], &mut out);
+            kernels::row_dots(&model.track.seat_phi, nr, [q0, d0, q1, d1], &mut out);
             for (st, o) in self.seat[j].iter_mut().zip(&out) {
                 for k in 0..4 {
                     st[k] += o[k];
@@ -2117,7 +2136,7 @@ impl Exponential {
         for (slot, &w) in model.design_wheels.iter().enumerate() {
             let r = model.wheel_rail[w];
             let xc = 0.5 * (self.contact[w][0].xc + self.contact[w][s].xc);
-            let first = near_sleepers(xc, &model.seat_x);
+            let first = near_sleepers(xc, &model.track.seat_x);
             ds.first.push(first);
             for i in 0..=s {
                 let g = &mut ds.g[(slot * (s + 1) + i) * n..][..n];
@@ -2188,7 +2207,7 @@ impl Exponential {
                         res[m] -= li * gi[m] * inv[m];
                     }
                 }
-                let seats = model.seat_x.iter().zip(&pads[r * n_s..(r + 1) * n_s]);
+                let seats = model.track.seat_x.iter().zip(&pads[r * n_s..(r + 1) * n_s]);
                 let contacts = (0..nw)
                     .filter(|&v| model.wheel_rail[v] == r)
                     .map(|v| (wheels[v].1, -wheels[v].0));
@@ -2223,7 +2242,7 @@ impl Exponential {
                             (qm, pm)
                         };
                         q[m] = qm;
-                        qd[m] = pm - model.sleeper_c[m] * qm;
+                        qd[m] = pm - model.track.sleeper_c[m] * qm;
                     }
                     model
                         .sleeper_bending

@@ -51,9 +51,9 @@ use crate::run::{check_wheels_on_rail, start_wheel_positions, Forces};
 use crate::track::bending::{
     near_sleepers, DesignSample, RailBending, SleeperBending, SleeperValues,
 };
+use crate::track::linear::LinearTrack;
 use crate::track::mode_table::ModeTable;
-use crate::track::rail_modes::{RailModes, DEFAULT_TABLE_SPACING_M};
-use crate::track::railpad::Railpad;
+use crate::track::rail_modes::DEFAULT_TABLE_SPACING_M;
 use crate::track::TrackSettings;
 use crate::vehicle::Vehicle;
 use crate::SimError;
@@ -67,16 +67,8 @@ pub struct Model {
     /// Number of sleepers.
     pub sleeper_count: usize,
     pub(crate) rail_length: f64,
-    pub(crate) rail_omega2: Vec<f64>,
-    pub(crate) rail_c: Vec<f64>,
-    pub(crate) sleeper_omega2: Vec<f64>,
-    pub(crate) sleeper_c: Vec<f64>,
-    /// φ_m(b_s), `[s * n_r + m]`.
-    pub(crate) seat_phi: Vec<f64>,
-    /// The rail seats b_s (m).
-    pub(crate) seat_x: Vec<f64>,
-    /// ψ_n(y_r) for r = 0, 1, `[r * n_s + n]`.
-    pub(crate) seat_psi: Vec<f64>,
+    /// The linear track: modes, damping, the pads' coupling vectors ([`LinearTrack`]).
+    pub(crate) track: Arc<LinearTrack>,
     /// The sleeper motion at the rail seats as weights on a sleeper's state block (q, p):
     /// (ψ(y₀), 0) for the displacement at rail 0, (−2ζω ψ(y₀), ψ(y₀)) for its rate (since
     /// q̇ = p − 2ζω q), then the same for rail 1; 4 rows of 2 n_s.
@@ -86,7 +78,6 @@ pub struct Model {
     pub(crate) rail_table: Arc<ModeTable>,
     /// The rail modes' residual flexibility at the contact point (`track.rail_static_correction`).
     pub(crate) rail_residual: Option<Arc<ResidualFlexibility>>,
-    pub(crate) pad: Railpad,
     /// The pad law (the exponential integrator needs a linear one).
     pub(crate) pad_law: crate::track::railpad::RailpadLaw,
     pub(crate) ballast: Ballast,
@@ -150,29 +141,13 @@ impl Model {
         let t = &scenario.track;
         let rail_length = t.rail_length_m();
         let parts = rail_parts(t)?;
-        let rail = &parts.modes;
-        let sleeper = t.sleeper_mode_set()?;
-        let (nr, ns, n_s) = (rail.len(), sleeper.len(), t.sleepers);
-        let rail_omega2 = rail.angular_frequencies().iter().map(|w| w * w).collect();
-        let rail_c = rail.damping_coefficients(t.rail_damping_ratio);
-        let sleeper_omega2 = sleeper
-            .angular_frequencies()
-            .iter()
-            .map(|w| w * w)
-            .collect();
-        let sleeper_c = sleeper.damping_coefficients().to_vec();
-        let mut seat_phi = vec![0.0; n_s * nr];
-        for s in 0..n_s {
-            for m in 0..nr {
-                seat_phi[s * nr + m] = rail.displacement(m, t.sleeper_x_m(s));
-            }
-        }
-        let mut seat_psi = vec![0.0; 2 * ns];
-        for r in 0..2 {
-            for n in 0..ns {
-                seat_psi[r * ns + n] = sleeper.displacement(n, t.rail_y_m(r));
-            }
-        }
+        let track = parts.track.clone();
+        let sleeper = track.sleeper_modes();
+        let (nr, ns, n_s) = (
+            track.rail_mode_count(),
+            track.sleeper_mode_count(),
+            track.sleeper_count(),
+        );
         let ballast = Ballast::new(&t.ballast, n_s, t.sleeper_length_m)?;
         let ballast_psi = ballast
             .quadrature()
@@ -223,8 +198,8 @@ impl Model {
             railpad_n: vec![0.0; 2 * n_s],
             design: Vec::new(),
         };
-        let seat_psi_weights = seat_psi_weights(&seat_psi, &sleeper_c);
-        let sleeper_bending = SleeperBending::new(&sleeper, [t.rail_y_m(0), t.rail_y_m(1)]);
+        let seat_psi_weights = seat_psi_weights(&track.seat_psi, &track.sleeper_c);
+        let sleeper_bending = SleeperBending::new(sleeper, [t.rail_y_m(0), t.rail_y_m(1)]);
         let design_wheels = crate::run::impacts::flat_wheels(scenario, nw)?;
         let model = Model {
             rail_bending: parts.bending.clone(),
@@ -234,18 +209,10 @@ impl Model {
             sleeper_mode_count: ns,
             sleeper_count: n_s,
             rail_length,
-            rail_omega2,
-            rail_c,
-            sleeper_omega2,
-            sleeper_c,
-            seat_phi,
-            seat_x: t.sleeper_positions_m(),
             seat_psi_weights,
-            seat_psi,
             ballast_psi,
             rail_table: parts.table.clone(),
             rail_residual: parts.residual.clone(),
-            pad: Railpad::new(&t.railpad)?,
             pad_law: t.railpad.law.clone(),
             ballast,
             vehicle,
@@ -258,6 +225,7 @@ impl Model {
             pad_spring: vec![0.0; 2 * n_s],
             forces,
             regime: 0,
+            track,
         };
         model.check_wheels_on_the_track(0.0)?;
         Ok(model)
@@ -422,14 +390,14 @@ impl Model {
         for r in 0..2 {
             let o = self.rail_offset(r);
             for m in 0..nr {
-                y[o + nr + m] = self.rail_c[m] * y[o + m];
+                y[o + nr + m] = self.track.rail_c[m] * y[o + m];
             }
         }
         let ns = self.sleeper_mode_count;
         for s in 0..self.sleeper_count {
             let o = self.sleeper_offset(s);
             for n in 0..ns {
-                y[o + ns + n] = self.sleeper_c[n] * y[o + n];
+                y[o + ns + n] = self.track.sleeper_c[n] * y[o + n];
             }
         }
     }
@@ -579,7 +547,7 @@ pub struct StaticSolution {
 /// last track's are kept for the process: the runs of an impact study, or of a Python sweep,
 /// on one track build them once. The shared data are the same bits as a fresh build.
 struct RailParts {
-    modes: RailModes,
+    track: Arc<LinearTrack>,
     table: Arc<ModeTable>,
     residual: Option<Arc<ResidualFlexibility>>,
     bending: Arc<RailBending>,
@@ -603,7 +571,8 @@ fn rail_parts(t: &TrackSettings) -> Result<Arc<RailParts>, SimError> {
 }
 
 fn build_rail_parts(t: &TrackSettings) -> Result<RailParts, SimError> {
-    let rail = RailModes::new(&t.rail, t.rail_length_m(), t.rail_mode_count()?)?;
+    let track = LinearTrack::new(t)?;
+    let rail = track.rail_modes();
     let rail_table = rail.table(DEFAULT_TABLE_SPACING_M)?;
     let rail_residual = t
         .rail_static_correction
@@ -615,14 +584,18 @@ fn build_rail_parts(t: &TrackSettings) -> Result<RailParts, SimError> {
                      set track.rail_static_correction = false to use a nonlinear pad law",
                 ));
             }
-            let seats = t.sleeper_positions_m();
-            let (k_p, _) = Railpad::new(&t.railpad)?.linear_coefficients();
-            Ok::<_, SimError>(ResidualFlexibility::new(&rail, &rail_table, &seats, k_p))
+            let (k_p, _) = track.pad_coefficients();
+            Ok::<_, SimError>(ResidualFlexibility::new(
+                rail,
+                &rail_table,
+                &track.seat_x,
+                k_p,
+            ))
         })
         .transpose()?;
-    let bending = RailBending::new(&rail, crate::track::bending::DYNAMIC_MOMENT_MAX_HZ)?;
+    let bending = RailBending::new(rail, crate::track::bending::DYNAMIC_MOMENT_MAX_HZ)?;
     Ok(RailParts {
-        modes: rail,
+        track: Arc::new(track),
         table: Arc::new(rail_table),
         residual: rail_residual.map(Arc::new),
         bending: Arc::new(bending),
@@ -665,21 +638,32 @@ impl OdeSystem for Model {
     /// (ω at least [`VELOCITY_SCALE_RAD_S`]). Vehicle velocities get that scale too.
     fn atol_weights(&self, w: &mut [f64]) {
         let (nr, ns) = (self.rail_mode_count, self.sleeper_mode_count);
-        let rail_phi = self.seat_phi.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let sleeper_phi = self.seat_psi.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let rail_phi = self
+            .track
+            .seat_phi
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let sleeper_phi = self
+            .track
+            .seat_psi
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
         for r in 0..2 {
             let o = self.rail_offset(r);
             for m in 0..nr {
                 w[o + m] = 1.0 / rail_phi;
-                w[o + nr + m] = self.rail_omega2[m].sqrt().max(VELOCITY_SCALE_RAD_S) / rail_phi;
+                w[o + nr + m] =
+                    self.track.rail_omega2[m].sqrt().max(VELOCITY_SCALE_RAD_S) / rail_phi;
             }
         }
         for s in 0..self.sleeper_count {
             let o = self.sleeper_offset(s);
             for n in 0..ns {
                 w[o + n] = 1.0 / sleeper_phi;
-                w[o + ns + n] =
-                    self.sleeper_omega2[n].sqrt().max(VELOCITY_SCALE_RAD_S) / sleeper_phi;
+                w[o + ns + n] = self.track.sleeper_omega2[n]
+                    .sqrt()
+                    .max(VELOCITY_SCALE_RAD_S)
+                    / sleeper_phi;
             }
         }
         let vo = self.vehicle_offset();
@@ -761,7 +745,7 @@ impl Model {
 
     /// Wheel `w`'s design quantities at `y` (forces of [`Model::forces`]).
     fn design_sample(&self, y: &[f64], w: usize) -> DesignSample {
-        let first = near_sleepers(self.forces.contact_x_m[w], &self.seat_x);
+        let first = near_sleepers(self.forces.contact_x_m[w], &self.track.seat_x);
         DesignSample {
             rail: self.wheel_rail[w],
             rail_moment_nm: self.rail_moment(y, w),
@@ -779,7 +763,7 @@ impl Model {
         let mut f = vec![0.0; n];
         let pads = &self.forces.railpad_n[r * n_s..(r + 1) * n_s];
         for (s, &p) in pads.iter().enumerate() {
-            let row = &self.seat_phi[s * nr..s * nr + n];
+            let row = &self.track.seat_phi[s * nr..s * nr + n];
             f.iter_mut().zip(row).for_each(|(f, phi)| *f += p * phi);
         }
         let mut phi = vec![0.0; nr.max(2 * n)];
@@ -793,7 +777,7 @@ impl Model {
             f.iter_mut().zip(&phi).for_each(|(f, p)| *f -= force * p);
         }
         let o = self.rail_offset(r);
-        let loads = self.seat_x.iter().zip(pads).map(|(&b, &p)| (b, p));
+        let loads = self.track.seat_x.iter().zip(pads).map(|(&b, &p)| (b, p));
         let contacts = on_rail
             .iter()
             .map(|&v| (self.forces.contact_x_m[v], -self.forces.contact_n[v]));
@@ -812,7 +796,9 @@ impl Model {
         let (ns, n_s) = (self.sleeper_mode_count, self.sleeper_count);
         let o = self.sleeper_offset(s);
         let (q, p) = (&y[o..o + ns], &y[o + ns..o + 2 * ns]);
-        let qd: Vec<f64> = (0..ns).map(|n| p[n] - self.sleeper_c[n] * q[n]).collect();
+        let qd: Vec<f64> = (0..ns)
+            .map(|n| p[n] - self.track.sleeper_c[n] * q[n])
+            .collect();
         let pads = [self.forces.railpad_n[s], self.forces.railpad_n[n_s + s]];
         self.sleeper_bending.values(q, &qd, pads)
     }
@@ -833,14 +819,19 @@ impl Model {
             let o = self.rail_offset(r);
             let qd = &mut sc.rail_qd[r * nr..(r + 1) * nr];
             for (m, v) in qd.iter_mut().enumerate() {
-                *v = y[o + nr + m] - self.rail_c[m] * y[o + m];
+                *v = y[o + nr + m] - self.track.rail_c[m] * y[o + m];
             }
         }
         let (o0, o1) = (self.rail_offset(0), self.rail_offset(1));
         let (q0, q1) = (&y[o0..o0 + nr], &y[o1..o1 + nr]);
         let (qd0, qd1) = sc.rail_qd.split_at(nr);
         debug_assert_eq!(sc.seat_motion.len(), n_s);
-        kernels::row_dots(&self.seat_phi, nr, [q0, qd0, q1, qd1], &mut sc.seat_motion);
+        kernels::row_dots(
+            &self.track.seat_phi,
+            nr,
+            [q0, qd0, q1, qd1],
+            &mut sc.seat_motion,
+        );
     }
 
     /// Railpad forces (eq. (10)) from the modal compressions. With the static correction the
@@ -862,11 +853,11 @@ impl Model {
                 let chi_dot = sleeper[2 * r + 1] - rail[2 * r + 1];
                 let i = r * n_s + s;
                 if corrected {
-                    let spring = self.pad.force(chi, 0.0);
+                    let spring = self.track.pad.force(chi, 0.0);
                     self.forces.railpad_n[i] = spring;
-                    sc.pad_damping[i] = self.pad.force(chi, chi_dot) - spring;
+                    sc.pad_damping[i] = self.track.pad.force(chi, chi_dot) - spring;
                 } else {
-                    self.forces.railpad_n[i] = self.pad.force(chi, chi_dot);
+                    self.forces.railpad_n[i] = self.track.pad.force(chi, chi_dot);
                 }
             }
         }
@@ -912,8 +903,11 @@ impl Model {
     fn sleeper_equations(&mut self, y: &[f64], dy: &mut [f64], sc: &mut Scratch) {
         let (ns, n_s) = (self.sleeper_mode_count, self.sleeper_count);
         let (so, len) = (self.sleeper_offset(0), 2 * ns * n_s);
-        let (psi0, psi1) = self.seat_psi.split_at(ns);
-        let (c, w2) = (&self.sleeper_c[..ns], &self.sleeper_omega2[..ns]);
+        let (psi0, psi1) = self.track.seat_psi.split_at(ns);
+        let (c, w2) = (
+            &self.track.sleeper_c[..ns],
+            &self.track.sleeper_omega2[..ns],
+        );
         let blocks = y[so..so + len].chunks_exact(2 * ns);
         let out = dy[so..so + len].chunks_exact_mut(2 * ns);
         for (s, (block, d)) in blocks.zip(out).enumerate() {
@@ -936,7 +930,7 @@ impl Model {
     fn ballast_correction(&self, s: usize, q: &[f64], p: &[f64], sc: &mut Scratch) {
         let ns = self.sleeper_mode_count;
         for n in 0..ns {
-            sc.qd[n] = p[n] - self.sleeper_c[n] * q[n];
+            sc.qd[n] = p[n] - self.track.sleeper_c[n] * q[n];
         }
         let nq = self.ballast.quadrature().len();
         for j in 0..nq {
@@ -959,14 +953,14 @@ impl Model {
         let (nr, n_s) = (self.rail_mode_count, self.sleeper_count);
         let (f0, f1) = sc.contact_modal.split_at_mut(nr);
         let (pads0, pads1) = self.forces.railpad_n.split_at(n_s);
-        kernels::accumulate_rows(&self.seat_phi, [pads0, pads1], [f0, f1]);
+        kernels::accumulate_rows(&self.track.seat_phi, [pads0, pads1], [f0, f1]);
         for r in 0..2 {
             let o = self.rail_offset(r);
             let f = &sc.contact_modal[r * nr..(r + 1) * nr];
             for m in 0..nr {
                 let (q, p) = (y[o + m], y[o + nr + m]);
-                dy[o + m] = -self.rail_c[m] * q + p;
-                dy[o + nr + m] = -self.rail_omega2[m] * q + f[m];
+                dy[o + m] = -self.track.rail_c[m] * q + p;
+                dy[o + nr + m] = -self.track.rail_omega2[m] * q + f[m];
             }
         }
     }

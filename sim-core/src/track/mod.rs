@@ -5,6 +5,8 @@
 //! - [`rail_modes`]: the rail's modes, an analytic free-free Timoshenko beam;
 //! - [`sleeper_modes`]: the sleepers' modes, an analytic free-free Euler beam on a Winkler
 //!   foundation;
+//! - [`linear`]: the linear track in modal coordinates (rails, sleepers, pad coupling), shared
+//!   by the time-domain model, its energy audit and the receptance;
 //! - [`mode_table`]: mode shapes tabulated for evaluation at moving points;
 //! - [`railpad`]: railpad force laws, eq. (10);
 //! - [`ballast`]: linear Winkler, tension-less, voided sleepers;
@@ -12,8 +14,9 @@
 //!   force.
 //!
 //! A new track component (a pad or ballast law, a new kind of support) goes in its own module
-//! here, with its settings in [`TrackSettings`]; the modal model ([`crate::model`]) and the FE
-//! reference ([`crate::fe`]) both assemble it and must both get it. New modes of a beam go in
+//! here, with its settings in [`TrackSettings`]; its modal coupling goes in
+//! [`linear::LinearTrack`] (which the modal model, its energy audit and the receptance all
+//! read), and the FE reference ([`crate::fe`]) discretises it on its own. New modes of a beam go in
 //! [`rail_modes`] or [`sleeper_modes`] and reach the model through [`mode_table`].
 //!
 //! # Layout
@@ -27,6 +30,7 @@
 pub mod ballast;
 pub mod beam;
 pub mod bending;
+pub mod linear;
 pub mod mode_table;
 pub mod rail_modes;
 pub mod railpad;
