@@ -410,3 +410,84 @@ fn undamped_exponential_run_keeps_its_energy() {
         exp[2].1
     );
 }
+
+/// ∫ f dt over [t₀, t₂] by Simpson's rule on the unequal panels t₀ < t₁ < t₂.
+fn simpson(t: &[f64], f: &[f64]) -> f64 {
+    let (h1, h2) = (t[1] - t[0], t[2] - t[1]);
+    let h = h1 + h2;
+    h / 6.0 * ((2.0 - h2 / h1) * f[0] + h * h / (h1 * h2) * f[1] + (2.0 - h1 / h2) * f[2])
+}
+
+/// Energy balance, undamped, of the exponential integrator with the contact **moving** at
+/// 100 km/h (the moving-load counterpart of `undamped_exponential_run_keeps_its_energy`, and of
+/// `undamped_run_conserves_energy_up_to_the_work_of_the_moving_contact` in `simulate.rs` for
+/// Tsit5): every damper off, Hertz contact, a level rail, from the static state. The only
+/// energy source is then the moving contact point, so E(t) − E(0) = W_in(t) =
+/// ∫ P_in dt ([`sim_core::model::energy`]). The exponential integrator carries no extra states
+/// for W_in, so the run is chained in short segments (each a restart from the last state), and
+/// W_in is integrated by Simpson's rule over P_in at the segment ends. The undamped rail
+/// vibrates to its top modes, so P_in needs the short segments; they also set the step, so the
+/// residual falls with the segment, not with `force_rtol`.
+///
+/// Measured over 0.06 s (4.9 J exchanged): 50 µs segments 2.9e-4 of the exchange, 25 µs
+/// 1.3e-4 (12.5 µs: the same; Tsit5 at rtol 1e-9 over 0.15 s: 3.8e-5).
+#[test]
+fn undamped_exponential_run_balances_the_work_of_the_moving_contact() {
+    use sim_core::integrate::TimeSpan;
+    use sim_core::model::Model;
+    use std::ops::ControlFlow;
+    let mut s = short_track(21, 40);
+    railmodal_e2e::undamped_level_rail(&mut s);
+    let t1 = 0.06f64;
+    let balance = |dt: f64| -> (f64, f64) {
+        let mut model = Model::new(&s).unwrap();
+        let mut y = model.static_equilibrium().unwrap().state;
+        let e0 = model.energy(0.0, &y).total_j();
+        let solver = s.solver.clone();
+        let mut keep_going = |_: &Model, _: f64, _: &_| ControlFlow::Continue(());
+        // The exponential integrator ends a span at the first step end at or past its last
+        // sample: the segments start where the last one ended, at the times `t`.
+        let (mut t, mut power) = (vec![0.0], vec![model.power(0.0, &y).input_w]);
+        let (mut w_in, mut worst, mut exchanged) = (0.0, 0.0f64, 0.0f64);
+        while t[t.len() - 1] < t1 {
+            let ta = t[t.len() - 1];
+            let span = TimeSpan::new(ta, ta + dt, dt);
+            let out = sim_core::model::exponential::integrate(
+                &mut model,
+                &solver,
+                &span,
+                &y,
+                &mut keep_going,
+            )
+            .unwrap();
+            y = out.y;
+            t.push(out.t);
+            power.push(model.power(out.t, &y).input_w);
+            let k = t.len() - 1;
+            if k % 2 == 0 {
+                w_in += simpson(&t[k - 2..=k], &power[k - 2..=k]);
+                let e = model.energy(out.t, &y).total_j();
+                worst = worst.max((e - e0 - w_in).abs());
+                exchanged = exchanged.max(w_in.abs()).max((e - e0).abs());
+            }
+        }
+        (worst / exchanged, exchanged)
+    };
+    let [(coarse, _), (fine, exchanged)] = [50e-6, 25e-6].map(balance);
+    println!(
+        "undamped, 100 km/h, {t1} s, exponential at the defaults: max |E - E0 - W_in| / \
+         exchanged {coarse:.2e} (50 us segments), {fine:.2e} (25 us); exchanged {exchanged:.3e} J"
+    );
+    assert!(
+        exchanged > 1e-3,
+        "the moving contact should exchange energy: {exchanged:.3e} J"
+    );
+    assert!(
+        fine < coarse,
+        "the residual does not fall with the segment: {coarse:.2e}, {fine:.2e}"
+    );
+    assert!(
+        fine < 5e-4,
+        "with 25 us segments the balance is off by {fine:.2e} of the exchange"
+    );
+}
