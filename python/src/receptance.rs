@@ -95,7 +95,7 @@ pub fn frf<'py>(
                         if INTERRUPTED.load(Ordering::Relaxed) {
                             break;
                         }
-                        h.push(point.at_omega(2.0 * PI * f));
+                        h.push(point.at_omega(2.0 * PI * f)?);
                     }
                     Ok(h)
                 }

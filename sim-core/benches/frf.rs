@@ -73,7 +73,8 @@ fn table(track: &TrackSettings, x: f64) {
     let t = Instant::now();
     let h = FeReceptance::new(&fe, 0, x)
         .expect("x on the rail")
-        .sweep(&coarse, || {});
+        .sweep(&coarse, || {})
+        .expect("Z(ω) regular on the grid");
     let per_frequency = seconds(t) / h.f_hz.len() as f64;
     let fe_total = build + per_frequency * grid.len() as f64;
     println!(

@@ -7,7 +7,7 @@
 //! (O(n b²) each) per eigenvalue. Eigenvectors come from inverse iteration at the converged λ.
 //! A dense solver (faer) is provided for small cross-checks.
 
-use crate::numeric::band::{negative_count_shifted, BandLdlt, SymBandMatrix};
+use crate::numeric::band::{negative_count_shifted, Ldlt, SymBandMatrix};
 use crate::SimError;
 
 /// Number of eigenvalues of K x = λ M x below σ (K symmetric, M symmetric positive definite).
@@ -104,7 +104,7 @@ fn initial_interval(
 /// (e.g. from [`lowest_eigenvalues`] at 1e-12).
 pub fn eigenvector(k: &SymBandMatrix, m: &SymBandMatrix, lambda: f64) -> Vec<f64> {
     let n = k.dim();
-    let f = BandLdlt::factor_shifted(k, m, lambda);
+    let f = Ldlt::factor_shifted_indefinite(k, m, lambda);
     let mut x: Vec<f64> = (0..n)
         .map(|i| 1.0 + 0.5 * (i as f64 * 0.618).sin())
         .collect();

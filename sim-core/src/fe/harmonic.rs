@@ -6,7 +6,7 @@
 //! For every frequency the complex symmetric system Z(ω) u = F with the dynamic stiffness
 //! Z = K − ω²M + iωC of [`TrackFe`] (consistent masses, pad dashpots and distributed ballast
 //! damping) is factored and solved directly — banded LDLᵀ in complex arithmetic
-//! ([`ComplexSymBand`]), about n b²/2 complex multiply-adds per frequency (4 530 DOFs and
+//! ([`Ldlt::factor_symmetric`] of a [`SymBandMatrix<c64>`]), about n b²/2 complex multiply-adds per frequency (4 530 DOFs and
 //! b = 19 for the benchmark), no dense matrix and no modal truncation.
 //!
 //! # The loaded point between nodes
@@ -42,7 +42,7 @@ use faer::c64;
 use crate::fe::element::{self, ElementMatrix};
 use crate::fe::track::TrackFe;
 use crate::frf::receptance::{check_on_rail, FrequencyGrid, Frf, ReceptanceSettings};
-use crate::numeric::band::ComplexSymBand;
+use crate::numeric::band::{Ldlt, SymBandMatrix, ZeroPivot};
 use crate::track::TrackSettings;
 use crate::SimError;
 
@@ -92,8 +92,8 @@ impl<'a> FeReceptance<'a> {
         Ok(FeReceptance { fe, point })
     }
 
-    /// H(ω) (m/N) at angular frequency `omega` (rad/s), using `work` as the factor's storage.
-    fn solve(&self, omega: f64, work: &mut Workspace) -> c64 {
+    /// H(ω) (m/N) at angular frequency `omega` (rad/s), assembling Z in `work`.
+    fn solve(&self, omega: f64, work: &mut Workspace) -> Result<c64, SimError> {
         let fe = self.fe;
         let z = &mut work.z;
         z.refill(fe.stiffness(), fe.mass(), fe.damping(), omega);
@@ -103,8 +103,8 @@ impl<'a> FeReceptance<'a> {
         match self.point {
             Point::Node(dof) => {
                 f[dof] = c64::new(1.0, 0.0);
-                z.solve_in_place(f);
-                f[dof]
+                factor(z, omega)?.solve_in_place(f);
+                Ok(f[dof])
             }
             Point::Inside { dofs, l, a } => {
                 let c = Condensed::new(fe, l, a, omega);
@@ -114,20 +114,21 @@ impl<'a> FeReceptance<'a> {
                     }
                     f[dofs[i]] = c64::new(c.load[i], 0.0);
                 }
-                z.solve_in_place(f);
+                factor(z, omega)?.solve_in_place(f);
                 let nodal: c64 = (0..4).map(|i| f[dofs[i]] * c.load[i]).sum();
-                nodal + c.clamped
+                Ok(nodal + c.clamped)
             }
         }
     }
 
-    /// H at angular frequency `omega` (rad/s), m/N.
-    pub fn at_omega(&self, omega: f64) -> c64 {
+    /// H at angular frequency `omega` (rad/s), m/N; an error if Z(ω) is singular.
+    pub fn at_omega(&self, omega: f64) -> Result<c64, SimError> {
         self.solve(omega, &mut Workspace::new(self.fe))
     }
 
-    /// H on `grid`; `tick` is called after every frequency (a progress bar).
-    pub fn sweep(&self, grid: &FrequencyGrid, mut tick: impl FnMut()) -> Frf {
+    /// H on `grid`; `tick` is called after every frequency (a progress bar). An error if Z(ω)
+    /// is singular at one of the frequencies.
+    pub fn sweep(&self, grid: &FrequencyGrid, mut tick: impl FnMut()) -> Result<Frf, SimError> {
         let mut work = Workspace::new(self.fe);
         let f_hz = grid.frequencies_hz();
         let h_m_per_n = f_hz
@@ -137,21 +138,35 @@ impl<'a> FeReceptance<'a> {
                 tick();
                 h
             })
-            .collect();
-        Frf { f_hz, h_m_per_n }
+            .collect::<Result<_, _>>()?;
+        Ok(Frf { f_hz, h_m_per_n })
     }
+}
+
+/// The LDLᵀ factor of Z at ω (complex symmetric, not definite: a zero pivot is an error).
+fn factor(z: &SymBandMatrix<c64>, omega: f64) -> Result<Ldlt<c64>, SimError> {
+    Ldlt::factor_symmetric(z).map_err(|ZeroPivot { index }| {
+        SimError::invalid(
+            "fe receptance",
+            format!(
+                "the dynamic stiffness K − ω²M + iωC is singular at {:.6} Hz (zero pivot {index}); \
+                 move the frequency grid off this frequency",
+                omega / (2.0 * std::f64::consts::PI)
+            ),
+        )
+    })
 }
 
 /// Storage reused across the frequencies of a sweep.
 struct Workspace {
-    z: ComplexSymBand,
+    z: SymBandMatrix<c64>,
     f: Vec<c64>,
 }
 
 impl Workspace {
     fn new(fe: &TrackFe) -> Self {
         Workspace {
-            z: ComplexSymBand::dynamic_stiffness(fe.stiffness(), fe.mass(), fe.damping(), 0.0),
+            z: SymBandMatrix::dynamic_stiffness(fe.stiffness(), fe.mass(), fe.damping(), 0.0),
             f: Vec::new(),
         }
     }
@@ -222,7 +237,7 @@ pub fn fe_receptance(
     settings.grid.validate()?;
     let x = settings.point_on(track)?;
     let fe = TrackFe::new(track, elements_per_bay)?;
-    Ok(FeReceptance::new(&fe, settings.rail, x)?.sweep(&settings.grid, tick))
+    FeReceptance::new(&fe, settings.rail, x)?.sweep(&settings.grid, tick)
 }
 
 #[cfg(test)]
@@ -248,7 +263,7 @@ mod tests {
         let t = TrackSettings::default();
         let fe = TrackFe::new(&t, DEFAULT_ELEMENTS_PER_BAY).unwrap();
         for x in [mid_bay_point(&t, 0.5 + 0.01), mid_bay_point(&t, 0.5), 0.3] {
-            let h = FeReceptance::new(&fe, 0, x).unwrap().at_omega(0.0);
+            let h = FeReceptance::new(&fe, 0, x).unwrap().at_omega(0.0).unwrap();
             let st = fe.static_solve(&[unit_up(0, x)]).unwrap();
             let w = st.rail_displacement(0, x);
             println!("x = {x} m: H(0) = {h:.9e}, static {w:.9e}");
@@ -276,7 +291,12 @@ mod tests {
             for f in [300.0, 1000.0, 2000.0, 3000.0] {
                 let h: Vec<c64> = meshes
                     .iter()
-                    .map(|m| FeReceptance::new(m, 0, x).unwrap().at_omega(2.0 * PI * f))
+                    .map(|m| {
+                        FeReceptance::new(m, 0, x)
+                            .unwrap()
+                            .at_omega(2.0 * PI * f)
+                            .unwrap()
+                    })
                     .collect();
                 let err = |i: usize| (h[i] - h[2]).norm() / h[2].norm();
                 let (e8, e16) = (err(0), err(1));
@@ -303,14 +323,13 @@ mod tests {
         };
         let fe = TrackFe::new(&t, 8).unwrap();
         let omega = 2.0 * PI * 1000.0;
-        let mut z =
-            ComplexSymBand::dynamic_stiffness(fe.stiffness(), fe.mass(), fe.damping(), omega);
-        let zd = ComplexSymBand::dynamic_stiffness(fe.stiffness(), fe.mass(), fe.damping(), omega);
+        let z = SymBandMatrix::dynamic_stiffness(fe.stiffness(), fe.mass(), fe.damping(), omega);
         let n = z.dim();
         let f: Vec<c64> = (0..n).map(|i| c64::new((i as f64).sin(), 0.3)).collect();
         let mut u = f.clone();
-        z.solve_in_place(&mut u);
-        let r = zd.mul_vec(&u);
+        factor(&z, omega).unwrap().solve_in_place(&mut u);
+        let mut r = vec![c64::new(0.0, 0.0); n];
+        z.mul_vec(&u, &mut r);
         let err = r
             .iter()
             .zip(&f)

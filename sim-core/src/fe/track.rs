@@ -71,7 +71,7 @@
 //! elements per bay). The time-domain model is [`crate::fe::dynamic`].
 
 use crate::fe::element::{self, ElementMatrix};
-use crate::numeric::band::{BandLdlt, SymBandMatrix};
+use crate::numeric::band::{Ldlt, SymBandMatrix};
 use crate::run::scenario::DEFAULT_SLEEPER_ELEMENTS;
 use crate::track::beam::BeamSection;
 use crate::track::railpad::Railpad;
@@ -129,7 +129,7 @@ pub struct TrackFe {
     stiffness: SymBandMatrix,
     mass: SymBandMatrix,
     damping: SymBandMatrix,
-    factor: BandLdlt,
+    factor: Ldlt,
 }
 
 /// An element's DOFs and kind, for the bandwidth scan and the assembly.
@@ -275,16 +275,16 @@ impl TrackFe {
                 }
             }
         }
-        let factor = BandLdlt::factor(&kk);
-        if let Some(bad) = factor.pivots().position(|d| !(d > 0.0)) {
-            return Err(SimError::invalid(
+        let factor = Ldlt::factor(&kk).map_err(|e| {
+            SimError::invalid(
                 "fe track",
                 format!(
-                    "the stiffness matrix is not positive definite (pivot {bad}); the track \
-                     must be supported (positive pad and ballast stiffness)"
+                    "the stiffness matrix is not positive definite (pivot {}); the track \
+                     must be supported (positive pad and ballast stiffness)",
+                    e.index
                 ),
-            ));
-        }
+            )
+        })?;
         Ok(TrackFe {
             rail: track.rail.clone(),
             sleeper: track.sleeper.clone(),
@@ -343,7 +343,7 @@ impl TrackFe {
     }
 
     /// The LDLᵀ factor of K.
-    pub fn stiffness_factor(&self) -> &BandLdlt {
+    pub fn stiffness_factor(&self) -> &Ldlt {
         &self.factor
     }
 

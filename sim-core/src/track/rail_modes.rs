@@ -127,7 +127,7 @@
 
 use std::f64::consts::PI;
 
-use crate::numeric::band::{BandLdlt, SymBandMatrix};
+use crate::numeric::band::{Ldlt, SymBandMatrix};
 use crate::track::beam::BeamSection;
 use crate::track::mode_table::{ModeShapes, ModeTable};
 use crate::SimError;
@@ -670,7 +670,7 @@ impl Coeffs {
                 }
             }
         }
-        BandLdlt::factor(&k).negative_pivots()
+        Ldlt::factor_indefinite(&k).negative_pivots()
     }
 }
 

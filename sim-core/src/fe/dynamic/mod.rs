@@ -90,7 +90,7 @@
 //! # Cost
 //! Per step: one product with C and K (compressed rows: 24 794 non-zeros for the benchmark's
 //! 4 530 DOFs), one back-substitution with the banded factor (half-bandwidth 19, ≈ 0.17 M
-//! multiply-adds, L stored by rows so that it vectorises: [`RowBandLdlt`]), the contact solve
+//! multiply-adds, L stored by rows so that it vectorises: [`RowLdlt`]), the contact solve
 //! (n_w × n_w), vector updates; plus four back-substitutions per wheel per element entered.
 //! Measured times per step and against the modal model: `docs/performance.md`.
 //!
@@ -121,14 +121,15 @@
 //!
 //! # Files
 //! - `storage.rs`: the operators of a step ([`StepOperators`]): [`BandOperators`] for the
-//!   track, [`DenseOperators`] for the vehicle;
-//! - `band.rs`: the banded LDLᵀ of K̂ stored by rows ([`RowBandLdlt`]);
+//!   track (K̂ factored by [`RowLdlt`], the shared banded numerics), [`DenseOperators`] for
+//!   the vehicle;
 //! - `stepper.rs`: one HHT-α step ([`Stepper`], [`Kinematics`]; the scheme's parameters are
 //!   [`crate::integrate::hht::Hht`]);
 //! - `contact.rs`: the contact solve of a step ([`solve_contact`]);
 //! - `driver.rs`: the simulation ([`FeSimulation`]): build, static equilibrium, steps, outputs.
 //!
 //! [`TrackFe`]: crate::fe::track::TrackFe
+//! [`RowLdlt`]: crate::numeric::band::RowLdlt
 //! [`TrackFe::rail_point`]: crate::fe::track::TrackFe::rail_point
 //! [`TrackFe::clamped_element_response`]: crate::fe::track::TrackFe::clamped_element_response
 //! [`TrackFe::static_solve`]: crate::fe::track::TrackFe::static_solve
@@ -139,7 +140,6 @@
 //! [`FeSettings::time_step_s`]: crate::run::scenario::FeSettings::time_step_s
 //! [`DEFAULT_HHT_ALPHA`]: crate::run::scenario::DEFAULT_HHT_ALPHA
 
-mod band;
 mod contact;
 mod driver;
 mod stepper;
@@ -147,7 +147,6 @@ mod storage;
 #[cfg(test)]
 mod tests;
 
-pub use band::RowBandLdlt;
 pub use contact::solve_contact;
 pub use driver::{FeSimulation, FeStatic, FeStats};
 pub use stepper::{Kinematics, Stepper};

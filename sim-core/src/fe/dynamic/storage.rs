@@ -5,10 +5,8 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::integrate::hht::Hht;
-use crate::numeric::band::SymBandMatrix;
+use crate::numeric::band::{RowLdlt, SymBandMatrix};
 use crate::SimError;
-
-use super::band::RowBandLdlt;
 
 /// The operators of a linear structure M ẍ + C ẋ + K x = f that an HHT-α step needs.
 pub trait StepOperators {
@@ -22,11 +20,11 @@ pub trait StepOperators {
 
 /// Banded K, C and the factor of K̂ (the track), in layouts made for the per-step work: K and
 /// C in compressed rows (their non-zeros only: C lives on the sleepers and pads alone) and
-/// K̂ = L D Lᵀ with L stored by rows ([`RowBandLdlt`]).
+/// K̂ = L D Lᵀ with L stored by rows ([`RowLdlt`]).
 #[derive(Clone, Debug)]
 pub struct BandOperators {
     product: CsrPair,
-    factor: RowBandLdlt,
+    factor: RowLdlt,
 }
 
 impl BandOperators {
@@ -42,14 +40,23 @@ impl BandOperators {
         let eff = SymBandMatrix::linear_combination(1.0, &mc, ck, stiffness);
         Ok(BandOperators {
             product: CsrPair::new(damping, stiffness),
-            factor: RowBandLdlt::factor(&eff)?,
+            factor: RowLdlt::factor(&eff).map_err(|e| {
+                SimError::invalid(
+                    "fe effective matrix",
+                    format!(
+                        "M + c_C C + c_K K is not positive definite (pivot {}: {:e}); the mass \
+                         matrix must be positive definite",
+                        e.index, e.pivot
+                    ),
+                )
+            })?,
         })
     }
 }
 
 impl StepOperators for BandOperators {
     fn dim(&self) -> usize {
-        self.factor.n
+        self.factor.dim()
     }
 
     fn damping_stiffness_product(&mut self, x: &[f64], y: &[f64], out: &mut [f64]) {

@@ -5,8 +5,7 @@ use crate::fe::beam::timoshenko_beam;
 use crate::fe::eigen::{eigenvector, lowest_eigenvalues};
 use crate::fe::track::{RailLoad, TrackFe};
 use crate::integrate::hht::Hht;
-use crate::numeric::band::BandLdlt;
-use crate::numeric::band::SymBandMatrix;
+use crate::numeric::band::{Ldlt, RowLdlt, SymBandMatrix};
 use crate::run::scenario::Scenario;
 use crate::track::railpad::RailpadLaw;
 use crate::track::TrackSettings;
@@ -104,7 +103,7 @@ fn undamped_average_acceleration_conserves_energy() {
     let mut a0 = vec![0.0; n];
     fe.stiffness().mul_vec(&u0, &mut a0);
     a0.iter_mut().for_each(|a| *a = -*a);
-    BandLdlt::factor(fe.mass()).solve_in_place(&mut a0);
+    Ldlt::factor(fe.mass()).unwrap().solve_in_place(&mut a0);
     let energy = |st: &Kinematics| {
         let (mut mv, mut ku) = (vec![0.0; n], vec![0.0; n]);
         fe.mass().mul_vec(&st.v, &mut mv);
@@ -257,7 +256,7 @@ fn unrepresented_features_are_refused_naming_the_key() {
     assert!(e.contains("fe.hht_alpha"), "{e}");
 }
 
-/// The row-stored factor solves like [`BandLdlt`] (1e-12) and the compressed-row product
+/// The row-stored factor solves like [`Ldlt`] (1e-12) and the compressed-row product
 /// is the banded one, on the benchmark track's effective matrix.
 #[test]
 fn row_band_factor_and_sparse_product_match_the_band_ones() {
@@ -266,8 +265,8 @@ fn row_band_factor_and_sparse_product_match_the_band_ones() {
     let a = SymBandMatrix::linear_combination(1.0, fe.mass(), 1e-9, fe.stiffness());
     let rhs: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
     let (mut x, mut y) = (rhs.clone(), rhs.clone());
-    RowBandLdlt::factor(&a).unwrap().solve_in_place(&mut x);
-    BandLdlt::factor(&a).solve_in_place(&mut y);
+    RowLdlt::factor(&a).unwrap().solve_in_place(&mut x);
+    Ldlt::factor(&a).unwrap().solve_in_place(&mut y);
     let scale = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     for (p, q) in x.iter().zip(&y) {
         assert!((p - q).abs() < 1e-12 * scale, "{p} vs {q}");
