@@ -247,58 +247,58 @@ fn check_profile(
 /// required; `#` starts a comment line). Positive deviation is material added.
 pub fn read_profile_csv(path: &Path) -> Result<WheelSurface, ContactError> {
     let text = std::fs::read_to_string(path).map_err(|e| ContactError::io("reading", path, e))?;
-    let what = || format!("--profile-csv {}", path.display());
-    let mut rows = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let header = rows
-        .next()
-        .ok_or_else(|| ContactError::invalid(what(), "the file is empty"))?
-        .1
-        .split(',')
-        .map(|s| s.trim().to_string())
-        .collect::<Vec<_>>();
-    if header != ["angle_rad", "radius_deviation_m"] {
-        return Err(ContactError::invalid(
-            what(),
-            format!("header is {header:?}; expected the columns angle_rad,radius_deviation_m"),
-        ));
-    }
-    let (mut angles, mut deviation) = (Vec::new(), Vec::new());
-    for (line_no, line) in rows {
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        let parse = |s: &str| s.parse::<f64>().ok().filter(|v| v.is_finite());
-        match (fields.as_slice(), fields.len()) {
-            ([a, d], 2) => match (parse(a), parse(d)) {
-                (Some(a), Some(d)) => {
-                    angles.push(a);
-                    deviation.push(d);
-                }
-                _ => {
-                    return Err(ContactError::invalid(
-                        what(),
-                        format!("line {}: '{line}' is not two finite numbers", line_no + 1),
-                    ))
-                }
-            },
-            _ => {
-                return Err(ContactError::invalid(
-                    what(),
-                    format!(
-                        "line {}: expected 2 fields, found {}",
-                        line_no + 1,
-                        fields.len()
-                    ),
-                ))
-            }
-        }
-    }
+    let (angles, deviation) =
+        parse_profile_csv(&text, &format!("--profile-csv {}", path.display()))?;
     Ok(WheelSurface::Profile {
         source: path.display().to_string(),
         angles_rad: angles,
         deviation_m: deviation,
     })
+}
+
+/// The (angle, deviation) columns of a wheel profile CSV text (see [`read_profile_csv`]); `what`
+/// names the file in errors, which give the line number.
+fn parse_profile_csv(text: &str, what: &str) -> Result<(Vec<f64>, Vec<f64>), ContactError> {
+    let invalid =
+        |line: usize, msg: String| ContactError::invalid(what, format!("line {line}: {msg}"));
+    let mut rows = tables::csv_records(text).map(|row| row.map_err(|e| invalid(e.line, e.message)));
+    let header = rows
+        .next()
+        .ok_or_else(|| ContactError::invalid(what, "the file is empty"))??;
+    if !header.fields.iter().eq(["angle_rad", "radius_deviation_m"]) {
+        return Err(ContactError::invalid(
+            what,
+            format!(
+                "header is {:?}; expected the columns angle_rad,radius_deviation_m",
+                header.fields.iter().collect::<Vec<_>>()
+            ),
+        ));
+    }
+    let (mut angles, mut deviation) = (Vec::new(), Vec::new());
+    for row in rows {
+        let row = row?;
+        let f = &row.fields;
+        if f.len() != 2 {
+            return Err(invalid(
+                row.line,
+                format!("expected 2 fields, found {}", f.len()),
+            ));
+        }
+        let parse = |s: &str| s.parse::<f64>().ok().filter(|v| v.is_finite());
+        match (parse(&f[0]), parse(&f[1])) {
+            (Some(a), Some(d)) => {
+                angles.push(a);
+                deviation.push(d);
+            }
+            _ => {
+                return Err(invalid(
+                    row.line,
+                    format!("'{}' is not two finite numbers", row.joined()),
+                ));
+            }
+        }
+    }
+    Ok((angles, deviation))
 }
 
 #[cfg(test)]
@@ -348,6 +348,40 @@ mod tests {
         // Between the last node (1 rad) and the first + 2 pi the deviation is 0.
         assert_eq!(w.radius(3.0), 0.5);
         assert!((w.radius(0.5 + 2.0 * PI) - w.radius(0.5)).abs() < 1e-15);
+    }
+
+    /// Comments (indented or not) and blank lines are skipped, fields trimmed, the columns read
+    /// in order.
+    #[test]
+    fn profile_csv_is_read_by_columns() {
+        let text = "# measured\nangle_rad, radius_deviation_m\n  # first point\n-0.1,0\n\n0.0 , -1e-4\n0.1,0\n";
+        let (a, d) = parse_profile_csv(text, "p.csv").unwrap();
+        assert_eq!(a, [-0.1, 0.0, 0.1]);
+        assert_eq!(d, [0.0, -1e-4, 0.0]);
+    }
+
+    /// A malformed file is refused naming the file, the line and what was wrong.
+    #[test]
+    fn malformed_profile_csv_names_the_file_and_line() {
+        let cases = [
+            ("", "empty"),
+            ("angle,dev\n0,0\n", "header"),
+            (
+                "angle_rad,radius_deviation_m\n0,0\n# c\n0.1,x\n",
+                "line 4: '0.1,x' is not two",
+            ),
+            (
+                "angle_rad,radius_deviation_m\n0,0\n0.1,0,2\n",
+                "line 3: expected 2 fields, found 3",
+            ),
+            ("angle_rad,radius_deviation_m\n0,inf\n", "line 2"),
+        ];
+        for (text, expect) in cases {
+            let e = parse_profile_csv(text, "--profile-csv w.csv")
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("w.csv") && e.contains(expect), "{text:?}: {e}");
+        }
     }
 
     #[test]

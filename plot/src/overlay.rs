@@ -63,32 +63,44 @@ pub struct Overlay {
     pub log_y: bool,
 }
 
-/// Read columns `x` and `y` of the CSV text `text` (named `source` in errors).
+/// Read columns `x` and `y` of the CSV text `text` (named `source` in errors). Fields are
+/// trimmed and blank lines skipped; a row whose x or y is missing or not a number is skipped.
 pub fn read_columns(
     text: &str,
     source: &str,
     x: &str,
     y: &str,
 ) -> Result<(Vec<f64>, Vec<f64>), PlotError> {
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines
-        .next()
-        .ok_or_else(|| PlotError::invalid(source, "empty file: a header row is needed"))?
-        .split(',')
-        .map(str::trim)
-        .collect();
+    let mut reader = csv::ReaderBuilder::new()
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let at = |e: csv::Error| {
+        let line = e.position().map_or(0, csv::Position::line);
+        PlotError::invalid(source, format!("line {line}: {e}"))
+    };
+    let header = reader.headers().map_err(at)?.clone();
+    if header.is_empty() {
+        return Err(PlotError::invalid(
+            source,
+            "empty file: a header row is needed",
+        ));
+    }
     let find = |name: &str| {
-        header.iter().position(|h| *h == name).ok_or_else(|| {
+        header.iter().position(|h| h == name).ok_or_else(|| {
             PlotError::invalid(
                 source,
-                format!("no column '{name}'; the columns are {}", header.join(", ")),
+                format!(
+                    "no column '{name}'; the columns are {}",
+                    header.iter().collect::<Vec<_>>().join(", ")
+                ),
             )
         })
     };
     let (ix, iy) = (find(x)?, find(y)?);
     let (mut xs, mut ys) = (Vec::new(), Vec::new());
-    for line in lines {
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+    for record in reader.records() {
+        let cells = record.map_err(at)?;
         let get = |i: usize| cells.get(i).and_then(|c| c.parse::<f64>().ok());
         if let (Some(a), Some(b)) = (get(ix), get(iy)) {
             xs.push(a);
@@ -152,6 +164,20 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("nope") && err.contains("abs_m_per_n"), "{err}");
+        let err = read_columns("", "t.csv", "f_hz", "re")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("t.csv") && err.contains("header"), "{err}");
+    }
+
+    /// A short row (missing the y column) and a blank line are skipped, like a non-numeric
+    /// cell; trimmed cells are read.
+    #[test]
+    fn short_and_blank_rows_are_skipped() {
+        let text = "t_s, force_n\n0, 10\n1\n\n2 ,30\n";
+        let (x, y) = read_columns(text, "t.csv", "t_s", "force_n").unwrap();
+        assert_eq!(x, [0.0, 2.0]);
+        assert_eq!(y, [10.0, 30.0]);
     }
 
     #[test]

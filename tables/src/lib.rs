@@ -118,6 +118,7 @@
 #![forbid(unsafe_code)]
 
 pub mod codec;
+pub mod csv_text;
 pub mod error;
 pub mod export;
 pub mod interp;
@@ -128,6 +129,7 @@ pub mod validate;
 pub mod test_support;
 
 pub use codec::{decode, encode, read_file, write_file, FORMAT_VERSION};
+pub use csv_text::{csv_records, CsvLineError, CsvRecord};
 pub use error::TableError;
 pub use export::{export_csv, export_npy, header_json};
 pub use interp::{ContactLaw, ForceEval, ForceModel, OutOfRangeCounts};

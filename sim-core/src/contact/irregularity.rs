@@ -571,14 +571,19 @@ impl RoughnessProfile {
         let what = format!("roughness file {source}");
         let err =
             |line: usize, msg: String| SimError::invalid(&what, format!("line {line}: {msg}"));
-        let mut rows = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| (i + 1, l.trim()))
-            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-        match rows.next() {
-            Some((_, h)) if fields(h) == ["x_m", "r_m"] => {}
-            Some((n, h)) => return Err(err(n, format!("header is {h:?}; expected \"x_m,r_m\""))),
+        let mut rows = tables::csv_records(text);
+        match rows
+            .next()
+            .transpose()
+            .map_err(|e| err(e.line, e.message))?
+        {
+            Some(h) if h.fields.iter().eq(["x_m", "r_m"]) => {}
+            Some(h) => {
+                return Err(err(
+                    h.line,
+                    format!("header is {:?}; expected \"x_m,r_m\"", h.joined()),
+                ))
+            }
             None => {
                 return Err(SimError::invalid(
                     &what,
@@ -587,8 +592,10 @@ impl RoughnessProfile {
             }
         }
         let (mut x, mut r) = (Vec::new(), Vec::new());
-        for (n, line) in rows {
-            let (xi, ri) = parse_row(line).map_err(|m| err(n, m))?;
+        for row in rows {
+            let row = row.map_err(|e| err(e.line, e.message))?;
+            let n = row.line;
+            let (xi, ri) = parse_row(&row).map_err(|m| err(n, m))?;
             if let Some(&prev) = x.last() {
                 if !(xi > prev) {
                     return Err(err(
@@ -626,16 +633,13 @@ impl RoughnessProfile {
     }
 }
 
-fn fields(line: &str) -> Vec<&str> {
-    line.split(',').map(str::trim).collect()
-}
-
-fn parse_row(line: &str) -> Result<(f64, f64), String> {
-    let f = fields(line);
+fn parse_row(record: &tables::CsvRecord) -> Result<(f64, f64), String> {
+    let f = &record.fields;
     if f.len() != 2 {
         return Err(format!(
-            "{} fields in {line:?}; expected 2 (x_m,r_m)",
-            f.len()
+            "{} fields in {:?}; expected 2 (x_m,r_m)",
+            f.len(),
+            record.joined()
         ));
     }
     let num = |s: &str, name: &str| -> Result<f64, String> {
@@ -644,7 +648,7 @@ fn parse_row(line: &str) -> Result<(f64, f64), String> {
             _ => Err(format!("{name} {s:?} is not a finite number")),
         }
     };
-    Ok((num(f[0], "x_m")?, num(f[1], "r_m")?))
+    Ok((num(&f[0], "x_m")?, num(&f[1], "r_m")?))
 }
 
 /// The irregularities of one wheel.
@@ -929,6 +933,7 @@ mod tests {
         let mut s = flat(FlatKind::Rounded, WheelSelection::First);
         s.flat.depth_m = Some(d);
         let irr = with(s, 2);
+        std::fs::remove_file(&path).ok();
         assert!((irr.flat_drop(0, xf) - d).abs() < 1e-15);
         let x0 = xf - 0.5 * l;
         for k in 0..=50 {
@@ -966,6 +971,7 @@ mod tests {
             },
         ];
         let irr = with(s, 2);
+        std::fs::remove_file(&path).ok();
         for k in 0..40 {
             let x = 0.037 * k as f64;
             let psi = x / R;
@@ -1002,6 +1008,7 @@ mod tests {
             ..IrregularitySettings::default()
         };
         let irr = with(s, 2);
+        std::fs::remove_file(&path).ok();
         for k in 0..=1000 {
             let x = 5.0 + k as f64 * 0.5 / 1000.0;
             let exact = 20e-6 * (TAU * (x - 5.0) / 0.06).sin();
@@ -1042,6 +1049,12 @@ mod tests {
             ("x_m,r_m\n0,0\n0,1e-6\n", "line 3"),
             ("x_m,r_m\n0,0\n1,0\n0.5,0\n", "line 4"),
             ("x_m,r_m\n0,0\n1,abc\n", "line 3"),
+            (
+                "# measured\n  # on track 7\nx_m,r_m\n0,0\n\n1,abc\n",
+                "line 6",
+            ),
+            ("x_m,r_m\n0,0\n1,1e-6,\n", "line 3"),
+            ("x_m,r_m\n0,0\n1 0\n", "line 3"),
             ("x_m,r_m\n0,0,0\n1,0\n", "line 2"),
             ("x_m,r_m\n0,0\n", "1 data row"),
             ("", "empty"),
