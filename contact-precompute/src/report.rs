@@ -990,7 +990,8 @@ fn representative_loads(n: usize, max: usize) -> Vec<usize> {
 mod tests {
     use super::*;
     use railmodal_plot::testing::{assert_svg_and_png, TempDir};
-    use tables::{AngleFit, CaseResult, RigidDropCurve};
+    use tables::test_support::power_law_table;
+    use tables::CaseResult;
 
     /// Table angles (rad): far from the flat at both ends, the flat's centre in the middle.
     const ANGLES: [f64; 5] = [-0.1, -0.05, 0.0, 0.05, 0.1];
@@ -1009,62 +1010,31 @@ mod tests {
         (2e-4 * (1.0 - u * u)).max(0.0)
     }
 
-    /// A 5 angles x 3 loads table whose cases obey F = k delta^gamma exactly.
+    /// A 5 angles x 3 loads table whose cases obey F = k delta^gamma exactly
+    /// ([`tables::test_support::power_law_table`]), with a per-angle fit residual, per-case
+    /// cell counts and one worst complementarity for the summary to find.
     fn synthetic_table() -> ContactTable {
-        let angle_fits = (0..ANGLES.len())
-            .map(|i| AngleFit {
-                rigid_drop_m: eta(ANGLES[i]),
-                rigid_contact_x_m: 0.04 * ANGLES[i].signum(),
-                k: K_RATIOS[i] * K_HERTZ,
-                gamma: GAMMAS[i],
-                k_hertz: K_HERTZ,
-                fit_residual: 1e-4 * (i + 1) as f64,
-            })
-            .collect();
-        let mut cases = Vec::new();
-        for (i, &alpha) in ANGLES.iter().enumerate() {
-            for (j, &load) in LOADS.iter().enumerate() {
-                let delta = (load / (K_RATIOS[i] * K_HERTZ)).powf(1.0 / GAMMAS[i]);
-                cases.push(CaseResult {
-                    elastic_approach_m: delta,
-                    total_approach_m: eta(alpha) + delta,
-                    pressure_centre_x_m: 0.3 * alpha + 1e-8 * load,
-                    pressure_centre_y_m: 0.0,
-                    contact_area_m2: 1e-4,
-                    max_pressure_pa: 1e9,
-                    patch_x_m: [-0.005, 0.005],
-                    patch_y_m: [-0.003, 0.003],
-                    cells: 1000 + 100 * (i * LOADS.len() + j) as u32,
-                    cell_size_m: [1e-4, 1e-4],
-                    iterations: 12,
-                    // The worst case is angle 3, load 1.
-                    complementarity_violation: if (i, j) == (3, 1) { 5e-7 } else { 1e-9 },
-                });
-            }
-        }
         let fine: Vec<f64> = (0..=20).map(|n| -0.1 + 0.01 * f64::from(n)).collect();
-        let table = ContactTable {
-            header: TableHeader {
-                software_version: "0.1.0-report-test".into(),
-                geometry: Geometry::paper(),
-                solver: SolverRecord {
-                    solver: SolverKind::Qp,
-                    tolerance: 1e-9,
-                    cells_across: 32,
-                    max_aspect: 2.0,
-                    cell_size_override_m: None,
-                },
-            },
-            angles_rad: ANGLES.to_vec(),
-            loads_n: LOADS.to_vec(),
-            angle_fits,
-            cases,
-            rigid_drop: RigidDropCurve {
-                rigid_drop_m: fine.iter().map(|&a| eta(a)).collect(),
-                angles_rad: fine,
-            },
-            round_wheel_hertz_constant: K_HERTZ,
-        };
+        let law = |i: usize| (K_RATIOS[i] * K_HERTZ, GAMMAS[i]);
+        let mut table = power_law_table(&ANGLES, &LOADS, law, K_HERTZ, eta, fine);
+        table.header.software_version = "0.1.0-report-test".into();
+        for (i, fit) in table.angle_fits.iter_mut().enumerate() {
+            fit.rigid_contact_x_m = 0.04 * ANGLES[i].signum();
+            fit.fit_residual = 1e-4 * (i + 1) as f64;
+        }
+        for (k, case) in table.cases.iter_mut().enumerate() {
+            let (i, j) = (k / LOADS.len(), k % LOADS.len());
+            *case = CaseResult {
+                pressure_centre_x_m: 0.3 * ANGLES[i] + 1e-8 * LOADS[j],
+                contact_area_m2: 1e-4,
+                max_pressure_pa: 1e9,
+                cells: 1000 + 100 * k as u32,
+                iterations: 12,
+                // The worst case is angle 3, load 1.
+                complementarity_violation: if (i, j) == (3, 1) { 5e-7 } else { 1e-9 },
+                ..*case
+            };
+        }
         table.validate().expect("the synthetic table is valid");
         table
     }

@@ -1,5 +1,7 @@
-//! Synthetic tables and scratch directories for tests: this crate's unit tests, and (with the
-//! `test-support` feature) the other crates' tests, so that none builds its own copy.
+//! Synthetic tables ([`paper_like_table`], [`profile_table`], [`hertz_table`], and the
+//! [`power_law_table`] they are built from) and scratch directories for tests: this crate's
+//! unit tests, and (with the `test-support` feature) the other crates' tests, so that none
+//! builds its own copy.
 //!
 //! [`paper_like_table`] obeys F = k_i delta^gamma_i exactly at every case, so the fitted and
 //! the raw force models agree at the nodes, and its pressure-centre offsets are a bilinear
@@ -47,40 +49,84 @@ pub fn eta(alpha: f64) -> f64 {
 
 /// A 5 x 5 table whose cases obey F = k delta^gamma exactly (see the module docs).
 pub fn paper_like_table() -> ContactTable {
-    let angle_fits = (0..ANGLES.len())
-        .map(|i| AngleFit {
-            rigid_drop_m: eta(ANGLES[i]),
-            rigid_contact_x_m: 0.01 * ANGLES[i].signum(),
-            k: k_at(i),
-            gamma: GAMMAS[i],
-            k_hertz: 1.05e11,
-            fit_residual: 1e-12,
+    let fine: Vec<f64> = (0..=40).map(|n| -0.02 + 0.001 * n as f64).collect();
+    let law = |i: usize| (k_at(i), GAMMAS[i]);
+    let mut t = power_law_table(&ANGLES, &LOADS, law, 1.05e11, eta, fine);
+    t.header.software_version = "0.1.0-test".into();
+    t.round_wheel_hertz_constant = HERTZ;
+    for (fit, alpha) in t.angle_fits.iter_mut().zip(ANGLES) {
+        fit.rigid_contact_x_m = 0.01 * alpha.signum();
+        fit.fit_residual = 1e-12;
+    }
+    for (k, case) in t.cases.iter_mut().enumerate() {
+        let (alpha, j) = (ANGLES[k / LOADS.len()], k % LOADS.len());
+        let load = LOADS[j];
+        *case = CaseResult {
+            pressure_centre_x_m: offset(alpha, load),
+            pressure_centre_y_m: 1e-6 * j as f64,
+            contact_area_m2: 1e-5 * (load / 1e5).powf(0.7),
+            max_pressure_pa: 1e9 * (load / 1e5).powf(0.3),
+            patch_x_m: [-0.004 - alpha, 0.005 - alpha],
+            patch_y_m: [-0.003, 0.003],
+            cells: 4096,
+            cell_size_m: [1e-4, 2e-4],
+            iterations: 10 + j as u32,
+            complementarity_violation: 1e-10,
+            ..*case
+        };
+    }
+    t
+}
+
+/// A table of the paper's wheel (QP solver) whose cases obey F = k_i delta^gamma_i exactly,
+/// (k_i, gamma_i) = `law(i)` at angle i, with the rigid drop `eta(alpha)` (its curve sampled at
+/// `rigid_drop_angles`) and `k_hertz` as every angle's and the round wheel's Hertz constant.
+/// The fields no law fixes are placeholders (fit residual and pressure centre 0, a 10 mm x
+/// 6 mm patch of 1000 cells, one iteration) for a test to set where it reads them.
+pub fn power_law_table(
+    angles_rad: &[f64],
+    loads_n: &[f64],
+    law: impl Fn(usize) -> (f64, f64),
+    k_hertz: f64,
+    eta: impl Fn(f64) -> f64,
+    rigid_drop_angles: Vec<f64>,
+) -> ContactTable {
+    let angle_fits = angles_rad
+        .iter()
+        .enumerate()
+        .map(|(i, &alpha)| AngleFit {
+            rigid_drop_m: eta(alpha),
+            rigid_contact_x_m: 0.0,
+            k: law(i).0,
+            gamma: law(i).1,
+            k_hertz,
+            fit_residual: 0.0,
         })
         .collect();
     let mut cases = Vec::new();
-    for (i, &alpha) in ANGLES.iter().enumerate() {
-        for (j, &load) in LOADS.iter().enumerate() {
-            let delta = delta_at(i, j);
+    for (i, &alpha) in angles_rad.iter().enumerate() {
+        let (k, gamma) = law(i);
+        for &load in loads_n {
+            let delta = (load / k).powf(1.0 / gamma);
             cases.push(CaseResult {
                 elastic_approach_m: delta,
                 total_approach_m: eta(alpha) + delta,
-                pressure_centre_x_m: offset(alpha, load),
-                pressure_centre_y_m: 1e-6 * j as f64,
-                contact_area_m2: 1e-5 * (load / 1e5).powf(0.7),
-                max_pressure_pa: 1e9 * (load / 1e5).powf(0.3),
-                patch_x_m: [-0.004 - alpha, 0.005 - alpha],
+                pressure_centre_x_m: 0.0,
+                pressure_centre_y_m: 0.0,
+                contact_area_m2: 6e-5,
+                max_pressure_pa: 1.5 * load / 6e-5,
+                patch_x_m: [-0.005, 0.005],
                 patch_y_m: [-0.003, 0.003],
-                cells: 4096,
-                cell_size_m: [1e-4, 2e-4],
-                iterations: 10 + j as u32,
-                complementarity_violation: 1e-10,
+                cells: 1000,
+                cell_size_m: [1e-4, 1e-4],
+                iterations: 1,
+                complementarity_violation: 0.0,
             });
         }
     }
-    let fine: Vec<f64> = (0..=40).map(|n| -0.02 + 0.001 * n as f64).collect();
     ContactTable {
         header: TableHeader {
-            software_version: "0.1.0-test".into(),
+            software_version: "railmodal synthetic power-law table".into(),
             geometry: Geometry::paper(),
             solver: SolverRecord {
                 solver: SolverKind::Qp,
@@ -90,15 +136,15 @@ pub fn paper_like_table() -> ContactTable {
                 cell_size_override_m: None,
             },
         },
-        angles_rad: ANGLES.to_vec(),
-        loads_n: LOADS.to_vec(),
+        angles_rad: angles_rad.to_vec(),
+        loads_n: loads_n.to_vec(),
         angle_fits,
         cases,
         rigid_drop: RigidDropCurve {
-            rigid_drop_m: fine.iter().map(|&a| eta(a)).collect(),
-            angles_rad: fine,
+            rigid_drop_m: rigid_drop_angles.iter().map(|&a| eta(a)).collect(),
+            angles_rad: rigid_drop_angles,
         },
-        round_wheel_hertz_constant: HERTZ,
+        round_wheel_hertz_constant: k_hertz,
     }
 }
 
@@ -114,6 +160,64 @@ pub fn profile_table() -> ContactTable {
     };
     t.header.solver.solver = SolverKind::Cg;
     t.header.solver.cell_size_override_m = Some([1e-4, 1.5e-4]);
+    t
+}
+
+/// A synthetic but valid contact table of the paper's wheel (R 0.5 m, crown 0.3 m, steel) with
+/// tread `surface`, `angles` (rad) and `loads_n`: Hertz's law at every angle (k = `k_hertz`,
+/// gamma = 1.5, [`power_law_table`]), the exact rigid drop of a fresh flat (0 otherwise),
+/// Hertz-sized patches, the CG solver. For tests of what reads tables (the simulator's checks,
+/// the decoders), not of contact physics.
+pub fn hertz_table(
+    surface: WheelSurface,
+    angles: Vec<f64>,
+    loads_n: &[f64],
+    k_hertz: f64,
+) -> ContactTable {
+    let mut geometry = Geometry::paper();
+    geometry.surface = surface.clone();
+    let r = geometry.wheel_radius_m;
+    let eta = |alpha: f64| match surface {
+        WheelSurface::FreshFlat { length_m } => {
+            let beta = (0.5 * length_m / r).asin();
+            let t = beta - alpha.abs();
+            if t > 0.0 {
+                r * (1.0 - t.cos())
+            } else {
+                0.0
+            }
+        }
+        _ => 0.0,
+    };
+    let (lo, hi) = (angles[0], angles[angles.len() - 1]);
+    let n = ((hi - lo) / 0.01f64.to_radians()).ceil().max(1.0) as usize;
+    let fine: Vec<f64> = (0..=n)
+        .map(|k| lo + (hi - lo) * k as f64 / n as f64)
+        .collect();
+    let mut t = power_law_table(&angles, loads_n, |_| (k_hertz, 1.5), k_hertz, eta, fine);
+    t.header.software_version = "railmodal synthetic Hertz table".into();
+    t.header.geometry = geometry;
+    t.header.solver = SolverRecord {
+        solver: SolverKind::Cg,
+        tolerance: 1e-8,
+        cells_across: 24,
+        max_aspect: 4.0,
+        cell_size_override_m: None,
+    };
+    for (k, case) in t.cases.iter_mut().enumerate() {
+        let load = loads_n[k % loads_n.len()];
+        let half = (r * case.elastic_approach_m).sqrt();
+        let area = std::f64::consts::PI * half * half;
+        *case = CaseResult {
+            contact_area_m2: area,
+            max_pressure_pa: 1.5 * load / area,
+            patch_x_m: [-half, half],
+            patch_y_m: [-half, half],
+            cells: 1024,
+            cell_size_m: [half / 16.0, half / 16.0],
+            ..*case
+        };
+    }
     t
 }
 

@@ -113,7 +113,7 @@ impl Seeds {
     pub fn new() -> Self {
         let loads = [1e4, 5e4, 1e5, 2.5e5];
         let surface = WheelSurface::FreshFlat { length_m: 0.0927 };
-        let table_value = crate::synthetic_table(
+        let table_value = tables::test_support::hertz_table(
             surface.clone(),
             crate::angles_deg(-10.0, 10.0, 8),
             &loads,

@@ -16,8 +16,9 @@ use std::sync::mpsc::RecvTimeoutError;
 use std::time::{Duration, Instant};
 
 use contact_precompute::sweep::{CaseRecord, CheckpointHeader};
-use railmodal_e2e::{angles_deg, scratch_dir, synthetic_table};
+use railmodal_e2e::{angles_deg, scratch_dir};
 use tables::codec::RecordLog;
+use tables::test_support::hertz_table;
 use tables::WheelSurface;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -1281,10 +1282,10 @@ fn fixtures(dir: &Path) {
     // Tables: a valid synthetic one, its damaged versions, and ones that do not fit.
     let loads = [1e4, 5e4, 1e5, 2.5e5];
     let fresh = WheelSurface::FreshFlat { length_m: 0.0927 };
-    let table = synthetic_table(fresh.clone(), angles_deg(-10.0, 10.0, 40), &loads, 9.6e10);
+    let table = hertz_table(fresh.clone(), angles_deg(-10.0, 10.0, 40), &loads, 9.6e10);
     tables::write_file(dir.join("t.rmct"), &table).unwrap();
     tables::write_file(dir.join("fresh.rmct"), &table).unwrap();
-    let narrow = synthetic_table(fresh.clone(), angles_deg(-2.0, 2.0, 8), &loads, 9.6e10);
+    let narrow = hertz_table(fresh.clone(), angles_deg(-2.0, 2.0, 8), &loads, 9.6e10);
     tables::write_file(dir.join("narrow.rmct"), &narrow).unwrap();
     let mut r046 = table.clone();
     r046.header.geometry.wheel_radius_m = 0.46;

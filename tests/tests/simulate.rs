@@ -26,10 +26,7 @@ use sim_core::io::simulate::{run, RunOptions};
 use sim_core::model::energy::EnergyAudit;
 use sim_core::model::Model;
 use sim_core::run::scenario::Scenario;
-use tables::{
-    AngleFit, CaseResult, ContactTable, Geometry, RigidDropCurve, SolverKind, SolverRecord,
-    TableHeader, WheelSurface,
-};
+use tables::{ContactTable, WheelSurface};
 
 /// The paper's benchmark (Table 1: 51 sleepers, 90 rail modes, 5 sleeper modes, wheelset,
 /// Hertz) without plots. These tests integrate with Tsit5 through `integrate` (the explicit
@@ -214,70 +211,16 @@ fn steady_running_ripples_at_the_sleeper_passing_period() {
     }
 }
 
-/// A contact table for a round wheel whose law is exactly Hertz: every angle's fit is
-/// k = k_H, gamma = 1.5, the rigid drop is zero and the pressure centre is under the wheel.
-/// Angles cover [-3.1, 3.1] rad, loads 5 kN to 1 MN.
+/// A contact table for a round wheel whose law is exactly Hertz
+/// ([`tables::test_support::hertz_table`]): every angle's fit is k = k_H, gamma = 1.5, the
+/// rigid drop is zero and the pressure centre is under the wheel. Angles cover [-3.1, 3.1] rad,
+/// loads 5 kN to 1 MN.
 fn round_hertz_table(k_h: f64) -> ContactTable {
     let angles: Vec<f64> = (-31..=31).map(|i| 0.1 * i as f64).collect();
     let loads: Vec<f64> = (0..=10)
         .map(|j| 5e3 * 200f64.powf(j as f64 / 10.0))
         .collect();
-    let angle_fits = angles
-        .iter()
-        .map(|_| AngleFit {
-            rigid_drop_m: 0.0,
-            rigid_contact_x_m: 0.0,
-            k: k_h,
-            gamma: 1.5,
-            k_hertz: k_h,
-            fit_residual: 0.0,
-        })
-        .collect();
-    let mut cases = Vec::new();
-    for _ in &angles {
-        for &load in &loads {
-            let delta = (load / k_h).powf(2.0 / 3.0);
-            let a = 1e-3 * (load / 1e5f64).powf(1.0 / 3.0);
-            cases.push(CaseResult {
-                elastic_approach_m: delta,
-                total_approach_m: delta,
-                pressure_centre_x_m: 0.0,
-                pressure_centre_y_m: 0.0,
-                contact_area_m2: PI * a * a,
-                max_pressure_pa: 1.5 * load / (PI * a * a),
-                patch_x_m: [-a, a],
-                patch_y_m: [-a, a],
-                cells: 1024,
-                cell_size_m: [a / 16.0, a / 16.0],
-                iterations: 1,
-                complementarity_violation: 0.0,
-            });
-        }
-    }
-    let mut geometry = Geometry::paper();
-    geometry.surface = WheelSurface::Round;
-    ContactTable {
-        header: TableHeader {
-            software_version: "railmodal-e2e synthetic Hertz table".into(),
-            geometry,
-            solver: SolverRecord {
-                solver: SolverKind::Qp,
-                tolerance: 1e-9,
-                cells_across: 32,
-                max_aspect: 2.0,
-                cell_size_override_m: None,
-            },
-        },
-        rigid_drop: RigidDropCurve {
-            angles_rad: angles.clone(),
-            rigid_drop_m: vec![0.0; angles.len()],
-        },
-        angles_rad: angles,
-        loads_n: loads,
-        angle_fits,
-        cases,
-        round_wheel_hertz_constant: k_h,
-    }
+    tables::test_support::hertz_table(WheelSurface::Round, angles, &loads, k_h)
 }
 
 /// The reduced track at 50 km/h with a corrugation (100 µm peak to peak, 40 mm: 347 Hz) on

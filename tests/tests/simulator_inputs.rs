@@ -9,11 +9,12 @@
 //! | `every_output_folder_records_what_made_it` | scenario.toml parses back to the run's scenario; provenance.json |
 //! | `a_long_history_is_kept_decimated_in_memory_and_whole_on_disk` | history.csv has every sample |
 
-use railmodal_e2e::{angles_deg, scratch_dir, synthetic_table};
+use railmodal_e2e::{angles_deg, scratch_dir};
 use sim_core::contact::{hertz_constant_of, HertzClosedForm};
 use sim_core::io::outputs::MAX_KEPT_ROWS;
 use sim_core::io::simulate::{run, RunOptions};
 use sim_core::run::scenario::Scenario;
+use tables::test_support::hertz_table;
 use tables::FlatKind;
 use tables::{Geometry, Material, WheelSurface};
 
@@ -87,7 +88,7 @@ fn simulator_hertz_constant_is_contact_precomputes_closed_form() {
 fn forces_beyond_the_tables_top_load_are_counted_and_warned_about() {
     // A fresh-flat table whose top load, 60 kN, is below the static wheel load (74.6 kN).
     let dir = scratch_dir("out-of-range");
-    let table = synthetic_table(
+    let table = hertz_table(
         WheelSurface::FreshFlat { length_m: 0.0927 },
         angles_deg(-10.0, 10.0, 40),
         &[1e4, 3e4, 6e4],
@@ -145,7 +146,7 @@ fn forces_beyond_the_tables_top_load_are_counted_and_warned_about() {
 #[test]
 fn every_output_folder_records_what_made_it() {
     let dir = scratch_dir("provenance");
-    let table = synthetic_table(
+    let table = hertz_table(
         WheelSurface::FreshFlat { length_m: 0.0927 },
         angles_deg(-10.0, 10.0, 40),
         &[1e4, 1e5, 3e5],
