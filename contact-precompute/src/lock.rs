@@ -160,9 +160,8 @@ mod tests {
 
     #[test]
     fn a_second_lock_of_the_same_output_is_refused_naming_the_holder() {
-        let dir = std::env::temp_dir().join(format!("cp-lock-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let out = dir.join("t.rmct");
+        let dir = tables::test_support::TempDir::new("cp-lock");
+        let out = dir.path().join("t.rmct");
         let first = OutputLock::acquire(&out, "sweep").unwrap();
         assert!(lock_path(&out).exists());
         let e = OutputLock::acquire(&out, "merge").unwrap_err().to_string();
@@ -174,6 +173,5 @@ mod tests {
         assert!(!lock_path(&out).exists(), "the lock file is removed");
         let again = OutputLock::acquire(&out, "sweep").unwrap();
         drop(again);
-        std::fs::remove_dir_all(&dir).ok();
     }
 }

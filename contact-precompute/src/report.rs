@@ -989,8 +989,8 @@ fn representative_loads(n: usize, max: usize) -> Vec<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use railmodal_plot::testing::{assert_svg_and_png, TempDir};
-    use tables::test_support::power_law_table;
+    use railmodal_plot::testing::assert_svg_and_png;
+    use tables::test_support::{power_law_table, TempDir};
     use tables::CaseResult;
 
     /// Table angles (rad): far from the flat at both ends, the flat's centre in the middle.

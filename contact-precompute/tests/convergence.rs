@@ -111,8 +111,8 @@ fn round_wheel_hertz_error_decreases_with_the_mesh() {
 #[ignore = "convergence study: a minute; run scripts/convergence.sh"]
 fn fine_default_mesh_is_within_half_a_percent_of_a_4x_finer_mesh() {
     use contact_precompute::sweep::{run_sweep, SolverSpec, SweepOptions, SweepPlan};
-    let dir = std::env::temp_dir().join(format!("cp-convergence-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let scratch = tables::test_support::TempDir::new("cp-convergence");
+    let dir = scratch.path();
     let plan = |refine: u32| {
         let mut case = CaseSettings::default();
         case.mesh.cells_across *= refine;
@@ -160,6 +160,5 @@ fn fine_default_mesh_is_within_half_a_percent_of_a_4x_finer_mesh() {
         fine.angles_rad[at / nl].to_degrees(),
         fine.loads_n[at % nl]
     );
-    let _ = std::fs::remove_dir_all(&dir);
     assert!(worst < 0.005);
 }

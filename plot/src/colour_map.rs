@@ -359,7 +359,8 @@ fn draw_colour_bar<DB: DrawingBackend>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::testing::{assert_svg_and_png, TempDir};
+    use crate::testing::assert_svg_and_png;
+    use tables::test_support::TempDir;
 
     /// A Hertz-like field sqrt(1 - x^2/4 - y^2) on 41 x 21 cells of 0.1.
     fn ellipse() -> ColourMap {

@@ -669,35 +669,7 @@ fn png_failed<E: std::error::Error + Send + Sync>(
 
 /// Helpers for the tests of crates that write figures.
 pub mod testing {
-    use std::path::{Path, PathBuf};
-    use std::sync::atomic::{AtomicUsize, Ordering};
-
-    /// A fresh directory under the system's temporary directory, removed on drop.
-    pub struct TempDir(PathBuf);
-
-    impl TempDir {
-        /// A new, empty directory whose name contains `name`.
-        pub fn new(name: &str) -> Self {
-            static COUNTER: AtomicUsize = AtomicUsize::new(0);
-            let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-            let path = std::env::temp_dir()
-                .join(format!("railmodal-plot-{}-{n}-{name}", std::process::id()));
-            let _ = std::fs::remove_dir_all(&path);
-            std::fs::create_dir_all(&path).expect("create a temporary directory");
-            TempDir(path)
-        }
-
-        /// The directory.
-        pub fn path(&self) -> &Path {
-            &self.0
-        }
-    }
-
-    impl Drop for TempDir {
-        fn drop(&mut self) {
-            let _ = std::fs::remove_dir_all(&self.0);
-        }
-    }
+    use std::path::PathBuf;
 
     /// The first bytes of every PNG file.
     pub const PNG_SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A];
@@ -714,8 +686,9 @@ pub mod testing {
 
 #[cfg(test)]
 mod tests {
-    use super::testing::{assert_svg_and_png, TempDir};
+    use super::testing::assert_svg_and_png;
     use super::*;
+    use tables::test_support::TempDir;
 
     fn figure(series: Vec<Series>, log_y: bool) -> Figure {
         Figure {

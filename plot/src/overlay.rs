@@ -151,7 +151,8 @@ pub fn draw(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::testing::{assert_svg_and_png, TempDir};
+    use crate::testing::assert_svg_and_png;
+    use tables::test_support::TempDir;
 
     #[test]
     fn columns_are_read_by_name_and_bad_rows_skipped() {

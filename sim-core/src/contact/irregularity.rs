@@ -933,7 +933,6 @@ mod tests {
         let mut s = flat(FlatKind::Rounded, WheelSelection::First);
         s.flat.depth_m = Some(d);
         let irr = with(s, 2);
-        std::fs::remove_file(&path).ok();
         assert!((irr.flat_drop(0, xf) - d).abs() < 1e-15);
         let x0 = xf - 0.5 * l;
         for k in 0..=50 {
@@ -971,7 +970,6 @@ mod tests {
             },
         ];
         let irr = with(s, 2);
-        std::fs::remove_file(&path).ok();
         for k in 0..40 {
             let x = 0.037 * k as f64;
             let psi = x / R;
@@ -1008,7 +1006,6 @@ mod tests {
             ..IrregularitySettings::default()
         };
         let irr = with(s, 2);
-        std::fs::remove_file(&path).ok();
         for k in 0..=1000 {
             let x = 5.0 + k as f64 * 0.5 / 1000.0;
             let exact = 20e-6 * (TAU * (x - 5.0) / 0.06).sin();
@@ -1074,7 +1071,8 @@ mod tests {
 
     #[test]
     fn roughness_files_are_read_onto_the_chosen_rails() {
-        let path = std::env::temp_dir().join(format!("railmodal-rough-{}.csv", std::process::id()));
+        let dir = tables::test_support::TempDir::new("roughness");
+        let path = dir.path().join("rough.csv");
         std::fs::write(&path, "x_m,r_m\n0.0,0.0\n1.0,2e-5\n").unwrap();
         let s = IrregularitySettings {
             roughness: vec![RoughnessSettings {
@@ -1085,7 +1083,6 @@ mod tests {
             ..IrregularitySettings::default()
         };
         let irr = with(s, 2);
-        std::fs::remove_file(&path).ok();
         assert!((irr.rail(1, 0.5) - 1e-5).abs() < 1e-18);
         assert_eq!(irr.rail(0, 0.5), 0.0);
         // Corrugation on both rails adds to the left rail's roughness.

@@ -1355,9 +1355,8 @@ mod tests {
         };
         assert_eq!(frf.peaks(), vec![(12.5, 3.0)]);
         assert_eq!(frf.highest_peak_in(0.0, 11.0), None);
-        let dir = std::env::temp_dir().join(format!("railmodal-frf-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("frf.csv");
+        let dir = tables::test_support::TempDir::new("frf-csv");
+        let path = dir.path().join("frf.csv");
         frf.write_csv(&path).unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
         let lines: Vec<&str> = text.lines().collect();
@@ -1366,7 +1365,6 @@ mod tests {
         let row: Vec<f64> = lines[2].split(',').map(|v| v.parse().unwrap()).collect();
         assert_eq!(row[..4], [12.5, 0.0, -3.0, 3.0]);
         assert!((row[4] + 0.5 * PI).abs() < 1e-15);
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     /// With a shear-stiff rail (κ × 10⁴) the modal series converges fast (bending only) and
