@@ -36,7 +36,6 @@
 //! The counters are atomics: a [`ContactLaw`] is `Send + Sync` and every method takes `&self`,
 //! so one law can serve many threads.
 
-use std::f64::consts::{PI, TAU};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use crate::model::ContactTable;
@@ -346,21 +345,10 @@ fn lerp(a: f64, b: f64, t: f64) -> f64 {
     (1.0 - t) * a + t * b
 }
 
-/// alpha wrapped into (-pi, pi]; unchanged (bit for bit) if already there. `None` if alpha
-/// is not finite.
+/// alpha wrapped into (-pi, pi] ([`railmodal_numeric::wrap_pi`]: unchanged, bit for bit, if
+/// already there). `None` if alpha is not finite.
 fn wrap_angle(alpha: f64) -> Option<f64> {
-    if !alpha.is_finite() {
-        return None;
-    }
-    if alpha > -PI && alpha <= PI {
-        return Some(alpha);
-    }
-    let wrapped = (alpha + PI).rem_euclid(TAU) - PI; // in [-pi, pi)
-    Some(if wrapped <= -PI {
-        wrapped + TAU
-    } else {
-        wrapped
-    })
+    alpha.is_finite().then(|| railmodal_numeric::wrap_pi(alpha))
 }
 
 /// For x in [xs[0], xs[last]] (xs strictly increasing): (j, t) with x = (1 - t) xs[j] +
@@ -512,6 +500,7 @@ mod tests {
     use crate::test_support::{
         delta_at, eta, k_at, offset, paper_like_table, ANGLES, GAMMAS, HERTZ, LOADS,
     };
+    use std::f64::consts::{PI, TAU};
 
     fn law(model: ForceModel) -> ContactLaw {
         ContactLaw::new(&paper_like_table(), model).unwrap()
