@@ -571,14 +571,19 @@ impl RoughnessProfile {
         let what = format!("roughness file {source}");
         let err =
             |line: usize, msg: String| SimError::invalid(&what, format!("line {line}: {msg}"));
-        let mut rows = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| (i + 1, l.trim()))
-            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-        match rows.next() {
-            Some((_, h)) if fields(h) == ["x_m", "r_m"] => {}
-            Some((n, h)) => return Err(err(n, format!("header is {h:?}; expected \"x_m,r_m\""))),
+        let mut rows = tables::csv_records(text);
+        match rows
+            .next()
+            .transpose()
+            .map_err(|e| err(e.line, e.message))?
+        {
+            Some(h) if h.fields.iter().eq(["x_m", "r_m"]) => {}
+            Some(h) => {
+                return Err(err(
+                    h.line,
+                    format!("header is {:?}; expected \"x_m,r_m\"", h.joined()),
+                ))
+            }
             None => {
                 return Err(SimError::invalid(
                     &what,
@@ -587,8 +592,10 @@ impl RoughnessProfile {
             }
         }
         let (mut x, mut r) = (Vec::new(), Vec::new());
-        for (n, line) in rows {
-            let (xi, ri) = parse_row(line).map_err(|m| err(n, m))?;
+        for row in rows {
+            let row = row.map_err(|e| err(e.line, e.message))?;
+            let n = row.line;
+            let (xi, ri) = parse_row(&row).map_err(|m| err(n, m))?;
             if let Some(&prev) = x.last() {
                 if !(xi > prev) {
                     return Err(err(
@@ -626,16 +633,13 @@ impl RoughnessProfile {
     }
 }
 
-fn fields(line: &str) -> Vec<&str> {
-    line.split(',').map(str::trim).collect()
-}
-
-fn parse_row(line: &str) -> Result<(f64, f64), String> {
-    let f = fields(line);
+fn parse_row(record: &tables::CsvRecord) -> Result<(f64, f64), String> {
+    let f = &record.fields;
     if f.len() != 2 {
         return Err(format!(
-            "{} fields in {line:?}; expected 2 (x_m,r_m)",
-            f.len()
+            "{} fields in {:?}; expected 2 (x_m,r_m)",
+            f.len(),
+            record.joined()
         ));
     }
     let num = |s: &str, name: &str| -> Result<f64, String> {
@@ -644,7 +648,7 @@ fn parse_row(line: &str) -> Result<(f64, f64), String> {
             _ => Err(format!("{name} {s:?} is not a finite number")),
         }
     };
-    Ok((num(f[0], "x_m")?, num(f[1], "r_m")?))
+    Ok((num(&f[0], "x_m")?, num(&f[1], "r_m")?))
 }
 
 /// The irregularities of one wheel.
@@ -1042,6 +1046,12 @@ mod tests {
             ("x_m,r_m\n0,0\n0,1e-6\n", "line 3"),
             ("x_m,r_m\n0,0\n1,0\n0.5,0\n", "line 4"),
             ("x_m,r_m\n0,0\n1,abc\n", "line 3"),
+            (
+                "# measured\n  # on track 7\nx_m,r_m\n0,0\n\n1,abc\n",
+                "line 6",
+            ),
+            ("x_m,r_m\n0,0\n1,1e-6,\n", "line 3"),
+            ("x_m,r_m\n0,0\n1 0\n", "line 3"),
             ("x_m,r_m\n0,0,0\n1,0\n", "line 2"),
             ("x_m,r_m\n0,0\n", "1 data row"),
             ("", "empty"),
@@ -1061,7 +1071,8 @@ mod tests {
 
     #[test]
     fn roughness_files_are_read_onto_the_chosen_rails() {
-        let path = std::env::temp_dir().join(format!("railmodal-rough-{}.csv", std::process::id()));
+        let dir = tables::test_support::TempDir::new("roughness");
+        let path = dir.path().join("rough.csv");
         std::fs::write(&path, "x_m,r_m\n0.0,0.0\n1.0,2e-5\n").unwrap();
         let s = IrregularitySettings {
             roughness: vec![RoughnessSettings {
@@ -1072,7 +1083,6 @@ mod tests {
             ..IrregularitySettings::default()
         };
         let irr = with(s, 2);
-        std::fs::remove_file(&path).ok();
         assert!((irr.rail(1, 0.5) - 1e-5).abs() < 1e-18);
         assert_eq!(irr.rail(0, 0.5), 0.0);
         // Corrugation on both rails adds to the left rail's roughness.
