@@ -68,7 +68,9 @@ pub fn sim(e: SimError) -> PyErr {
         SimError::Diverged { .. } => SimulationError::new_err(e.to_string()),
         SimError::Interrupted { .. } => PyKeyboardInterrupt::new_err(e.to_string()),
         SimError::Plot(_) => PyRuntimeError::new_err(e.to_string()),
-        _ => PyValueError::new_err(e.to_string()),
+        // Input errors, and (as before they had their own variants) numerical and
+        // integration failures, with the front end's advice for their kind.
+        _ => PyValueError::new_err(sim_core::io::hints::render(&e)),
     }
 }
 

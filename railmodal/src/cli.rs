@@ -94,7 +94,11 @@ pub fn main() -> std::process::ExitCode {
             std::process::ExitCode::SUCCESS
         }
         Err(e) => {
-            sim_core::io::cli::note(&format!("railmodal: {e}"));
+            let message = match &e {
+                StudyError::Sim(e) => sim_core::io::hints::render(e),
+                e => e.to_string(),
+            };
+            sim_core::io::cli::note(&format!("railmodal: {message}"));
             std::process::ExitCode::from(1)
         }
     }

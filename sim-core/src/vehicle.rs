@@ -62,6 +62,7 @@
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use serde::{Deserialize, Serialize};
 
+use crate::error::{NumericalFailure, Stage};
 use crate::SimError;
 
 /// Gravitational acceleration g (m/s²).
@@ -541,8 +542,12 @@ impl Vehicle {
                 + b.transpose() * DMatrix::from_diagonal(&DVector::from_vec(df)) * &b;
             w -= solve(jac, r)?;
         }
-        Err(SimError::invalid(
-            "static equilibrium",
+        Err(SimError::numerical(
+            Stage::StaticEquilibrium,
+            NumericalFailure::NotConverged {
+                iterations: Some(50),
+                residual: None,
+            },
             "Newton's method did not converge in 50 iterations on a rigid rail",
         ))
     }
@@ -595,8 +600,9 @@ fn compression_for(contact: &impl Fn(f64) -> (f64, f64), load: f64) -> Result<f6
 
 fn solve(a: DMatrix<f64>, rhs: DVector<f64>) -> Result<DVector<f64>, SimError> {
     a.lu().solve(&rhs).ok_or_else(|| {
-        SimError::invalid(
-            "static equilibrium",
+        SimError::numerical(
+            Stage::StaticEquilibrium,
+            NumericalFailure::Singular,
             "singular stiffness: some vehicle coordinate is unrestrained",
         )
     })

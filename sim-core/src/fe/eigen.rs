@@ -7,6 +7,7 @@
 //! (O(n b²) each) per eigenvalue. Eigenvectors come from inverse iteration at the converged λ.
 //! A dense solver (faer) is provided for small cross-checks.
 
+use crate::error::{NumericalFailure, Stage};
 use crate::numeric::band::{negative_count_shifted, BandLdlt, SymBandMatrix};
 use crate::SimError;
 
@@ -88,8 +89,9 @@ fn initial_interval(
         None
     };
     let fail = || {
-        SimError::invalid(
-            "eigen problem",
+        SimError::numerical(
+            Stage::EigenProblem,
+            NumericalFailure::NoBracket,
             "no finite bracket for the eigenvalues; K must be symmetric and M positive definite",
         )
     };
@@ -126,7 +128,11 @@ pub fn dense_eigenvalues(k: &SymBandMatrix, m: &SymBandMatrix) -> Result<Vec<f64
     check_problem(k, m, 0)?;
     let (kd, md) = (k.to_dense(), m.to_dense());
     let llt = md.llt(faer::Side::Lower).map_err(|e| {
-        SimError::invalid("eigen problem", format!("M not positive definite: {e:?}"))
+        SimError::numerical(
+            Stage::EigenProblem,
+            NumericalFailure::NotPositiveDefinite { pivot: None },
+            format!("M not positive definite: {e:?}"),
+        )
     })?;
     let l = llt.L();
     let par = faer::Par::Seq;
@@ -137,7 +143,16 @@ pub fn dense_eigenvalues(k: &SymBandMatrix, m: &SymBandMatrix) -> Result<Vec<f64
     let n = c.nrows();
     let sym = faer::Mat::from_fn(n, n, |i, j| 0.5 * (c[(i, j)] + c[(j, i)]));
     sym.self_adjoint_eigenvalues(faer::Side::Lower)
-        .map_err(|e| SimError::invalid("eigen problem", format!("dense eigen failed: {e:?}")))
+        .map_err(|e| {
+            SimError::numerical(
+                Stage::EigenProblem,
+                NumericalFailure::NotConverged {
+                    iterations: None,
+                    residual: None,
+                },
+                format!("dense eigen failed: {e:?}"),
+            )
+        })
 }
 
 #[cfg(test)]
@@ -163,6 +178,29 @@ mod tests {
                 assert!(rel < 1e-10, "eigenvalue {i}: {} vs {}", band[i], dense[i]);
             }
         }
+    }
+
+    /// A mass matrix that is not positive definite is a numerical failure of the eigenproblem
+    /// (not an input error), of kind `NotPositiveDefinite`.
+    #[test]
+    fn an_indefinite_mass_matrix_is_a_not_positive_definite_failure() {
+        let fe = timoshenko_beam(&BeamSection::paper_rail(), 2.0, 4).unwrap();
+        let minus_m = SymBandMatrix::linear_combination(-1.0, &fe.mass, 0.0, &fe.mass);
+        let e = dense_eigenvalues(&fe.stiffness, &minus_m).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                SimError::Numerical {
+                    stage: Stage::EigenProblem,
+                    failure: NumericalFailure::NotPositiveDefinite { .. },
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+        assert!(e
+            .to_string()
+            .starts_with("eigen problem failed: M not positive definite"));
     }
 
     /// Inverse iteration returns an M-normalised vector satisfying K x = λ M x (residual 1e-9

@@ -70,6 +70,7 @@
 //! FE contact point is stiffer than the rail (−0.57 % in the deflection mid-element with 15
 //! elements per bay). The time-domain model is [`crate::fe::dynamic`].
 
+use crate::error::{NumericalFailure, Stage};
 use crate::fe::element::{self, ElementMatrix};
 use crate::numeric::band::{BandLdlt, SymBandMatrix};
 use crate::run::scenario::DEFAULT_SLEEPER_ELEMENTS;
@@ -277,8 +278,9 @@ impl TrackFe {
         }
         let factor = BandLdlt::factor(&kk);
         if let Some(bad) = factor.pivots().position(|d| !(d > 0.0)) {
-            return Err(SimError::invalid(
-                "fe track",
+            return Err(SimError::numerical(
+                Stage::FeTrack,
+                NumericalFailure::NotPositiveDefinite { pivot: Some(bad) },
                 format!(
                     "the stiffness matrix is not positive definite (pivot {bad}); the track \
                      must be supported (positive pad and ballast stiffness)"

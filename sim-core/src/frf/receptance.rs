@@ -108,6 +108,7 @@ use std::path::Path;
 use faer::linalg::solvers::{PartialPivLu, Solve};
 use faer::{c64, Mat};
 
+use crate::error::{NumericalFailure, Stage};
 use crate::model::residual_flexibility::free_free_flexibility;
 use crate::track::rail_modes::RailModes;
 use crate::track::railpad::Railpad;
@@ -400,8 +401,9 @@ impl SeatResidual {
         // Undamped pads: K̃, positive definite since C_ss is semi-definite.
         let shift = if pad.1 == 0.0 { 1.0 / pad.0 } else { 0.0 };
         let coupling = spd_inverse(&c, shift).ok_or_else(|| {
-            SimError::invalid(
-                "track.rail_static_correction",
+            SimError::numerical(
+                Stage::RailStaticCorrection,
+                NumericalFailure::Singular,
                 format!(
                     "the residual flexibility of the rail modes left out beyond the {} kept is \
                      singular at the rail seats (below rounding); use fewer rail modes or set \
@@ -1038,8 +1040,12 @@ impl BlockModes {
             sigma = pad_states(&mut a, res, n, s);
         }
         let eig = a.eigen().map_err(|e| {
-            SimError::invalid(
-                "modal receptance",
+            SimError::numerical(
+                Stage::ModalReceptance,
+                NumericalFailure::NotConverged {
+                    iterations: None,
+                    residual: None,
+                },
                 format!("the eigen-solver did not converge ({e:?}) on the {n}-coordinate track"),
             )
         })?;

@@ -713,6 +713,13 @@ pub enum Failure {
         /// The fixed step in use (s).
         step_s: f64,
     },
+    /// The method cannot integrate this system (a limit of the method, not of the input).
+    Unsupported {
+        /// Why, naming the model feature at fault.
+        why: String,
+        /// The methods that can integrate it.
+        alternatives: &'static [Method],
+    },
     /// More than `max_steps` steps.
     TooManySteps {
         /// The limit.
@@ -739,9 +746,29 @@ pub struct IntegrationError {
 }
 
 impl IntegrationError {
+    /// A failure before the first step: `method` cannot integrate the system, because of
+    /// `why`; `alternatives` can.
+    pub fn unsupported(
+        method: Method,
+        why: impl Into<String>,
+        alternatives: &'static [Method],
+    ) -> Self {
+        IntegrationError {
+            failure: Failure::Unsupported {
+                why: why.into(),
+                alternatives,
+            },
+            method,
+            t: f64::NAN,
+            y: Vec::new(),
+            stats: Stats::default(),
+        }
+    }
+
     fn invalid(err: SimError, method: Method) -> Self {
         let (what, detail) = match err {
             SimError::Invalid { what, detail } => (what, detail),
+            SimError::Integration(e) => return *e,
             other => ("settings".to_string(), other.to_string()),
         };
         IntegrationError {
@@ -754,11 +781,33 @@ impl IntegrationError {
     }
 }
 
-impl fmt::Display for IntegrationError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+impl IntegrationError {
+    /// The message with `advice` (the front end's: which setting to change, e.g.
+    /// [`crate::io::hints::render`]) after the cause and before the note on the samples
+    /// written.
+    pub fn with_advice<'a>(&'a self, advice: &'a str) -> impl fmt::Display + 'a {
+        struct WithAdvice<'a>(&'a IntegrationError, &'a str);
+        impl fmt::Display for WithAdvice<'_> {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                self.0.write_message(f, self.1)
+            }
+        }
+        WithAdvice(self, advice)
+    }
+
+    fn write_message(&self, f: &mut fmt::Formatter<'_>, advice: &str) -> fmt::Result {
         let t = self.t;
         match &self.failure {
-            Failure::Invalid { what, detail } => return write!(f, "invalid {what}: {detail}"),
+            Failure::Invalid { what, detail } => {
+                return write!(f, "invalid {what}: {detail}{advice}");
+            }
+            Failure::Unsupported { why, .. } => {
+                return write!(
+                    f,
+                    "the {} integrator cannot run this model: {why}{advice}",
+                    self.method
+                );
+            }
             Failure::NonFiniteStart {
                 name,
                 in_rhs: false,
@@ -779,10 +828,8 @@ impl fmt::Display for IntegrationError {
             Failure::StepTooSmall { step_s, min_step_s } => write!(
                 f,
                 "time integration ({}) failed at t = {t:.9} s: the step size fell to {step_s:.3e} \
-                 s, below the minimum {min_step_s:.3e} s (solver.min_step_s). The contact, a \
-                 railpad or a ballast law may be discontinuous or too stiff there, or the model \
-                 diverges; try solver.method = \"rk4\" with a smaller solver.step_s, or check the \
-                 scenario",
+                 s, below the minimum {min_step_s:.3e} s. The contact, a railpad or a ballast law \
+                 may be discontinuous or too stiff there, or the model diverges",
                 self.method
             )?,
             Failure::NonFiniteRhs { step_s } => write!(
@@ -796,45 +843,33 @@ impl fmt::Display for IntegrationError {
             Failure::NonFiniteState { name, step_s, .. } => write!(
                 f,
                 "time integration ({}) failed after t = {t:.9} s: {name} became NaN or infinite. \
-                 The fixed step solver.step_s = {step_s:.3e} s is probably too large for the \
-                 stiffest mode or contact (RK4 needs step × ω_max < 2.8), or the model produced \
-                 NaN; halve solver.step_s, or use solver.method = \"tsit5\"",
+                 The fixed step {step_s:.3e} s is probably too large for the stiffest mode or \
+                 contact (RK4 needs step × ω_max < 2.8), or the model produced NaN",
                 self.method
             )?,
             Failure::TooManySteps { max_steps, step_s } => write!(
                 f,
-                "time integration ({}) stopped at t = {t:.9} s after solver.max_steps = \
-                 {max_steps} steps (the step size was {step_s:.3e} s). Raise solver.max_steps, \
-                 or check the scenario for a stiff or discontinuous law",
+                "time integration ({}) stopped at t = {t:.9} s after the most steps allowed, \
+                 {max_steps} (the step size was {step_s:.3e} s): the scenario may have a stiff or \
+                 discontinuous law",
                 self.method
             )?,
         }
         write!(
             f,
-            " ({} output samples were written before the failure)",
+            "{advice} ({} output samples were written before the failure)",
             self.stats.samples
         )
     }
 }
 
+impl fmt::Display for IntegrationError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.write_message(f, "")
+    }
+}
+
 impl std::error::Error for IntegrationError {}
-
-impl From<Box<IntegrationError>> for SimError {
-    /// As for the unboxed error.
-    fn from(e: Box<IntegrationError>) -> Self {
-        SimError::from(*e)
-    }
-}
-
-impl From<IntegrationError> for SimError {
-    /// The message only (the state is dropped): `SimError` has no integration variant yet.
-    fn from(e: IntegrationError) -> Self {
-        match e.failure {
-            Failure::Invalid { what, detail } => SimError::Invalid { what, detail },
-            _ => SimError::invalid("time integration", e.to_string()),
-        }
-    }
-}
 
 // ---------------------------------------------------------------------------------------------
 // The driver
@@ -892,13 +927,10 @@ where
     }
     match method {
         Method::Tsit5 | Method::Auto => tsit5::run(system, settings, span, y0, observer),
-        Method::Exponential => Err(Box::new(IntegrationError::invalid(
-            SimError::invalid(
-                "solver.method",
-                "\"exponential\" integrates the modal model only \
-                 (sim_core::model::exponential); use \"tsit5\" or \"rk4\" for other systems",
-            ),
+        Method::Exponential => Err(Box::new(IntegrationError::unsupported(
             method,
+            "it integrates the modal model only (sim_core::model::exponential)",
+            &[Method::Tsit5, Method::Rk4],
         ))),
         Method::Rk4 => rk4::run(system, settings, span, y0, observer),
     }

@@ -19,6 +19,12 @@ fn exp_sin() -> FnSystem<impl FnMut(f64, &[f64], &mut [f64])> {
     FnSystem::new(1, |t, y: &[f64], dy: &mut [f64]| dy[0] = y[0] * t.cos())
 }
 
+/// `e` as the user is shown it: its message with the front end's advice
+/// ([`crate::io::hints::render`]).
+fn advised(e: &IntegrationError) -> String {
+    crate::io::hints::render(&SimError::Integration(Box::new(e.clone())))
+}
+
 fn run(
     sys: &mut dyn OdeSystem,
     settings: &SolverSettings,
@@ -429,8 +435,16 @@ fn tsit5_blow_up_stops_with_step_too_small_and_keeps_the_samples() {
     }
     let msg = e.to_string();
     assert!(msg.contains("step size fell"), "{msg}");
-    assert!(msg.contains("rk4"), "{msg}");
     assert!(msg.contains("output samples were written"), "{msg}");
+    // The integrator names no setting; the front end's advice does, before the samples note.
+    assert!(!msg.contains("solver."), "{msg}");
+    let advised = advised(&e);
+    assert!(advised.contains("solver.min_step_s"), "{advised}");
+    assert!(advised.contains("solver.method = \"rk4\""), "{advised}");
+    assert!(
+        advised.ends_with("output samples were written before the failure)"),
+        "{advised}"
+    );
 }
 
 #[test]
@@ -468,7 +482,12 @@ fn rk4_beyond_its_stability_limit_reports_a_non_finite_state() {
     assert!(matches!(e.failure, Failure::NonFiniteState { .. }));
     assert!(e.stats.accepted_steps > 1000 && e.stats.accepted_steps < 2500);
     assert_eq!(rec.len() as u64, e.stats.accepted_steps + 1);
-    assert!(e.to_string().contains("halve solver.step_s"));
+    assert!(!e.to_string().contains("solver."), "{e}");
+    assert!(
+        advised(&e).contains("halve solver.step_s"),
+        "{}",
+        advised(&e)
+    );
 }
 
 #[test]
@@ -754,7 +773,7 @@ fn too_many_steps_is_reported_with_its_key() {
         e.failure,
         Failure::TooManySteps { max_steps: 10, .. }
     ));
-    assert!(e.to_string().contains("solver.max_steps"));
+    assert!(advised(&e).contains("solver.max_steps"), "{}", advised(&e));
 }
 
 #[test]

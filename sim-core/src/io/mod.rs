@@ -2,6 +2,8 @@
 //! the plots.
 //!
 //! - [`cli`]: the simulator's commands of the `railmodal` command line;
+//! - [`hints`]: the advice (flag or scenario key to change) for each kind of failure, added
+//!   where an error is reported;
 //! - [`simulate`]: a run: static equilibrium, integration with the modal model or the FE
 //!   reference, and the outputs as they are sampled;
 //! - [`outputs`]: what a run records: `summary.json` ([`outputs::Summary`]) and the history
@@ -12,6 +14,7 @@
 //! new command goes in [`cli`]. Nothing below this module depends on it.
 
 pub mod cli;
+pub mod hints;
 pub mod outputs;
 pub mod plots;
 pub mod simulate;

@@ -261,9 +261,9 @@ fn run_modal(
         integrate(&mut model, &solver, &span, &st.state, &mut observer)
     };
     let wall = started.elapsed().as_secs_f64();
-    let (stats, failure) = match &outcome {
+    let (stats, failure) = match outcome {
         Ok(o) => (o.stats, None),
-        Err(e) => (e.stats, Some(e.to_string())),
+        Err(e) => (e.stats, Some(SimError::from(e))),
     };
     let work = Work {
         steps: stats.accepted_steps,
@@ -344,7 +344,7 @@ fn run_fe(
         }
         for _ in 0..per_sample {
             if let Err(e) = sim.step() {
-                failure = Some(e.to_string());
+                failure = Some(e);
                 break 'samples;
             }
         }
@@ -521,7 +521,7 @@ impl Recording {
         scenario: &Scenario,
         out: Option<&Path>,
         work: Work,
-        failure: Option<String>,
+        failure: Option<SimError>,
     ) -> Result<RunResult, SimError> {
         if let Some(b) = &self.bar {
             b.finish_and_clear();
@@ -577,11 +577,13 @@ impl Recording {
                 };
                 Ok(())
             }
-            Some(message) => {
+            Some(cause) => {
+                let message = crate::io::hints::render(&cause);
                 s.status = "diverged".into();
                 s.message = Some(message.clone());
                 match out {
                     Some(dir) => Err(SimError::Diverged {
+                        source: Box::new(cause),
                         message,
                         out: dir.to_path_buf(),
                     }),
@@ -787,4 +789,62 @@ fn progress_bar(show: bool, t1: f64) -> Option<indicatif::ProgressBar> {
         .progress_chars("=> "),
     );
     Some(b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::Failure;
+    use std::error::Error as _;
+
+    /// A modal run that stops at `solver.max_steps` diverges with the integrator's typed error
+    /// as its source, and the message (also summary.json's) carries the advice naming the key.
+    #[test]
+    fn a_diverged_run_keeps_the_integration_error_as_its_source() {
+        let mut s = Scenario::benchmark();
+        s.output.plots = false;
+        s.track.sleepers = 21;
+        s.track.rail_modes = 20.into();
+        s.track.sleeper_modes = 2.into();
+        s.output.rail_seat_sleepers = vec![11];
+        s.irregularity.flat.kind = tables::FlatKind::None;
+        s.run.start_m = Some(5.0);
+        s.run.to_m = Some(5.3);
+        s.solver.method = Method::Tsit5;
+        s.solver.max_steps = 5;
+        let out = tables::test_support::TempDir::new("diverged");
+        let options = RunOptions {
+            out: out.path().to_path_buf(),
+            progress: false,
+        };
+        let e = run(&s, &options).unwrap_err();
+        let shown = e.to_string();
+        let SimError::Diverged {
+            source, message, ..
+        } = e
+        else {
+            panic!("not a divergence: {shown}");
+        };
+        let SimError::Integration(integration) = source.as_ref() else {
+            panic!("not the integrator's error: {source:?}");
+        };
+        assert!(
+            matches!(
+                integration.failure,
+                Failure::TooManySteps { max_steps: 5, .. }
+            ),
+            "{:?}",
+            integration.failure
+        );
+        let chained = source
+            .source()
+            .expect("the integration error is the source");
+        assert_eq!(chained.to_string(), integration.to_string());
+        assert!(message.contains("solver.max_steps"), "{message}");
+        assert!(shown.starts_with(&message), "{shown}");
+        let summary = std::fs::read_to_string(out.path().join("summary.json")).unwrap();
+        let summary: serde_json::Value = serde_json::from_str(&summary).unwrap();
+        assert_eq!(summary["status"], "diverged");
+        assert_eq!(summary["message"], message.as_str());
+    }
 }

@@ -435,10 +435,10 @@ impl Exponential {
         y0: &[f64],
     ) -> Result<Self, SimError> {
         if let Some(why) = unsupported_reason(model) {
-            return Err(SimError::invalid(
-                "solver.method",
-                format!("\"exponential\": {why}; use solver.method = \"auto\" or \"tsit5\""),
-            ));
+            let alternatives = &[Method::Auto, Method::Tsit5];
+            return Err(
+                IntegrationError::unsupported(Method::Exponential, why, alternatives).into(),
+            );
         }
         let ex = &settings.exponential;
         let nodes = Nodes::lobatto(ex.collocation_nodes);
@@ -710,11 +710,13 @@ impl Exponential {
                     let same1: f64 = (0..ns).map(|n| p1[n] * p1[n] * w[n]).sum();
                     let other: f64 = (0..ns).map(|n| p0[n] * p1[n] * w[n]).sum();
                     if (same - same1).abs() > 1e-9 * same.abs().max(1e-300) {
-                        return Err(SimError::invalid(
-                            "track",
-                            "the sleepers are not symmetric about the track centre line; the \
-                             exponential integrator needs it (use solver.method = \"tsit5\")",
-                        ));
+                        let why = "the sleepers are not symmetric about the track centre line";
+                        let e = IntegrationError::unsupported(
+                            Method::Exponential,
+                            why,
+                            &[Method::Tsit5],
+                        );
+                        return Err(e.into());
                     }
                     Ok([same, other])
                 };
@@ -2451,6 +2453,7 @@ where
     let invalid = |e: SimError| {
         let (what, detail) = match e {
             SimError::Invalid { what, detail } => (what, detail),
+            SimError::Integration(e) => return e,
             other => ("settings".into(), other.to_string()),
         };
         fail(

@@ -43,6 +43,7 @@ use std::sync::{Arc, Mutex};
 
 use crate::contact::irregularity::{compression, Irregularities};
 use crate::contact::{flat_drop, wheel_angle_and_drop, WheelRailContact, ROUND_WHEEL_ANGLE};
+use crate::error::{NumericalFailure, Stage};
 use crate::integrate::OdeSystem;
 use crate::model::residual_flexibility::ResidualFlexibility;
 use crate::numeric::kernels;
@@ -324,7 +325,10 @@ impl Model {
                 let f = self.contact.force(ROUND_WHEEL_ANGLE, d);
                 (f.force_n, f.stiffness_n_per_m)
             })
-            .map_err(|e| SimError::invalid("static equilibrium", e.to_string()))?;
+            .map_err(|e| match e {
+                e @ SimError::Numerical { .. } => e,
+                e => SimError::invalid("static equilibrium", e.to_string()),
+            })?;
         let vo = self.vehicle_offset();
         y[vo..vo + self.vehicle.dof_count()].copy_from_slice(&rigid.displacements);
         // A wheel that starts on its flat sits lower by its rigid drop: lower its wheelset by
@@ -369,8 +373,9 @@ impl Model {
             .copied()
             .collect();
             if !step.iter().all(|v| v.is_finite()) {
-                return Err(SimError::invalid(
-                    "static equilibrium",
+                return Err(SimError::numerical(
+                    Stage::StaticEquilibrium,
+                    NumericalFailure::Singular,
                     "singular Jacobian: a body is not supported (is every wheel in contact?)",
                 ));
             }
@@ -391,8 +396,12 @@ impl Model {
                 lambda *= 0.5;
             }
         }
-        Err(SimError::invalid(
-            "static equilibrium",
+        Err(SimError::numerical(
+            Stage::StaticEquilibrium,
+            NumericalFailure::NotConverged {
+                iterations: Some(40),
+                residual: Some(norm),
+            },
             format!(
                 "Newton's method did not converge in 40 iterations (residual {norm:.3e} N); \
                  check the contact law and the track stiffness"

@@ -4,6 +4,7 @@
 use nalgebra::DMatrix;
 
 use crate::contact::WheelRailContact;
+use crate::error::{NumericalFailure, Stage};
 use crate::fe::track::RailPoint;
 use crate::SimError;
 
@@ -47,11 +48,14 @@ pub fn solve_contact(
             return Ok(sweep);
         }
     }
-    Err(SimError::invalid(
-        "fe contact",
+    Err(SimError::numerical(
+        Stage::FeContact,
+        NumericalFailure::NotConverged {
+            iterations: Some(CONTACT_SWEEPS),
+            residual: None,
+        },
         format!(
-            "the contact forces did not converge in {CONTACT_SWEEPS} sweeps (forces {force:?} N); \
-             try a smaller fe.time_step_s"
+            "the contact forces did not converge in {CONTACT_SWEEPS} sweeps (forces {force:?} N)"
         ),
     ))
 }

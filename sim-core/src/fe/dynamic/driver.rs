@@ -6,6 +6,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::contact::irregularity::{compression, Irregularities};
 use crate::contact::{flat_drop, wheel_angle_and_drop, WheelRailContact, ROUND_WHEEL_ANGLE};
+use crate::error::{NumericalFailure, Stage};
 use crate::fe::track::{RailLoad, TrackFe};
 use crate::integrate::hht::Hht;
 use crate::run::scenario::FeSettings;
@@ -301,8 +302,9 @@ impl FeSimulation {
                 .lu()
                 .solve(&residual.0)
                 .ok_or_else(|| {
-                    SimError::invalid(
-                        "fe static equilibrium",
+                    SimError::numerical(
+                        Stage::FeStaticEquilibrium,
+                        NumericalFailure::Singular,
                         "singular Jacobian: a body is not supported (is every wheel in contact?)",
                     )
                 })?;
@@ -319,8 +321,12 @@ impl FeSimulation {
                 lambda *= 0.5;
             }
         }
-        Err(SimError::invalid(
-            "fe static equilibrium",
+        Err(SimError::numerical(
+            Stage::FeStaticEquilibrium,
+            NumericalFailure::NotConverged {
+                iterations: Some(40),
+                residual: Some(residual.0.amax()),
+            },
             format!(
                 "Newton's method did not converge in 40 iterations (residual {:.3e} N); check \
                  the contact law and the track stiffness",
@@ -342,7 +348,12 @@ impl FeSimulation {
                 let f = self.contact.force_in_series(ROUND_WHEEL_ANGLE, d, c).1;
                 (f.force_n, f.stiffness_n_per_m)
             })
-            .map_err(|e| SimError::invalid("fe static equilibrium", e.to_string()))
+            .map_err(|e| match e {
+                SimError::Numerical {
+                    failure, detail, ..
+                } => SimError::numerical(Stage::FeStaticEquilibrium, failure, detail),
+                e => SimError::invalid("fe static equilibrium", e.to_string()),
+            })
     }
 
     /// Lower each wheelset by the larger flat drop of its wheels (so that every wheel starts
@@ -526,7 +537,14 @@ impl FeSimulation {
         for pass in 1..=OFFSET_PASSES {
             if let Err(e) = self.solve_step_contact(&a_track, &wheel_z0) {
                 (self.force, self.wheels) = saved;
-                return Err(self.diverged(t, &e.to_string()));
+                let failure = match e {
+                    SimError::Numerical { failure, .. } => failure,
+                    _ => NumericalFailure::NotConverged {
+                        iterations: None,
+                        residual: None,
+                    },
+                };
+                return Err(self.diverged(t, failure, &e.to_string()));
             }
             // With a table the contact point follows the force; Hertz is done in one pass.
             if !self.contact.is_table() || pass == OFFSET_PASSES {
@@ -557,7 +575,8 @@ impl FeSimulation {
             .for_each(|(a, f)| *a += f);
         if !a_track.iter().chain(&a_vehicle).all(|a| a.is_finite()) {
             (self.force, self.wheels) = saved;
-            return Err(self.diverged(t, "the accelerations are not finite"));
+            let failure = NumericalFailure::NonFinite;
+            return Err(self.diverged(t, failure, "the accelerations are not finite"));
         }
         self.track_stepper.end(&a_track, &mut self.track_state);
         self.vehicle_stepper
@@ -608,8 +627,10 @@ impl FeSimulation {
         Ok(())
     }
 
-    fn diverged(&self, t: f64, why: &str) -> SimError {
-        SimError::invalid("fe time integration", format!("at t = {t:.6} s: {why}"))
+    /// The step to `t` failed (`failure`, because of `why`).
+    fn diverged(&self, t: f64, failure: NumericalFailure, why: &str) -> SimError {
+        let detail = format!("at t = {t:.6} s: {why}");
+        SimError::numerical(Stage::FeTimeIntegration, failure, detail)
     }
 
     /// The interaction forces at the current state, in the modal model's layout

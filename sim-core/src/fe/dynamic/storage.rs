@@ -4,6 +4,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::error::{NumericalFailure, Stage};
 use crate::integrate::hht::Hht;
 use crate::numeric::band::SymBandMatrix;
 use crate::SimError;
@@ -42,7 +43,7 @@ impl BandOperators {
         let eff = SymBandMatrix::linear_combination(1.0, &mc, ck, stiffness);
         Ok(BandOperators {
             product: CsrPair::new(damping, stiffness),
-            factor: RowBandLdlt::factor(&eff)?,
+            factor: RowBandLdlt::factor(&eff).map_err(not_positive_definite)?,
         })
     }
 }
@@ -128,8 +129,9 @@ impl DenseOperators {
         let (cc, ck) = hht.effective_coefficients();
         let eff = mass + damping * cc + stiffness * ck;
         let inverse = eff.try_inverse().ok_or_else(|| {
-            SimError::invalid(
-                "fe vehicle",
+            SimError::numerical(
+                Stage::FeVehicle,
+                NumericalFailure::Singular,
                 "the effective matrix M + c_C D + c_K K is singular (a massless coordinate?)",
             )
         })?;
@@ -163,5 +165,18 @@ impl StepOperators for DenseOperators {
     fn solve(&self, b: &mut [f64]) {
         let x = &self.inverse * DVector::from_column_slice(b);
         b.copy_from_slice(x.as_slice());
+    }
+}
+
+/// The banded factorisation's refusal of K̂ as the numerical failure it is (an input error
+/// stays one).
+fn not_positive_definite(e: SimError) -> SimError {
+    match e {
+        SimError::Invalid { detail, .. } => SimError::numerical(
+            Stage::FeEffectiveMatrix,
+            NumericalFailure::NotPositiveDefinite { pivot: None },
+            detail,
+        ),
+        e => e,
     }
 }
