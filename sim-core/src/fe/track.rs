@@ -70,6 +70,7 @@
 //! FE contact point is stiffer than the rail (−0.57 % in the deflection mid-element with 15
 //! elements per bay). The time-domain model is [`crate::fe::dynamic`].
 
+use crate::error::{NumericalFailure, Stage};
 use crate::fe::element::{self, ElementMatrix};
 use crate::numeric::band::{Ldlt, SymBandMatrix};
 use crate::run::scenario::DEFAULT_SLEEPER_ELEMENTS;
@@ -276,8 +277,11 @@ impl TrackFe {
             }
         }
         let factor = Ldlt::factor(&kk).map_err(|e| {
-            SimError::invalid(
-                "fe track",
+            SimError::numerical(
+                Stage::FeTrack,
+                NumericalFailure::NotPositiveDefinite {
+                    pivot: Some(e.index),
+                },
                 format!(
                     "the stiffness matrix is not positive definite (pivot {}); the track \
                      must be supported (positive pad and ballast stiffness)",

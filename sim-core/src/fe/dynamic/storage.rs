@@ -4,6 +4,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::error::{NumericalFailure, Stage};
 use crate::integrate::hht::Hht;
 use crate::numeric::band::{RowLdlt, SymBandMatrix};
 use crate::SimError;
@@ -41,8 +42,11 @@ impl BandOperators {
         Ok(BandOperators {
             product: CsrPair::new(damping, stiffness),
             factor: RowLdlt::factor(&eff).map_err(|e| {
-                SimError::invalid(
-                    "fe effective matrix",
+                SimError::numerical(
+                    Stage::FeEffectiveMatrix,
+                    NumericalFailure::NotPositiveDefinite {
+                        pivot: Some(e.index),
+                    },
                     format!(
                         "M + c_C C + c_K K is not positive definite (pivot {}: {:e}); the mass \
                          matrix must be positive definite",
@@ -135,8 +139,9 @@ impl DenseOperators {
         let (cc, ck) = hht.effective_coefficients();
         let eff = mass + damping * cc + stiffness * ck;
         let inverse = eff.try_inverse().ok_or_else(|| {
-            SimError::invalid(
-                "fe vehicle",
+            SimError::numerical(
+                Stage::FeVehicle,
+                NumericalFailure::Singular,
                 "the effective matrix M + c_C D + c_K K is singular (a massless coordinate?)",
             )
         })?;
