@@ -67,8 +67,8 @@ use crate::SimError;
 /// Gravitational acceleration g (m/s²).
 pub const GRAVITY_M_S2: f64 = 9.81;
 
-/// Which bodies are modelled.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+/// Which bodies are modelled (`vehicle.kind`, `--vehicle`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum VehicleKind {
     /// One loaded wheelset (the paper's benchmark): bounce and roll.

@@ -304,7 +304,7 @@ fn with_round_table(s: &Scenario, mid_run_x: f64) -> Scenario {
     let path = dir.join("round-hertz.rmct");
     tables::write_file(&path, &round_hertz_table(s.contact.hertz_constant.unwrap())).unwrap();
     let mut t = s.clone();
-    t.contact.model = path.to_string_lossy().into_owned();
+    t.contact.model = sim_core::contact::ContactModel::Table(path.clone());
     t.irregularity.flat.kind = FlatKind::Rounded;
     t.irregularity.flat.wheels = WheelSelection::All;
     t.irregularity.flat.position_m = mid_run_x;

@@ -10,7 +10,7 @@
 //! | `a_long_history_is_kept_decimated_in_memory_and_whole_on_disk` | history.csv has every sample |
 
 use railmodal_e2e::{angles_deg, scratch_dir, synthetic_table};
-use sim_core::contact::{hertz_constant_of, HertzClosedForm};
+use sim_core::contact::{hertz_constant_of, ContactModel, HertzClosedForm};
 use sim_core::io::outputs::MAX_KEPT_ROWS;
 use sim_core::io::simulate::{run, RunOptions};
 use sim_core::run::scenario::Scenario;
@@ -96,7 +96,7 @@ fn forces_beyond_the_tables_top_load_are_counted_and_warned_about() {
     let path = dir.join("low.rmct");
     tables::write_file(&path, &table).unwrap();
     let mut s = small();
-    s.contact.model = path.display().to_string();
+    s.contact.model = ContactModel::Table(path.clone());
     s.irregularity.flat.kind = FlatKind::Fresh;
     s.irregularity.flat.length_m = None;
     s.irregularity.flat.depth_m = None;
@@ -154,7 +154,7 @@ fn every_output_folder_records_what_made_it() {
     let path = dir.join("t.rmct");
     tables::write_file(&path, &table).unwrap();
     let mut s = small();
-    s.contact.model = path.display().to_string();
+    s.contact.model = ContactModel::Table(path.clone());
     s.contact.hertz_constant = None;
     s.irregularity.flat.kind = FlatKind::Fresh;
     s.irregularity.flat.length_m = Some(0.0927);

@@ -369,7 +369,7 @@ impl Study {
         let contacts = g
             .contact
             .clone()
-            .unwrap_or_else(|| vec![b.contact.model.clone()]);
+            .unwrap_or_else(|| vec![b.contact.model.to_string()]);
         let models = g.model.clone().unwrap_or_else(|| {
             vec![match b.run.model {
                 TrackModel::Modal => "modal".to_string(),
@@ -474,12 +474,7 @@ type FlatDimensions = (Option<f64>, Option<f64>);
 
 /// The vehicle kind named `name`.
 pub fn vehicle_kind(name: &str) -> Option<VehicleKind> {
-    match name {
-        "wheelset" => Some(VehicleKind::Wheelset),
-        "bogie" => Some(VehicleKind::Bogie),
-        "car" => Some(VehicleKind::Car),
-        _ => None,
-    }
+    clap::ValueEnum::from_str(name, false).ok()
 }
 
 /// The flat kind named `name`.
@@ -489,11 +484,7 @@ pub fn flat_kind(name: &str) -> Option<FlatKind> {
 
 /// The track model named `name`.
 pub fn track_model(name: &str) -> Option<TrackModel> {
-    match name {
-        "modal" => Some(TrackModel::Modal),
-        "fe" => Some(TrackModel::Fe),
-        _ => None,
-    }
+    clap::ValueEnum::from_str(name, false).ok()
 }
 
 #[cfg(test)]

@@ -34,6 +34,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use sim_core::contact::ContactModel;
 use sim_core::run::scenario::Scenario;
 use sim_core::run::{default_stop_position, start_position};
 use sim_core::vehicle::Vehicle;
@@ -92,8 +93,8 @@ pub fn run_scenario(
         None
     };
     s.contact.model = match (p.contact.as_str(), table) {
-        ("table", Some(t)) => t.to_string_lossy().into_owned(),
-        _ => p.contact.clone(),
+        ("table", Some(t)) => ContactModel::Table(t.to_path_buf()),
+        _ => ContactModel::from_name(&p.contact),
     };
     s.output.plots = plots;
     let placement = place(&mut s, p, window)?;

@@ -37,6 +37,7 @@ use serde::{Deserialize, Serialize};
 
 use contact_precompute::lock::OutputLock;
 use contact_precompute::shard::ShardSpec;
+use sim_core::contact::ContactModel;
 use sim_core::io::simulate::{run as run_to_folder, run_in_memory, RunOptions, INTERRUPTED};
 use sim_core::vehicle::Vehicle;
 use sim_core::SimError;
@@ -204,8 +205,8 @@ fn check_runs(study: &Study, points: &[RunPoint]) -> Result<(), StudyError> {
     for (i, p) in points.iter().enumerate() {
         let checked =
             run_scenario(&study.base, p, &study.file.run, None, false).and_then(|(mut s, _)| {
-                if s.contact.model == "table" {
-                    s.contact.model = "hertz".into();
+                if s.contact.model == ContactModel::from_name("table") {
+                    s.contact.model = ContactModel::Hertz;
                 }
                 s.validate()?;
                 Vehicle::new(&s.vehicle).map(|_| ())

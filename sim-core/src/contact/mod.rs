@@ -1,10 +1,17 @@
 //! The wheel–rail contact: the contact laws (this module) and the irregularities that add to
 //! the compression ([`irregularity`]).
 //!
-//! A new contact law is a variant of [`WheelRailContact`] with its settings in
-//! [`ContactSettings`] (the scenario's `[contact]` table); every model that evaluates the law
-//! (grep `WheelRailContact::`) must handle it. A new irregularity goes in [`irregularity`]: its
-//! settings in `IrregularitySettings` and its evaluation in `Irregularities`.
+//! A new contact law is a variant of [`WheelRailContact`], named by a variant of
+//! [`ContactModel`] (the word of `contact.model` and `--contact`), with its settings in
+//! [`ContactSettings`] (the scenario's `[contact]` table). The models ask the law what they
+//! need through its methods, not by matching its variants: the force and stiffness
+//! ([`WheelRailContact::force`], [`WheelRailContact::force_in_series`]), the rigid drop it
+//! carries ([`WheelRailContact::rigid_drop`]), whether and where it moves the contact point
+//! ([`WheelRailContact::has_pressure_centre_offset`],
+//! [`WheelRailContact::contact_point_shift`]) and its round-wheel constant; a new law answers
+//! each. [`wheel_angle_and_drop`] and [`flat_drop`] say how it combines with the flat. A new
+//! irregularity goes in [`irregularity`]: its settings in `IrregularitySettings` and its
+//! evaluation in `Irregularities`.
 //!
 //! # Contact laws
 //! Wheel–rail normal contact laws (section 2.4 of the paper): Hertz, eq. (8), or a contact
@@ -68,6 +75,86 @@ pub fn flat_drop(
     }
 }
 
+/// Which contact law a run uses (`contact.model`, `--contact`): `hertz`, or the path of a
+/// contact table. Read and written as that one string, so a scenario file names it as before.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(from = "String", into = "String")]
+pub enum ContactModel {
+    /// F = k_H δ^1.5, eq. (8) (the word `hertz`).
+    #[default]
+    Hertz,
+    /// The contact-precompute table (`.rmct`) at this path (any other word).
+    Table(PathBuf),
+}
+
+impl ContactModel {
+    /// The law a word names: `hertz`, else the path of a table.
+    pub fn from_name(word: &str) -> Self {
+        if word == "hertz" {
+            ContactModel::Hertz
+        } else {
+            ContactModel::Table(PathBuf::from(word))
+        }
+    }
+
+    /// The table's path, if the law is a table.
+    pub fn table_path(&self) -> Option<&Path> {
+        match self {
+            ContactModel::Hertz => None,
+            ContactModel::Table(path) => Some(path),
+        }
+    }
+}
+
+impl From<String> for ContactModel {
+    fn from(word: String) -> Self {
+        ContactModel::from_name(&word)
+    }
+}
+
+impl From<ContactModel> for String {
+    fn from(model: ContactModel) -> Self {
+        model.to_string()
+    }
+}
+
+impl std::str::FromStr for ContactModel {
+    type Err = std::convert::Infallible;
+    /// Every word names a law (an empty path is refused by [`ContactSettings::validate`]).
+    fn from_str(word: &str) -> Result<Self, Self::Err> {
+        Ok(ContactModel::from_name(word))
+    }
+}
+
+impl std::fmt::Display for ContactModel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ContactModel::Hertz => f.write_str("hertz"),
+            ContactModel::Table(path) => write!(f, "{}", path.display()),
+        }
+    }
+}
+
+/// How a table's force is read (`contact.table_force`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TableForce {
+    /// F = k(α) δₑ^γ(α), the paper's eq. (9) (the default).
+    #[default]
+    Fit,
+    /// Monotone interpolation of the tabulated points.
+    Raw,
+}
+
+impl From<TableForce> for ForceModel {
+    fn from(f: TableForce) -> Self {
+        match f {
+            TableForce::Fit => ForceModel::Fit,
+            TableForce::Raw => ForceModel::Raw,
+        }
+    }
+}
+
 /// Contact settings (scenario table `[contact]`).
 ///
 /// The rail crown radius, the wheel's transverse radius and the materials are optional: they
@@ -77,14 +164,14 @@ pub fn flat_drop(
 #[serde(deny_unknown_fields, default)]
 pub struct ContactSettings {
     /// `hertz`, or the path of a contact table (`.rmct`) [default: hertz] (`--contact`).
-    pub model: String,
+    pub model: ContactModel,
     /// Hertz constant k_H (N/m^1.5) [default: the closed form of Hertz for the wheel and rail
     /// geometry, [`hertz_constant_of`]: 96.3e9 for R 0.5 m on a 0.3 m crown, steel on steel;
     /// the built-in benchmark states the paper's Table 1 value, 90e9] (`--hertz-constant`).
     pub hertz_constant: Option<f64>,
     /// With a table: `fit` (F = k(α) δₑ^γ(α), the paper's eq. (9)) or `raw` (monotone
     /// interpolation of the tabulated points) [default: fit].
-    pub table_force: String,
+    pub table_force: TableForce,
     /// Rail crown radius (m) [default: 0.3].
     pub rail_crown_radius_m: Option<f64>,
     /// Wheel transverse radius (m), `inf` for a cylindrical tread [default: inf].
@@ -103,9 +190,9 @@ pub struct ContactSettings {
 impl Default for ContactSettings {
     fn default() -> Self {
         ContactSettings {
-            model: "hertz".into(),
+            model: ContactModel::Hertz,
             hertz_constant: None,
-            table_force: "fit".into(),
+            table_force: TableForce::Fit,
             rail_crown_radius_m: None,
             wheel_transverse_radius_m: None,
             young_pa: None,
@@ -200,13 +287,7 @@ impl ContactSettings {
                 ));
             }
         }
-        if !matches!(self.table_force.as_str(), "fit" | "raw") {
-            return Err(SimError::invalid(
-                "contact.table_force",
-                format!("{:?}; allowed \"fit\" or \"raw\"", self.table_force),
-            ));
-        }
-        if self.model.is_empty() {
+        if self.model.table_path() == Some(Path::new("")) {
             return Err(SimError::invalid(
                 "contact.model (--contact)",
                 "empty; give hertz or the path of a contact table",
@@ -247,12 +328,12 @@ impl WheelRailContact {
     /// a wheel of radius `wheel_radius_m` (the scenario's `irregularity.wheel_radius_m`).
     pub fn new(settings: &ContactSettings, wheel_radius_m: f64) -> Result<Self, SimError> {
         settings.validate()?;
-        if settings.model == "hertz" {
+        let Some(path) = settings.model.table_path() else {
             return Ok(WheelRailContact::Hertz {
                 hertz_constant: settings.resolved_hertz_constant(wheel_radius_m),
             });
-        }
-        let path = PathBuf::from(&settings.model);
+        };
+        let path = path.to_path_buf();
         let table = read_table(&path)?;
         let r = table.header.geometry.wheel_radius_m;
         if (r - wheel_radius_m).abs() > 1e-9 * r {
@@ -266,12 +347,7 @@ impl WheelRailContact {
                 ),
             ));
         }
-        let model = if settings.table_force == "raw" {
-            ForceModel::Raw
-        } else {
-            ForceModel::Fit
-        };
-        let law = ContactLaw::new(&table, model).map_err(|e| {
+        let law = ContactLaw::new(&table, settings.table_force.into()).map_err(|e| {
             SimError::invalid(
                 "contact.model (--contact)",
                 format!("{}: {e}", path.display()),
@@ -283,9 +359,27 @@ impl WheelRailContact {
         })
     }
 
-    /// Whether the law is tabulated (then η and e come from the table).
-    pub fn is_table(&self) -> bool {
-        matches!(self, WheelRailContact::Table { .. })
+    /// Whether the law moves the contact point with the force: a table's pressure-centre
+    /// offset e(α, F). Without one (Hertz) the point stays under the wheel centre, so a
+    /// contact solve need not be repeated at a moved point.
+    pub fn has_pressure_centre_offset(&self) -> bool {
+        match self {
+            WheelRailContact::Hertz { .. } => false,
+            WheelRailContact::Table { .. } => true,
+        }
+    }
+
+    /// How far the force `force_n` (N) acts ahead of the wheel centre at wheel angle `alpha`
+    /// (m), where the law moves it: the table's pressure-centre offset e(α, F) for a wheel on
+    /// its flat (α not [`ROUND_WHEEL_ANGLE`]) in contact (F > 0); `None` where the contact
+    /// point is under the centre (Hertz, a round wheel, no contact).
+    pub fn contact_point_shift(&self, alpha: f64, force_n: f64) -> Option<f64> {
+        match self {
+            WheelRailContact::Table { law, .. } if alpha != ROUND_WHEEL_ANGLE && force_n > 0.0 => {
+                Some(law.pressure_centre_offset(alpha, force_n))
+            }
+            _ => None,
+        }
     }
 
     /// Force at wheel angle `alpha` (rad; only tables use it) and compression `delta` (m).
@@ -610,10 +704,70 @@ mod tests {
         assert_eq!(s.resolved_hertz_constant(0.5), 90e9);
     }
 
+    /// A table moves the contact point by its offset e(α, F) on the flat under load, and
+    /// nowhere else; Hertz never does.
+    #[test]
+    fn only_a_table_on_its_flat_under_load_shifts_the_contact_point() {
+        let hertz = WheelRailContact::Hertz {
+            hertz_constant: 90e9,
+        };
+        assert!(!hertz.has_pressure_centre_offset());
+        assert_eq!(hertz.contact_point_shift(0.0, 1e5), None);
+        let table = tables::test_support::paper_like_table();
+        let law = Arc::new(ContactLaw::new(&table, ForceModel::Fit).unwrap());
+        let contact = WheelRailContact::Table {
+            law: law.clone(),
+            path: PathBuf::from("t.rmct"),
+        };
+        assert!(contact.has_pressure_centre_offset());
+        let alpha = table.angles_rad[1];
+        let e = law.pressure_centre_offset(alpha, 1e5);
+        assert!(e != 0.0);
+        assert_eq!(contact.contact_point_shift(alpha, 1e5), Some(e));
+        assert_eq!(contact.contact_point_shift(alpha, 0.0), None);
+        assert_eq!(contact.contact_point_shift(ROUND_WHEEL_ANGLE, 1e5), None);
+    }
+
+    /// `contact.model` is one string in the file, `hertz` or a path, read and written back as
+    /// it was; `table_force` is `fit` or `raw`, anything else refused with both names.
+    #[test]
+    fn contact_model_and_table_force_read_and_write_the_same_words() {
+        for (text, model, force) in [
+            ("model = \"hertz\"\n", ContactModel::Hertz, TableForce::Fit),
+            (
+                "model = \"tables/w.rmct\"\ntable_force = \"raw\"\n",
+                ContactModel::Table(PathBuf::from("tables/w.rmct")),
+                TableForce::Raw,
+            ),
+        ] {
+            let s: ContactSettings = toml::from_str(text).unwrap();
+            assert_eq!((&s.model, s.table_force), (&model, force));
+            let back = toml::to_string(&s).unwrap();
+            assert!(
+                back.starts_with(&format!("model = \"{model}\"\n")),
+                "{back}"
+            );
+            assert_eq!(toml::from_str::<ContactSettings>(&back).unwrap(), s);
+        }
+        let e = toml::from_str::<ContactSettings>("table_force = \"spline\"\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("spline") && e.contains("fit") && e.contains("raw"),
+            "{e}"
+        );
+        let empty = ContactSettings {
+            model: ContactModel::from_name(""),
+            ..ContactSettings::default()
+        };
+        let e = empty.validate().unwrap_err().to_string();
+        assert!(e.contains("--contact") && e.contains("hertz"), "{e}");
+    }
+
     #[test]
     fn a_missing_table_is_an_error_naming_the_flag_and_file() {
         let s = ContactSettings {
-            model: "/nonexistent/t.rmct".into(),
+            model: ContactModel::from_name("/nonexistent/t.rmct"),
             ..ContactSettings::default()
         };
         let e = WheelRailContact::new(&s, 0.5).unwrap_err().to_string();

@@ -341,8 +341,8 @@ impl TimeSpan {
 // Settings
 // ---------------------------------------------------------------------------------------------
 
-/// The integration method.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+/// The integration method (`solver.method`, `--integrator`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
     /// `exponential` for the modal model with linear railpads and ballast, `tsit5` otherwise

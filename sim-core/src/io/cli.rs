@@ -10,12 +10,14 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use clap::{Parser, Subcommand};
+use clap::{Parser, Subcommand, ValueEnum};
 
 use crate::contact::irregularity::{CorrugationSettings, WheelSelection};
+use crate::contact::ContactModel;
 use crate::fe::harmonic::fe_receptance;
 use crate::frf::receptance::{modal_receptance, FrequencyGrid, Frf, ReceptanceSettings};
 use crate::frf::truncation::{self, ModesNeeded, TruncationSettings};
+use crate::integrate::Method;
 use crate::io::plots::{write_frf_plot, write_modes_needed_plot};
 use crate::io::simulate::{run as run_simulation, RunOptions};
 use crate::run::scenario::{Scenario, TrackModel, BENCHMARK_TOML};
@@ -61,18 +63,18 @@ pub struct SimulateArgs {
     out: PathBuf,
     /// Track model: modal (the paper's method) or fe (the FE reference model, scenario
     /// table [fe]) [default: the scenario's run.model, modal]
-    #[arg(long, value_name = "modal|fe")]
-    model: Option<String>,
+    #[arg(long, value_name = "modal|fe", value_parser = one_of::<TrackModel>)]
+    model: Option<TrackModel>,
     /// Vehicle speed (km/h) [default: 100]
     #[arg(long)]
     speed_kmh: Option<f64>,
     /// Vehicle configuration [default: wheelset]
-    #[arg(long, value_name = "wheelset|bogie|car")]
-    vehicle: Option<String>,
+    #[arg(long, value_name = "wheelset|bogie|car", value_parser = one_of::<VehicleKind>)]
+    vehicle: Option<VehicleKind>,
     /// Contact law: hertz, or the path of a contact table from contact-precompute
     /// [default: hertz]
     #[arg(long, value_name = "hertz|TABLE")]
-    contact: Option<String>,
+    contact: Option<ContactModel>,
     /// Hertz constant (N/m^1.5) [default: 9e10, the paper's]
     #[arg(long)]
     hertz_constant: Option<f64>,
@@ -80,8 +82,8 @@ pub struct SimulateArgs {
     #[arg(long)]
     wheel_radius_m: Option<f64>,
     /// Wheel flat [default: rounded, 0.15 m x 2.15 mm, the paper's Fig. 4]
-    #[arg(long, value_name = "none|fresh|rounded")]
-    flat: Option<String>,
+    #[arg(long, value_name = "none|fresh|rounded", value_parser = one_of::<FlatKind>)]
+    flat: Option<FlatKind>,
     /// Flat length (m) [default: 0.15 rounded, 0.0927 fresh]
     #[arg(long)]
     flat_length_m: Option<f64>,
@@ -97,8 +99,8 @@ pub struct SimulateArgs {
     #[arg(long)]
     flat_strikes_from_m: Option<f64>,
     /// Wheels with the flat: first (wheelset 1's right wheel) or all [default: first]
-    #[arg(long, value_name = "first|all")]
-    flat_wheels: Option<String>,
+    #[arg(long, value_name = "first|all", value_parser = one_of::<FlatWheels>)]
+    flat_wheels: Option<FlatWheels>,
     /// Corrugation wavelength (m) [default: none; 0.05 once any corrugation flag is given]
     #[arg(long)]
     corrugation_wavelength_m: Option<f64>,
@@ -137,14 +139,56 @@ pub struct SimulateArgs {
     /// Integrator: auto (exponential with linear pads and ballast, else tsit5), exponential
     /// (the linear track exact, the interaction forces collocated), tsit5 (adaptive
     /// Runge–Kutta) or rk4 (fixed step, --step-s) [default: auto]
-    #[arg(long, value_name = "auto|exponential|tsit5|rk4")]
-    integrator: Option<String>,
+    #[arg(long, value_name = "auto|exponential|tsit5|rk4", value_parser = one_of::<Method>)]
+    integrator: Option<Method>,
     /// Fixed step of rk4 (s)
     #[arg(long)]
     step_s: Option<f64>,
     /// No progress bar
     #[arg(long)]
     quiet: bool,
+}
+
+/// The wheels `--flat-wheels` names (the scenario's `irregularity.flat.wheels` also takes a
+/// list of wheel numbers, [`WheelSelection::Wheels`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FlatWheels {
+    /// Wheel 1, the front wheelset's right wheel.
+    First,
+    /// Every wheel.
+    All,
+}
+
+impl From<FlatWheels> for WheelSelection {
+    fn from(w: FlatWheels) -> Self {
+        match w {
+            FlatWheels::First => WheelSelection::First,
+            FlatWheels::All => WheelSelection::All,
+        }
+    }
+}
+
+/// The value parser of an enum flag: the [`ValueEnum`] `E` named by `word`, else the names
+/// allowed in words (`allowed wheelset, bogie or car`), which clap prefixes with the word and
+/// the flag (`invalid value 'tram' for '--vehicle <wheelset|bogie|car>': allowed ...`). The
+/// flag's `value_name` spells the names in the help, so clap's own list of possible values is
+/// not added there.
+fn one_of<E: ValueEnum>(word: &str) -> Result<E, String> {
+    E::from_str(word, false).map_err(|_| format!("allowed {}", names_of::<E>()))
+}
+
+/// The names of `E`'s values in words: `a`, `a or b`, `a, b or c`.
+fn names_of<E: ValueEnum>() -> String {
+    let names: Vec<String> = E::value_variants()
+        .iter()
+        .filter_map(|v| v.to_possible_value())
+        .map(|p| p.get_name().to_string())
+        .collect();
+    match names.split_last() {
+        Some((last, [])) => last.clone(),
+        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+        None => String::new(),
+    }
 }
 
 /// The flags of `frf`.
@@ -175,8 +219,8 @@ pub struct FrfArgs {
     bandwidth_hz: Option<f64>,
     /// modal (the paper's substructuring, eqs. 11-17) or fe (the FE reference, a direct
     /// solve per frequency)
-    #[arg(long, default_value = "modal", value_name = "modal|fe")]
-    method: String,
+    #[arg(long, default_value = "modal", value_name = "modal|fe", value_parser = one_of::<TrackModel>)]
+    method: TrackModel,
     /// Rail elements per sleeper bay (fe method)
     #[arg(long, default_value_t = crate::run::scenario::DEFAULT_ELEMENTS_PER_BAY)]
     elements_per_bay: usize,
@@ -302,8 +346,8 @@ fn frf(a: &FrfArgs, out: &mut dyn Write) -> Result<(), SimError> {
     settings.grid.validate()?;
     settings.point_on(track)?;
     let start = Instant::now();
-    let (frf, what) = match a.method.as_str() {
-        "modal" => (
+    let (frf, what) = match a.method {
+        TrackModel::Modal => (
             modal_receptance(track, &settings)?,
             format!(
                 "modal, {}, {}",
@@ -315,7 +359,7 @@ fn frf(a: &FrfArgs, out: &mut dyn Write) -> Result<(), SimError> {
                 }
             ),
         ),
-        "fe" => {
+        TrackModel::Fe => {
             let bar = progress_bar(!a.quiet, settings.grid.len(), "frequencies");
             let tick = || bar.iter().for_each(|b| b.inc(1));
             let frf = fe_receptance(track, &settings, a.elements_per_bay, tick)?;
@@ -324,12 +368,6 @@ fn frf(a: &FrfArgs, out: &mut dyn Write) -> Result<(), SimError> {
                 frf,
                 format!("FE, {} rail elements per bay", a.elements_per_bay),
             )
-        }
-        m => {
-            return Err(SimError::invalid(
-                "--method",
-                format!("{m:?}; allowed modal or fe"),
-            ))
         }
     };
     let wall = start.elapsed().as_secs_f64();
@@ -547,7 +585,7 @@ fn write_run_header(scenario: &Scenario, out: &mut dyn Write) -> Result<(), SimE
         scenario.describe_load_case()?,
         scenario.track.describe_layout(),
         match scenario.solver.method {
-            crate::integrate::Method::Auto =>
+            Method::Auto =>
                 "auto (exponential with linear pads and ballast, else tsit5)".to_string(),
             m => m.to_string(),
         }
@@ -620,17 +658,8 @@ fn apply_flags(mut s: Scenario, a: &SimulateArgs) -> Result<Scenario, SimError> 
             *target = v;
         }
     };
-    if let Some(m) = &a.model {
-        s.run.model = match m.as_str() {
-            "modal" => TrackModel::Modal,
-            "fe" => TrackModel::Fe,
-            _ => {
-                return Err(SimError::invalid(
-                    "--model",
-                    format!("{m:?}; allowed modal or fe"),
-                ))
-            }
-        };
+    if let Some(m) = a.model {
+        s.run.model = m;
     }
     set(&mut s.run.speed_kmh, a.speed_kmh);
     set(&mut s.irregularity.wheel_radius_m, a.wheel_radius_m);
@@ -639,26 +668,13 @@ fn apply_flags(mut s: Scenario, a: &SimulateArgs) -> Result<Scenario, SimError> 
     }
     set(&mut s.run.output_rate_hz, a.output_rate_hz);
     set(&mut s.solver.step_s, a.step_s);
-    if let Some(v) = &a.vehicle {
-        s.vehicle.kind = match v.as_str() {
-            "wheelset" => VehicleKind::Wheelset,
-            "bogie" => VehicleKind::Bogie,
-            "car" => VehicleKind::Car,
-            _ => {
-                return Err(SimError::invalid(
-                    "--vehicle",
-                    format!("{v:?}; allowed wheelset, bogie or car"),
-                ))
-            }
-        };
+    if let Some(v) = a.vehicle {
+        s.vehicle.kind = v;
     }
     if let Some(c) = &a.contact {
         s.contact.model = c.clone();
     }
-    if let Some(f) = &a.flat {
-        let kind = FlatKind::from_name(f).ok_or_else(|| {
-            SimError::invalid("--flat", format!("{f:?}; allowed none, fresh or rounded"))
-        })?;
+    if let Some(kind) = a.flat {
         if kind != s.irregularity.flat.kind {
             // The scenario's length and depth were for its own flat kind; the flags below
             // give this kind's, and the kind's defaults fill in the rest.
@@ -679,17 +695,8 @@ fn apply_flags(mut s: Scenario, a: &SimulateArgs) -> Result<Scenario, SimError> 
     if a.flat_strikes_from_m.is_some() {
         s.irregularity.flat.strikes_from_m = a.flat_strikes_from_m;
     }
-    if let Some(w) = &a.flat_wheels {
-        s.irregularity.flat.wheels = match w.as_str() {
-            "first" => WheelSelection::First,
-            "all" => WheelSelection::All,
-            _ => {
-                return Err(SimError::invalid(
-                    "--flat-wheels",
-                    format!("{w:?}; allowed first or all"),
-                ))
-            }
-        };
+    if let Some(w) = a.flat_wheels {
+        s.irregularity.flat.wheels = w.into();
     }
     let corrugation = [
         a.corrugation_wavelength_m,
@@ -729,19 +736,80 @@ fn apply_flags(mut s: Scenario, a: &SimulateArgs) -> Result<Scenario, SimError> 
         s.run.duration_s = a.duration_s;
         s.run.to_m = None;
     }
-    if let Some(m) = &a.integrator {
-        s.solver.method = match m.as_str() {
-            "auto" => crate::integrate::Method::Auto,
-            "exponential" => crate::integrate::Method::Exponential,
-            "tsit5" => crate::integrate::Method::Tsit5,
-            "rk4" => crate::integrate::Method::Rk4,
-            _ => {
-                return Err(SimError::invalid(
-                    "--integrator",
-                    format!("{m:?}; allowed auto, exponential, tsit5 or rk4"),
-                ))
-            }
-        };
+    if let Some(m) = a.integrator {
+        s.solver.method = m;
     }
     Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The words each enum flag takes are the words its scenario key takes (serde), so a flag
+    /// and a file say the same thing.
+    fn names_match_the_scenario_words<E>()
+    where
+        E: ValueEnum + serde::Serialize,
+    {
+        for v in E::value_variants() {
+            let flag = v.to_possible_value().unwrap().get_name().to_string();
+            let key = serde_json::to_value(v).unwrap();
+            assert_eq!(key.as_str(), Some(flag.as_str()));
+            assert!(one_of::<E>(&flag).is_ok(), "{flag}");
+        }
+    }
+
+    #[test]
+    fn enum_flags_take_the_scenario_keys_words() {
+        names_match_the_scenario_words::<TrackModel>();
+        names_match_the_scenario_words::<VehicleKind>();
+        names_match_the_scenario_words::<FlatKind>();
+        names_match_the_scenario_words::<Method>();
+        assert_eq!(names_of::<FlatWheels>(), "first or all");
+        assert_eq!(
+            names_of::<Method>(),
+            "auto, exponential, tsit5 or rk4",
+            "the --integrator help's order"
+        );
+    }
+
+    #[test]
+    fn a_bad_enum_flag_names_the_flag_and_the_words_allowed() {
+        let flags = |words: &[&str]| {
+            apply_simulate_flags(Scenario::benchmark(), words)
+                .unwrap_err()
+                .to_string()
+        };
+        let e = flags(&["--vehicle", "tram"]);
+        assert!(
+            e.contains("'tram'")
+                && e.contains("--vehicle")
+                && e.contains("allowed wheelset, bogie or car"),
+            "{e}"
+        );
+        let e = flags(&["--flat", "squashed"]);
+        assert!(
+            e.contains("--flat") && e.contains("allowed none, fresh or rounded"),
+            "{e}"
+        );
+        let s = apply_simulate_flags(
+            Scenario::benchmark(),
+            [
+                "--model",
+                "fe",
+                "--integrator",
+                "rk4",
+                "--flat-wheels",
+                "all",
+                "--contact",
+                "t.rmct",
+            ],
+        )
+        .unwrap();
+        assert_eq!(s.run.model, TrackModel::Fe);
+        assert_eq!(s.solver.method, Method::Rk4);
+        assert_eq!(s.irregularity.flat.wheels, WheelSelection::All);
+        assert_eq!(s.contact.model, ContactModel::from_name("t.rmct"));
+    }
 }

@@ -118,7 +118,7 @@ impl Provenance {
     fn of(scenario: &Scenario) -> Result<Self, SimError> {
         scenario.validate()?;
         let c = &scenario.contact;
-        if c.model == "hertz" {
+        let Some(path) = c.model.table_path() else {
             return Ok(Provenance {
                 table: None,
                 warnings: Vec::new(),
@@ -126,8 +126,8 @@ impl Provenance {
                     c.resolved_hertz_constant(scenario.irregularity.wheel_radius_m),
                 ),
             });
-        }
-        let path = PathBuf::from(&c.model);
+        };
+        let path = path.to_path_buf();
         let table = crate::contact::read_table(&path)?;
         let check = crate::run::table_check::check_table_against_scenario(&table, &path, scenario)?;
         let last = |v: &[f64]| v[v.len() - 1];

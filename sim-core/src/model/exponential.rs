@@ -1367,9 +1367,8 @@ impl Exponential {
                 c.rail_z = rail_a[k] - rail_dyn - c.c_eff * forces[k];
                 c.wheel_z = wheel_a[k] + wheel_dyn;
                 c.explicit = explicit_v[k];
-                if model.contact.is_table() && c.alpha != ROUND_WHEEL_ANGLE && forces[k] > 0.0 {
-                    let xc = (c.x + model.contact.offset(c.alpha, forces[k]))
-                        .clamp(0.0, model.rail_length);
+                if let Some(e) = model.contact.contact_point_shift(c.alpha, forces[k]) {
+                    let xc = (c.x + e).clamp(0.0, model.rail_length);
                     moved = moved.max((xc - c.xc).abs());
                 }
             }
@@ -2053,11 +2052,9 @@ impl Exponential {
                 let (alpha, eta) =
                     wheel_angle_and_drop(&model.contact, &model.irregularities, w, x);
                 let f_guess = interp(&|n| n.force).max(0.0);
-                let xc = if model.contact.is_table() && alpha != ROUND_WHEEL_ANGLE && f_guess > 0.0
-                {
-                    (x + model.contact.offset(alpha, f_guess)).clamp(0.0, model.rail_length)
-                } else {
-                    x.clamp(0.0, model.rail_length)
+                let xc = match model.contact.contact_point_shift(alpha, f_guess) {
+                    Some(e) => (x + e).clamp(0.0, model.rail_length),
+                    None => x.clamp(0.0, model.rail_length),
                 };
                 model.rail_table.eval_all(xc, &mut phi);
                 let o = model.rail_offset(r);

@@ -495,8 +495,8 @@ impl Model {
         let (alpha, eta) = wheel_angle_and_drop(&self.contact, &self.irregularities, w, x);
         let mut xc = x;
         let (mut v, mut delta, mut f) = self.contact_at(y, r, xc, wz, eta, alpha, phi, sc);
-        if self.contact.is_table() && alpha != ROUND_WHEEL_ANGLE && f > 0.0 {
-            xc = (x + self.contact.offset(alpha, f)).clamp(0.0, self.rail_length);
+        if let Some(e) = self.contact.contact_point_shift(alpha, f) {
+            xc = (x + e).clamp(0.0, self.rail_length);
             (v, delta, f) = self.contact_at(y, r, xc, wz, eta, alpha, phi, sc);
         }
         self.forces.contact_x_m[w] = xc;

@@ -48,8 +48,8 @@ pub struct Scenario {
     pub fe: FeSettings,
 }
 
-/// Which track model a run integrates (`run.model`, `--model`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+/// Which track model a run integrates (`run.model`, `--model`; `frf --method`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum TrackModel {
     /// The paper's modal substructuring ([`crate::model`]); the default.
@@ -177,18 +177,19 @@ impl Scenario {
             ));
         }
         parts.push(format!("R = {r} m"));
-        parts.push(if self.contact.model == "hertz" {
-            format!(
+        parts.push(match self.contact.model.table_path() {
+            None => format!(
                 "Hertz contact (C = {:.3e} N/m^1.5)",
                 self.contact.resolved_hertz_constant(r)
-            )
-        } else {
-            let name = Path::new(&self.contact.model)
-                .file_name()
-                .map_or(self.contact.model.clone(), |n| {
-                    n.to_string_lossy().into_owned()
-                });
-            format!("table contact ({name})")
+            ),
+            Some(path) => {
+                let name = path
+                    .file_name()
+                    .map_or(self.contact.model.to_string(), |n| {
+                        n.to_string_lossy().into_owned()
+                    });
+                format!("table contact ({name})")
+            }
         });
         Ok(parts.join("; "))
     }

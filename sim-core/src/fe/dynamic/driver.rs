@@ -246,8 +246,8 @@ impl FeSimulation {
         let x = self.wheel_x(w, t);
         let (alpha, eta) = wheel_angle_and_drop(&self.contact, &self.irregularities, w, x);
         let mut xc = x;
-        if self.contact.is_table() && alpha != ROUND_WHEEL_ANGLE && force > 0.0 {
-            xc = (x + self.contact.offset(alpha, force)).clamp(0.0, self.rail_length);
+        if let Some(e) = self.contact.contact_point_shift(alpha, force) {
+            xc = (x + e).clamp(0.0, self.rail_length);
         }
         let r = self.wheel_rail[w];
         WheelContact {
@@ -529,7 +529,7 @@ impl FeSimulation {
                 return Err(self.diverged(t, &e.to_string()));
             }
             // With a table the contact point follows the force; Hertz is done in one pass.
-            if !self.contact.is_table() || pass == OFFSET_PASSES {
+            if !self.contact.has_pressure_centre_offset() || pass == OFFSET_PASSES {
                 break;
             }
             let before = self.wheels.clone();
