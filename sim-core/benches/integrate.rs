@@ -399,10 +399,9 @@ fn best_of<F: FnMut() -> Run>(n: usize, mut f: F) -> Run {
 }
 
 fn unbounded(rtol: f64, atol: f64) -> SolverSettings {
-    SolverSettings {
-        max_step_s: f64::INFINITY,
-        ..SolverSettings::tsit5(rtol, atol)
-    }
+    let mut s = SolverSettings::tsit5(rtol, atol);
+    s.tsit5.max_step_s = f64::INFINITY;
+    s
 }
 
 /// The work–precision table (printed before the criterion measurements).

@@ -73,9 +73,9 @@ fn scenario(case: &str) -> Scenario {
     match method {
         "tsit5" => {
             s.solver.method = Method::Tsit5;
-            s.solver.rtol = 1e-6;
-            s.solver.atol = 1e-9;
-            s.solver.max_step_s = 2e-4;
+            s.solver.tsit5.rtol = 1e-6;
+            s.solver.tsit5.atol = 1e-9;
+            s.solver.tsit5.max_step_s = 2e-4;
         }
         "exponential" => s.solver.method = Method::Exponential,
         _ => unreachable!("unknown method {case}"),

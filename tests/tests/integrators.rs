@@ -58,8 +58,8 @@ fn run_with(s: &Scenario, method: Method, name: &str) -> RunResult {
     let mut s = s.clone();
     s.solver.method = method;
     if method == Method::Tsit5 {
-        s.solver.rtol = 1e-9;
-        s.solver.atol = 1e-12;
+        s.solver.tsit5.rtol = 1e-9;
+        s.solver.tsit5.atol = 1e-12;
     }
     let out = scratch_dir(name);
     let r = run(
@@ -321,7 +321,7 @@ fn long_run_on_a_corrugated_rail_is_stable_and_bounded() {
 /// 3.2e-5 in 2 048 steps.
 #[test]
 fn undamped_exponential_run_keeps_its_energy() {
-    use sim_core::integrate::{SolverSettings, TimeSpan};
+    use sim_core::integrate::{SolverSettings, TimeSpan, Tsit5Settings};
     use sim_core::model::Model;
     use std::ops::ControlFlow;
     let mut s = short_track(21, 40);
@@ -357,9 +357,12 @@ fn undamped_exponential_run_keeps_its_energy() {
                 }
                 _ => {
                     let solver = SolverSettings {
+                        tsit5: Tsit5Settings {
+                            rtol: 1e-9,
+                            atol: 1e-12,
+                            ..s.solver.tsit5.clone()
+                        },
                         method: Method::Tsit5,
-                        rtol: 1e-9,
-                        atol: 1e-12,
                         ..s.solver.clone()
                     };
                     let mut keep_going =

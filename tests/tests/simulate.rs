@@ -21,7 +21,7 @@ use tables::FlatKind;
 
 use railmodal_e2e::scratch_dir;
 use sim_core::contact::irregularity::{CorrugationSettings, RailSelection, WheelSelection};
-use sim_core::integrate::{integrate, OdeSystem, SolverSettings, TimeSpan};
+use sim_core::integrate::{integrate, OdeSystem, SolverSettings, TimeSpan, Tsit5Settings};
 use sim_core::io::simulate::{run, RunOptions};
 use sim_core::model::energy::EnergyAudit;
 use sim_core::model::Model;
@@ -543,8 +543,11 @@ fn energy_balance(s: &Scenario, t1: f64, rtol: f64) -> Balance {
     let mut audit = EnergyAudit { model: &mut model };
     let y0 = EnergyAudit::initial_state(&st.state);
     let solver = SolverSettings {
-        rtol,
-        atol: 1e-3 * rtol,
+        tsit5: Tsit5Settings {
+            rtol,
+            atol: 1e-3 * rtol,
+            ..s.solver.tsit5.clone()
+        },
         ..s.solver.clone()
     };
     let mut b = Balance {

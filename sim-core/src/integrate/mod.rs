@@ -62,16 +62,22 @@
 //! This module holds the generic integrators (they see a model only through [`OdeSystem`]):
 //! Tsit5 (`tsit5.rs`), RK4 (`rk4.rs`), the numerics of the exponential collocation method
 //! ([`collocation`]; the method itself exploits the modal model's structure and lives next to
-//! it, [`crate::model::exponential`]) and the HHT-α scheme of the FE time domain ([`hht`]). A
-//! new generic integrator goes here: a variant of [`Method`], its settings in
-//! [`SolverSettings`] (or a table of its own, like [`ExponentialSettings`]) and its dispatch in
-//! [`integrate`] and [`crate::io::simulate`].
+//! it, [`crate::model::exponential`]) and the HHT-α scheme of the FE time domain ([`hht`]).
+//!
+//! A new generic integrator goes here, in a file of its own with a `run` that takes only its
+//! own settings: a variant of [`Method`] (its name is then the `solver.method` key's and the
+//! `--integrator` flag's, through serde and [`clap::ValueEnum`]), its settings struct (like
+//! [`Tsit5Settings`], [`Rk4Settings`]) as a field of [`SolverSettings`] with its keys in the
+//! file's `[solver]` table (`SolverTable`) or a table of its own (like [`ExponentialSettings`],
+//! `[solver.exponential]`), its checks in [`SolverSettings::validate`], and its dispatch in
+//! [`integrate`] and [`crate::io::simulate`]. An integrator that exploits the modal model's
+//! structure lives next to it in [`crate::model`], like [`crate::model::exponential`].
 //!
 //! # Example
 //!
 //! ```
 //! use std::ops::ControlFlow;
-//! use sim_core::integrate::{integrate, FnSystem, SolverSettings, TimeSpan};
+//! use sim_core::integrate::{integrate, FnSystem, SolverSettings, TimeSpan, Tsit5Settings};
 //!
 //! // Undamped oscillator x'' = -x as a first-order system.
 //! let mut sys = FnSystem::new(2, |_t: f64, y: &[f64], dy: &mut [f64]| {
@@ -84,7 +90,8 @@
 //!     ControlFlow::Continue(())
 //! };
 //! let span = TimeSpan::new(0.0, 1.0, 0.25);
-//! let settings = SolverSettings { rtol: 1e-9, atol: 1e-12, max_step_s: 0.1, ..Default::default() };
+//! let tsit5 = Tsit5Settings { rtol: 1e-9, atol: 1e-12, max_step_s: 0.1, ..Default::default() };
+//! let settings = SolverSettings { tsit5, ..Default::default() };
 //! let out = integrate(&mut sys, &settings, &span, &[1.0, 0.0], &mut record).unwrap();
 //! assert_eq!(samples.len(), 5);
 //! assert!((out.y[0] - 1f64.cos()).abs() < 1e-8);
@@ -389,49 +396,155 @@ impl fmt::Display for Method {
 /// collocation_nodes = 3
 /// ```
 ///
-/// `rtol`, `atol` and `max_step_s` of `[solver]` are Tsit5's; the
-/// exponential method has its own in `[solver.exponential]` (its error estimate measures
-/// another quantity, see [`ExponentialSettings`]); `initial_step_s`, `min_step_s`,
-/// `switch_step_s` and `max_steps` apply to both.
+/// Each method has its own settings (diffsol-style), and `method` selects the ones used:
+/// [`Tsit5Settings`] (`rtol`, `atol` and `max_step_s` of `[solver]`), [`Rk4Settings`]
+/// (`step_s`) and [`ExponentialSettings`] (`[solver.exponential]`: its error estimate measures
+/// another quantity). `min_step_s`, `initial_step_s`, `switch_step_s` and `max_steps` are the
+/// [`StepLimits`] the methods share. With `method = "auto"` the run chooses its method, so every
+/// method's settings are kept, read and written; the file's `[solver]` table stays one flat
+/// table, key for key as before.
 ///
 /// Every field has a default; unknown keys are an error.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(from = "SolverTable", into = "SolverTable")]
 pub struct SolverSettings {
     /// Integration method. Default `auto`: `exponential` for a linear track (linear railpads
     /// and ballast), else `tsit5`.
     pub method: Method,
-    /// Relative tolerance (tsit5). Default 1e-6: contact forces to about 1e-5 relative on the
-    /// benchmark. Allowed: 1e-13 ≤ rtol ≤ 0.1.
-    pub rtol: f64,
-    /// Absolute tolerance (tsit5), in state units (m and m/s for physical states, modal units for
-    /// modal ones), scaled per state by [`OdeSystem::atol_weights`]. Default 1e-9 (a nanometre):
-    /// far below the micrometre dynamic displacements of interest. Must be > 0.
-    pub atol: f64,
-    /// Largest step (tsit5), s. Default 2e-4 s, so that no step can jump over a short
-    /// irregularity: 2e-4 s is 6 mm at 108 km/h, which the stages sample every 1–2 mm (with
-    /// the default 5 sleeper modes the accuracy allows larger steps; 1e-4 s doubles the step
-    /// count and moves a flat's impact peak by about 1e-4 of it). May be `inf`.
-    pub max_step_s: f64,
-    /// Smallest step (tsit5), s, below which the run stops with an error. Default 1e-12 s.
+    /// The `tsit5` method's settings (`rtol`, `atol`, `max_step_s`).
+    pub tsit5: Tsit5Settings,
+    /// The `rk4` method's settings (`step_s`).
+    pub rk4: Rk4Settings,
+    /// The `exponential` method's settings (`[solver.exponential]`).
+    pub exponential: ExponentialSettings,
+    /// Smallest step (tsit5 and exponential), s, below which the run stops with an error.
+    /// Default 1e-12 s.
     pub min_step_s: f64,
-    /// First step (tsit5), s; 0 chooses it automatically (Hairer–Wanner's starting-step
-    /// algorithm). Default 0.
+    /// First step (tsit5 and exponential), s; 0 chooses it automatically (tsit5:
+    /// Hairer–Wanner's starting-step algorithm). Default 0.
     pub initial_step_s: f64,
-    /// Longest step (tsit5) allowed across a change of the model's regime
+    /// Longest step (tsit5 and exponential) allowed across a change of the model's regime
     /// ([`OdeSystem::regime`]: contact made or lost, a railpad going slack), s; 0 disables the
     /// check. Default 1e-6 s: the error of the step across a Hertz contact onset scales with
     /// about h^3.5 and is negligible at 1 µs, at the price of a few halved steps per event.
     pub switch_step_s: f64,
-    /// Fixed step (rk4), s: the largest step; the step used is the largest that divides the output
+    /// Maximum number of steps (accepted and rejected, every method), a guard against a run
+    /// that crawls. Default 20 000 000.
+    pub max_steps: u64,
+}
+
+/// The `tsit5` method's settings: `rtol`, `atol` and `max_step_s` of the `[solver]` table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tsit5Settings {
+    /// Relative tolerance. Default 1e-6: contact forces to about 1e-5 relative on the
+    /// benchmark. Allowed: 1e-13 ≤ rtol ≤ 0.1.
+    pub rtol: f64,
+    /// Absolute tolerance, in state units (m and m/s for physical states, modal units for
+    /// modal ones), scaled per state by [`OdeSystem::atol_weights`]. Default 1e-9 (a nanometre):
+    /// far below the micrometre dynamic displacements of interest. Must be > 0.
+    pub atol: f64,
+    /// Largest step, s. Default 2e-4 s, so that no step can jump over a short irregularity:
+    /// 2e-4 s is 6 mm at 108 km/h, which the stages sample every 1–2 mm (with the default 5
+    /// sleeper modes the accuracy allows larger steps; 1e-4 s doubles the step count and moves
+    /// a flat's impact peak by about 1e-4 of it). May be `inf`.
+    pub max_step_s: f64,
+}
+
+impl Default for Tsit5Settings {
+    fn default() -> Self {
+        Tsit5Settings {
+            rtol: 1e-6,
+            atol: 1e-9,
+            max_step_s: 2e-4,
+        }
+    }
+}
+
+/// The `rk4` method's settings: `step_s` of the `[solver]` table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rk4Settings {
+    /// Fixed step, s: the largest step; the step used is the largest that divides the output
     /// interval into whole steps. Default 5e-6 s, about 1/60 of the period of a 2e4 rad/s mode
     /// (RK4 is stable for h · ω < 2.8; accuracy asks for much less). Must be > 0.
     pub step_s: f64,
-    /// Maximum number of steps (accepted and rejected), a guard against a run that crawls.
-    /// Default 20 000 000.
+}
+
+impl Default for Rk4Settings {
+    fn default() -> Self {
+        Rk4Settings { step_s: 5e-6 }
+    }
+}
+
+/// The step limits the methods share (see [`SolverSettings`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepLimits {
+    /// `solver.min_step_s` (tsit5 and exponential), s.
+    pub min_step_s: f64,
+    /// `solver.initial_step_s` (tsit5 and exponential), s; 0: automatic.
+    pub initial_step_s: f64,
+    /// `solver.switch_step_s` (tsit5 and exponential), s; 0: no check.
+    pub switch_step_s: f64,
+    /// `solver.max_steps` (every method).
     pub max_steps: u64,
-    /// The `exponential` method's settings (`[solver.exponential]`).
-    pub exponential: ExponentialSettings,
+}
+
+/// The `[solver]` table as the file has it: one flat table of every method's keys, in this
+/// order (a written scenario's `[solver]` is key for key what it was).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct SolverTable {
+    method: Method,
+    rtol: f64,
+    atol: f64,
+    max_step_s: f64,
+    min_step_s: f64,
+    initial_step_s: f64,
+    switch_step_s: f64,
+    step_s: f64,
+    max_steps: u64,
+    exponential: ExponentialSettings,
+}
+
+impl Default for SolverTable {
+    fn default() -> Self {
+        SolverSettings::default().into()
+    }
+}
+
+impl From<SolverTable> for SolverSettings {
+    fn from(t: SolverTable) -> Self {
+        SolverSettings {
+            method: t.method,
+            tsit5: Tsit5Settings {
+                rtol: t.rtol,
+                atol: t.atol,
+                max_step_s: t.max_step_s,
+            },
+            rk4: Rk4Settings { step_s: t.step_s },
+            exponential: t.exponential,
+            min_step_s: t.min_step_s,
+            initial_step_s: t.initial_step_s,
+            switch_step_s: t.switch_step_s,
+            max_steps: t.max_steps,
+        }
+    }
+}
+
+impl From<SolverSettings> for SolverTable {
+    fn from(s: SolverSettings) -> Self {
+        SolverTable {
+            method: s.method,
+            rtol: s.tsit5.rtol,
+            atol: s.tsit5.atol,
+            max_step_s: s.tsit5.max_step_s,
+            min_step_s: s.min_step_s,
+            initial_step_s: s.initial_step_s,
+            switch_step_s: s.switch_step_s,
+            step_s: s.rk4.step_s,
+            max_steps: s.max_steps,
+            exponential: s.exponential,
+        }
+    }
 }
 
 /// The `exponential` method's settings, the `[solver.exponential]` table
@@ -515,15 +628,13 @@ impl Default for SolverSettings {
     fn default() -> Self {
         SolverSettings {
             method: Method::Auto,
-            rtol: 1e-6,
-            atol: 1e-9,
-            max_step_s: 2e-4,
+            tsit5: Tsit5Settings::default(),
+            rk4: Rk4Settings::default(),
+            exponential: ExponentialSettings::default(),
             min_step_s: 1e-12,
             initial_step_s: 0.0,
             switch_step_s: 1e-6,
-            step_s: 5e-6,
             max_steps: 20_000_000,
-            exponential: ExponentialSettings::default(),
         }
     }
 }
@@ -533,7 +644,7 @@ impl SolverSettings {
     pub fn rk4(step_s: f64) -> Self {
         SolverSettings {
             method: Method::Rk4,
-            step_s,
+            rk4: Rk4Settings { step_s },
             ..Default::default()
         }
     }
@@ -542,9 +653,22 @@ impl SolverSettings {
     pub fn tsit5(rtol: f64, atol: f64) -> Self {
         SolverSettings {
             method: Method::Tsit5,
-            rtol,
-            atol,
+            tsit5: Tsit5Settings {
+                rtol,
+                atol,
+                ..Default::default()
+            },
             ..Default::default()
+        }
+    }
+
+    /// The step limits the methods share.
+    pub fn limits(&self) -> StepLimits {
+        StepLimits {
+            min_step_s: self.min_step_s,
+            initial_step_s: self.initial_step_s,
+            switch_step_s: self.switch_step_s,
+            max_steps: self.max_steps,
         }
     }
 
@@ -553,11 +677,12 @@ impl SolverSettings {
         fn bad(key: &str, value: f64, allowed: &str) -> SimError {
             SimError::invalid(format!("solver.{key}"), format!("{value}: {allowed}"))
         }
-        if !(self.rtol >= 1e-13 && self.rtol <= 0.1) {
-            return Err(bad("rtol", self.rtol, "must be between 1e-13 and 0.1"));
+        let ts = &self.tsit5;
+        if !(ts.rtol >= 1e-13 && ts.rtol <= 0.1) {
+            return Err(bad("rtol", ts.rtol, "must be between 1e-13 and 0.1"));
         }
-        if !(self.atol > 0.0) || !self.atol.is_finite() {
-            return Err(bad("atol", self.atol, "must be positive and finite"));
+        if !(ts.atol > 0.0) || !ts.atol.is_finite() {
+            return Err(bad("atol", ts.atol, "must be positive and finite"));
         }
         if !(self.min_step_s > 0.0) || !self.min_step_s.is_finite() {
             return Err(bad(
@@ -566,10 +691,10 @@ impl SolverSettings {
                 "must be positive and finite (seconds)",
             ));
         }
-        if !(self.max_step_s > self.min_step_s) {
+        if !(ts.max_step_s > self.min_step_s) {
             return Err(bad(
                 "max_step_s",
-                self.max_step_s,
+                ts.max_step_s,
                 &format!(
                     "must be greater than solver.min_step_s = {} s (it may be inf)",
                     self.min_step_s
@@ -595,10 +720,11 @@ impl SolverSettings {
                 ),
             ));
         }
-        if !(self.step_s > 0.0) || !self.step_s.is_finite() {
+        let step_s = self.rk4.step_s;
+        if !(step_s > 0.0) || !step_s.is_finite() {
             return Err(bad(
                 "step_s",
-                self.step_s,
+                step_s,
                 "must be a positive, finite number of seconds",
             ));
         }
@@ -891,7 +1017,14 @@ where
         }));
     }
     match method {
-        Method::Tsit5 | Method::Auto => tsit5::run(system, settings, span, y0, observer),
+        Method::Tsit5 | Method::Auto => tsit5::run(
+            system,
+            &settings.tsit5,
+            settings.limits(),
+            span,
+            y0,
+            observer,
+        ),
         Method::Exponential => Err(Box::new(IntegrationError::invalid(
             SimError::invalid(
                 "solver.method",
@@ -900,7 +1033,14 @@ where
             ),
             method,
         ))),
-        Method::Rk4 => rk4::run(system, settings, span, y0, observer),
+        Method::Rk4 => rk4::run(
+            system,
+            &settings.rk4,
+            settings.max_steps,
+            span,
+            y0,
+            observer,
+        ),
     }
 }
 

@@ -3,7 +3,7 @@
 
 use super::{
     first_non_finite, non_finite_start, Failure, IntegrationError, Method, Observer, OdeSystem,
-    Outcome, SolverSettings, Stats, TimeSpan,
+    Outcome, Rk4Settings, Stats, TimeSpan,
 };
 
 /// Workspace of one RK4 integration.
@@ -60,7 +60,8 @@ impl Rk4Work {
 /// `interval / m ≤ step_s`; a last partial interval up to `t1` gets its own equal steps.
 pub(crate) fn run<S, O>(
     system: &mut S,
-    settings: &SolverSettings,
+    settings: &Rk4Settings,
+    max_steps: u64,
     span: &TimeSpan,
     y0: &[f64],
     observer: &mut O,
@@ -109,10 +110,10 @@ where
         let h = (tb - ta) / m as f64;
         for j in 0..m {
             let t = ta + j as f64 * h;
-            if stats.accepted_steps >= settings.max_steps {
+            if stats.accepted_steps >= max_steps {
                 return Err(Box::new(IntegrationError {
                     failure: Failure::TooManySteps {
-                        max_steps: settings.max_steps,
+                        max_steps,
                         step_s: h,
                     },
                     method: Method::Rk4,

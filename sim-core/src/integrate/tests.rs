@@ -32,9 +32,12 @@ fn run(
 
 fn tight() -> SolverSettings {
     SolverSettings {
-        rtol: 1e-10,
-        atol: 1e-13,
-        max_step_s: f64::INFINITY,
+        tsit5: Tsit5Settings {
+            rtol: 1e-10,
+            atol: 1e-13,
+            max_step_s: f64::INFINITY,
+            ..Default::default()
+        },
         ..Default::default()
     }
 }
@@ -189,9 +192,12 @@ fn rk4_is_fourth_order_error_ratio_16_when_halving_the_step() {
 fn tsit5_error_shrinks_with_the_tolerance() {
     let err = |rtol: f64| {
         let s = SolverSettings {
-            rtol,
-            atol: rtol * 1e-3,
-            max_step_s: f64::INFINITY,
+            tsit5: Tsit5Settings {
+                rtol,
+                atol: rtol * 1e-3,
+                max_step_s: f64::INFINITY,
+                ..Default::default()
+            },
             ..Default::default()
         };
         let (r, _) = run(&mut exp_sin(), &s, TimeSpan::new(0.0, 10.0, 1.0), &[1.0]);
@@ -243,9 +249,12 @@ fn tsit5_oscillator_energy_drift_is_bounded_by_the_tolerance() {
     let omega = 2.0 * PI; // period 1 s
     let drift = |rtol: f64| {
         let s = SolverSettings {
-            rtol,
-            atol: rtol,
-            max_step_s: f64::INFINITY,
+            tsit5: Tsit5Settings {
+                rtol,
+                atol: rtol,
+                max_step_s: f64::INFINITY,
+                ..Default::default()
+            },
             ..Default::default()
         };
         let (r, rec) = run(
@@ -285,9 +294,12 @@ fn exponential_decay_matches_the_closed_form() {
     let span = TimeSpan::new(0.0, 0.2, 0.01);
     // Tsit5: relative error in the slowest component, absolute in the others.
     let s = SolverSettings {
-        rtol: 1e-9,
-        atol: 1e-12,
-        max_step_s: f64::INFINITY,
+        tsit5: Tsit5Settings {
+            rtol: 1e-9,
+            atol: 1e-12,
+            max_step_s: f64::INFINITY,
+            ..Default::default()
+        },
         ..Default::default()
     };
     let (r, rec) = run(&mut decay(), &s, span, &[1.0; 3]);
@@ -358,9 +370,12 @@ fn samples_fall_exactly_on_the_requested_times() {
 fn dense_output_is_accurate_between_steps() {
     // Steps of ~0.5 s, samples every 0.01 s: nearly all samples come from the interpolant.
     let s = SolverSettings {
-        rtol: 1e-10,
-        atol: 1e-12,
-        max_step_s: f64::INFINITY,
+        tsit5: Tsit5Settings {
+            rtol: 1e-10,
+            atol: 1e-12,
+            max_step_s: f64::INFINITY,
+            ..Default::default()
+        },
         ..Default::default()
     };
     let (r, rec) = run(&mut exp_sin(), &s, TimeSpan::new(0.0, 10.0, 0.01), &[1.0]);
@@ -574,8 +589,11 @@ fn linear_bounce_error(settings: &SolverSettings, report_regime: bool) -> (f64, 
 #[test]
 fn ball_on_a_stiff_one_sided_spring_passes_loss_of_contact_with_bounded_error() {
     let tsit5 = SolverSettings {
-        rtol: 1e-8,
-        atol: 1e-11,
+        tsit5: Tsit5Settings {
+            rtol: 1e-8,
+            atol: 1e-11,
+            ..Default::default()
+        },
         ..Default::default()
     };
     // Contact changes reported: six crossings with steps ≤ 1 µs; the error over ~2800 steps
@@ -646,9 +664,12 @@ fn hertz_ball_energy_drift(report_regime: bool, max_step_s: f64) -> (f64, Stats)
     let energy =
         |y: &[f64]| 0.5 * y[1] * y[1] + g * y[0] + 0.4 * kappa * (-y[0]).max(0.0).powf(2.5);
     let settings = SolverSettings {
-        rtol: 1e-8,
-        atol: 1e-12,
-        max_step_s,
+        tsit5: Tsit5Settings {
+            rtol: 1e-8,
+            atol: 1e-12,
+            max_step_s,
+            ..Default::default()
+        },
         ..Default::default()
     };
     let t_end = 4.0 * 2.0 * (2.0 * h0 / g).sqrt();
@@ -723,7 +744,10 @@ fn stats_count_every_right_hand_side_evaluation() {
 #[test]
 fn steps_stay_within_the_maximum_step() {
     let s = SolverSettings {
-        max_step_s: 0.01,
+        tsit5: Tsit5Settings {
+            max_step_s: 0.01,
+            ..tight().tsit5
+        },
         ..tight()
     };
     let (r, _) = run(
@@ -764,28 +788,40 @@ fn settings_validate_names_the_key_at_fault() {
     let cases = [
         (
             SolverSettings {
-                rtol: 0.0,
+                tsit5: Tsit5Settings {
+                    rtol: 0.0,
+                    ..Default::default()
+                },
                 ..Default::default()
             },
             "solver.rtol",
         ),
         (
             SolverSettings {
-                rtol: f64::NAN,
+                tsit5: Tsit5Settings {
+                    rtol: f64::NAN,
+                    ..Default::default()
+                },
                 ..Default::default()
             },
             "solver.rtol",
         ),
         (
             SolverSettings {
-                atol: -1.0,
+                tsit5: Tsit5Settings {
+                    atol: -1.0,
+                    ..Default::default()
+                },
                 ..Default::default()
             },
             "solver.atol",
         ),
         (
             SolverSettings {
-                max_step_s: 1e-13,
+                tsit5: Tsit5Settings {
+                    max_step_s: 1e-13,
+                    ..Default::default()
+                },
                 ..Default::default()
             },
             "solver.max_step_s",
@@ -806,7 +842,9 @@ fn settings_validate_names_the_key_at_fault() {
         ),
         (
             SolverSettings {
-                step_s: f64::INFINITY,
+                rk4: Rk4Settings {
+                    step_s: f64::INFINITY,
+                },
                 ..Default::default()
             },
             "solver.step_s",
@@ -836,10 +874,10 @@ fn settings_read_from_a_solver_table_and_unknown_keys_are_errors() {
     )
     .unwrap();
     assert_eq!(s.solver.method, Method::Rk4);
-    assert_eq!(s.solver.step_s, 2e-6);
-    assert_eq!(s.solver.rtol, 1e-7);
-    assert_eq!(s.solver.max_step_s, f64::INFINITY);
-    assert_eq!(s.solver.atol, SolverSettings::default().atol);
+    assert_eq!(s.solver.rk4.step_s, 2e-6);
+    assert_eq!(s.solver.tsit5.rtol, 1e-7);
+    assert_eq!(s.solver.tsit5.max_step_s, f64::INFINITY);
+    assert_eq!(s.solver.tsit5.atol, SolverSettings::default().tsit5.atol);
     s.solver.validate().unwrap();
 
     let s: Scenario = toml::from_str("[solver]\n").unwrap();
@@ -871,4 +909,37 @@ fn rk4_work_step_matches_the_textbook_formula() {
     w.advance();
     let expect = 1.0 + h + h * h / 2.0 + h.powi(3) / 6.0 + h.powi(4) / 24.0;
     assert!((w.y[0] - expect).abs() < 1e-16);
+}
+
+/// The `[solver]` table is written flat, key for key in the file's order, whichever method's
+/// settings each key belongs to, and reads back to the same settings.
+#[test]
+fn solver_table_is_written_flat_in_the_files_order_and_reads_back() {
+    let mut s = SolverSettings::rk4(2e-6);
+    s.tsit5.rtol = 1e-7;
+    s.exponential.force_rtol = 2e-3;
+    let text = toml::to_string(&s).unwrap();
+    let keys: Vec<&str> = text
+        .lines()
+        .filter_map(|l| l.split(" = ").next().filter(|_| l.contains(" = ")))
+        .collect();
+    assert_eq!(
+        keys[..9],
+        [
+            "method",
+            "rtol",
+            "atol",
+            "max_step_s",
+            "min_step_s",
+            "initial_step_s",
+            "switch_step_s",
+            "step_s",
+            "max_steps"
+        ],
+        "{text}"
+    );
+    assert!(text.contains("[exponential]\nrtol = "), "{text}");
+    assert_eq!(toml::from_str::<SolverSettings>(&text).unwrap(), s);
+    let e = toml::from_str::<SolverSettings>("tsit5 = 1\n").unwrap_err();
+    assert!(e.to_string().contains("unknown field `tsit5`"), "{e}");
 }

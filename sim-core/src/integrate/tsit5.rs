@@ -6,7 +6,7 @@
 
 use super::{
     first_non_finite, non_finite_start, Failure, IntegrationError, Method, Observer, OdeSystem,
-    Outcome, SolverSettings, Stats, TimeSpan,
+    Outcome, Stats, StepLimits, TimeSpan, Tsit5Settings,
 };
 
 // Nodes.
@@ -305,7 +305,8 @@ impl Tsit5Work {
 /// The Tsit5 run loop.
 pub(crate) fn run<S, O>(
     system: &mut S,
-    settings: &SolverSettings,
+    settings: &Tsit5Settings,
+    limits: StepLimits,
     span: &TimeSpan,
     y0: &[f64],
     observer: &mut O,
@@ -354,8 +355,8 @@ where
     let mut next_sample = 1u64;
 
     let h_max = settings.max_step_s.min(t1 - t0);
-    let mut h = if settings.initial_step_s > 0.0 {
-        settings.initial_step_s.min(h_max)
+    let mut h = if limits.initial_step_s > 0.0 {
+        limits.initial_step_s.min(h_max)
     } else {
         stats.rhs_evals += 1;
         w.initial_step(system, t0, h_max, rtol)
@@ -365,8 +366,8 @@ where
     let mut rejected_last = false;
     let mut non_finite_last = false;
     let mut out = vec![0.0; y0.len()];
-    let switch_step = if settings.switch_step_s > 0.0 {
-        settings.switch_step_s
+    let switch_step = if limits.switch_step_s > 0.0 {
+        limits.switch_step_s
     } else {
         f64::INFINITY
     };
@@ -378,7 +379,7 @@ where
         if last {
             h = t1 - t;
         }
-        let h_floor = settings.min_step_s.max(8.0 * f64::EPSILON * t.abs());
+        let h_floor = limits.min_step_s.max(8.0 * f64::EPSILON * t.abs());
         if h < h_floor && !last {
             let failure = if non_finite_last {
                 Failure::NonFiniteRhs { step_s: h }
@@ -390,10 +391,10 @@ where
             };
             return Err(Box::new(fail(failure, t, &w.y, stats)));
         }
-        if stats.accepted_steps + stats.rejected_steps >= settings.max_steps {
+        if stats.accepted_steps + stats.rejected_steps >= limits.max_steps {
             return Err(Box::new(fail(
                 Failure::TooManySteps {
-                    max_steps: settings.max_steps,
+                    max_steps: limits.max_steps,
                     step_s: h,
                 },
                 t,

@@ -667,7 +667,7 @@ fn apply_flags(mut s: Scenario, a: &SimulateArgs) -> Result<Scenario, SimError> 
         s.contact.hertz_constant = a.hertz_constant;
     }
     set(&mut s.run.output_rate_hz, a.output_rate_hz);
-    set(&mut s.solver.step_s, a.step_s);
+    set(&mut s.solver.rk4.step_s, a.step_s);
     if let Some(v) = a.vehicle {
         s.vehicle.kind = v;
     }

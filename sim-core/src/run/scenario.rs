@@ -220,7 +220,7 @@ impl Scenario {
             ));
         }
         if self.solver.method == crate::integrate::Method::Rk4
-            && r.output_rate_hz * self.solver.step_s > 1.0 + 1e-9
+            && r.output_rate_hz * self.solver.rk4.step_s > 1.0 + 1e-9
         {
             return Err(SimError::invalid(
                 "run.output_rate_hz (--output-rate-hz)",
@@ -229,8 +229,8 @@ impl Scenario {
                      (at most {:.0} Hz): a sample between two steps adds nothing; lower the \
                      rate or the step",
                     r.output_rate_hz,
-                    self.solver.step_s,
-                    1.0 / self.solver.step_s
+                    self.solver.rk4.step_s,
+                    1.0 / self.solver.rk4.step_s
                 ),
             ));
         }

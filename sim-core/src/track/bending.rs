@@ -633,9 +633,9 @@ mod tests {
             .unwrap()
             .summary;
         s.solver.method = crate::integrate::Method::Tsit5;
-        s.solver.rtol = 1e-6;
-        s.solver.atol = 1e-9;
-        s.solver.max_step_s = 2e-5;
+        s.solver.tsit5.rtol = 1e-6;
+        s.solver.tsit5.atol = 1e-9;
+        s.solver.tsit5.max_step_s = 2e-5;
         let rk = crate::io::simulate::run_in_memory(&s, false)
             .unwrap()
             .summary;
