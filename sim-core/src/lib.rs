@@ -27,6 +27,21 @@
 //! - [`io`]: a run end to end: the `railmodal` commands, the run, `history.csv` and
 //!   `summary.json`, plots.
 //!
+//! Where a new piece goes (each module's docs say more; `docs/design.md` has the whole list):
+//!
+//! - a contact law: a variant of [`contact::WheelRailContact`], named by a variant of
+//!   [`contact::ContactModel`] (the `contact.model` key, `--contact`), with methods that say
+//!   what the models need of it ([`contact::WheelRailContact::contact_point_shift`], ...);
+//! - an irregularity: [`contact::irregularity`], its settings in `IrregularitySettings` and its
+//!   evaluation in `Irregularities`;
+//! - an integrator: a variant of [`integrate::Method`] with its own settings struct in
+//!   [`integrate::SolverSettings`] (like [`integrate::Tsit5Settings`]), in [`integrate`], or next
+//!   to the model it exploits (like [`model::exponential`]);
+//! - a track component (a pad or ballast law, a support): its own module in [`track`], its
+//!   settings in [`track::TrackSettings`]; both the modal model and the FE reference assemble it;
+//! - a choice among named values in a settings table: an enum with serde names, which also
+//!   derives [`clap::ValueEnum`] when a flag sets it (the flag then parses it, [`io::cli`]).
+//!
 //! Conventions (SPEC §3): x along the rail in the direction of travel, y transverse, z up; SI
 //! units inside.
 
