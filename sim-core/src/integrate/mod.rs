@@ -90,7 +90,7 @@
 //!     ControlFlow::Continue(())
 //! };
 //! let span = TimeSpan::new(0.0, 1.0, 0.25);
-//! let tsit5 = Tsit5Settings { rtol: 1e-9, atol: 1e-12, max_step_s: 0.1, ..Default::default() };
+//! let tsit5 = Tsit5Settings { rtol: 1e-9, atol: 1e-12, max_step_s: 0.1 };
 //! let settings = SolverSettings { tsit5, ..Default::default() };
 //! let out = integrate(&mut sys, &settings, &span, &[1.0, 0.0], &mut record).unwrap();
 //! assert_eq!(samples.len(), 5);

@@ -36,7 +36,6 @@ fn tight() -> SolverSettings {
             rtol: 1e-10,
             atol: 1e-13,
             max_step_s: f64::INFINITY,
-            ..Default::default()
         },
         ..Default::default()
     }
@@ -196,7 +195,6 @@ fn tsit5_error_shrinks_with_the_tolerance() {
                 rtol,
                 atol: rtol * 1e-3,
                 max_step_s: f64::INFINITY,
-                ..Default::default()
             },
             ..Default::default()
         };
@@ -253,7 +251,6 @@ fn tsit5_oscillator_energy_drift_is_bounded_by_the_tolerance() {
                 rtol,
                 atol: rtol,
                 max_step_s: f64::INFINITY,
-                ..Default::default()
             },
             ..Default::default()
         };
@@ -298,7 +295,6 @@ fn exponential_decay_matches_the_closed_form() {
             rtol: 1e-9,
             atol: 1e-12,
             max_step_s: f64::INFINITY,
-            ..Default::default()
         },
         ..Default::default()
     };
@@ -374,7 +370,6 @@ fn dense_output_is_accurate_between_steps() {
             rtol: 1e-10,
             atol: 1e-12,
             max_step_s: f64::INFINITY,
-            ..Default::default()
         },
         ..Default::default()
     };
@@ -668,7 +663,6 @@ fn hertz_ball_energy_drift(report_regime: bool, max_step_s: f64) -> (f64, Stats)
             rtol: 1e-8,
             atol: 1e-12,
             max_step_s,
-            ..Default::default()
         },
         ..Default::default()
     };
