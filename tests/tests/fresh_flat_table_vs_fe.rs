@@ -13,6 +13,7 @@ use std::sync::OnceLock;
 
 use contact_precompute::sweep::run_sweep;
 use railmodal_e2e::{options, plan, scratch_dir};
+use sim_core::contact::ContactModel;
 use sim_core::io::simulate::{run, RunOptions, RunResult};
 use sim_core::run::scenario::{Scenario, TrackModel};
 use tables::model::PAPER_FRESH_FLAT_LENGTH_M;
@@ -48,7 +49,7 @@ fn fresh_flat_table() -> &'static Path {
 fn strike(phase: f64, speed_kmh: f64) -> Scenario {
     let mut s = Scenario::benchmark();
     let x = 16.25 + phase * s.track.sleeper_spacing_m;
-    s.contact.model = fresh_flat_table().to_string_lossy().into_owned();
+    s.contact.model = ContactModel::Table(fresh_flat_table().to_path_buf());
     let flat = &mut s.irregularity.flat;
     flat.kind = FlatKind::Fresh;
     flat.length_m = Some(PAPER_FRESH_FLAT_LENGTH_M);

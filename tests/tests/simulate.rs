@@ -21,7 +21,7 @@ use tables::FlatKind;
 
 use railmodal_e2e::scratch_dir;
 use sim_core::contact::irregularity::{CorrugationSettings, RailSelection, WheelSelection};
-use sim_core::integrate::{integrate, OdeSystem, SolverSettings, TimeSpan};
+use sim_core::integrate::{integrate, OdeSystem, SolverSettings, TimeSpan, Tsit5Settings};
 use sim_core::io::simulate::{run, RunOptions};
 use sim_core::model::energy::EnergyAudit;
 use sim_core::model::Model;
@@ -247,7 +247,7 @@ fn with_round_table(s: &Scenario, mid_run_x: f64) -> Scenario {
     let path = dir.join("round-hertz.rmct");
     tables::write_file(&path, &round_hertz_table(s.contact.hertz_constant.unwrap())).unwrap();
     let mut t = s.clone();
-    t.contact.model = path.to_string_lossy().into_owned();
+    t.contact.model = sim_core::contact::ContactModel::Table(path.clone());
     t.irregularity.flat.kind = FlatKind::Rounded;
     t.irregularity.flat.wheels = WheelSelection::All;
     t.irregularity.flat.position_m = mid_run_x;
@@ -486,8 +486,11 @@ fn energy_balance(s: &Scenario, t1: f64, rtol: f64) -> Balance {
     let mut audit = EnergyAudit { model: &mut model };
     let y0 = EnergyAudit::initial_state(&st.state);
     let solver = SolverSettings {
-        rtol,
-        atol: 1e-3 * rtol,
+        tsit5: Tsit5Settings {
+            rtol,
+            atol: 1e-3 * rtol,
+            ..s.solver.tsit5.clone()
+        },
         ..s.solver.clone()
     };
     let mut b = Balance {
