@@ -11,9 +11,11 @@ use crate::case::{CaseSettings, ContactModel};
 use crate::config::{GeometryInput, SweepConfig};
 use crate::error::ContactError;
 pub use crate::progress::note;
+use crate::progress::SweepBar;
 use crate::shard::{merge_parts, run_shard_sweep, ShardSpec};
 use crate::sweep::{run_sweep, SolverSpec, SweepOptions, SweepPlan};
 use clap::{Args, Parser, Subcommand};
+use railmodal_numeric::CancellationToken;
 use serde_json::json;
 use std::io::Write;
 use std::path::PathBuf;
@@ -508,18 +510,29 @@ pub fn main() -> std::process::ExitCode {
 /// Ctrl-C, SIGTERM (what Slurm sends on preemption) and SIGHUP: finish the cases in flight,
 /// keep the checkpoint, say how to resume. A second signal stops at once (exit status 130);
 /// the checkpoint then loses at most the records being written, which `--resume` drops.
-fn install_interrupt_handler() {
-    use std::sync::atomic::Ordering;
-    let _ = ctrlc::set_handler(|| {
-        if crate::sweep::INTERRUPTED.swap(true, Ordering::Relaxed) {
-            note("second interrupt: stopping now; rerun the same command with --resume");
-            std::process::exit(130);
-        }
-        note(
-            "interrupted: finishing the cases in flight and keeping the checkpoint \
-             (interrupt again to stop at once)",
-        );
-    });
+///
+/// Returns the token the handler cancels, to pass to the sweep. A process has one handler,
+/// installed by the first call; later calls (the tests run the command line in-process)
+/// return the same token.
+fn install_interrupt_handler() -> CancellationToken {
+    static TOKEN: std::sync::OnceLock<CancellationToken> = std::sync::OnceLock::new();
+    TOKEN
+        .get_or_init(|| {
+            let token = CancellationToken::new();
+            let cancel = token.clone();
+            let _ = ctrlc::set_handler(move || {
+                if cancel.cancel() {
+                    note("second interrupt: stopping now; rerun the same command with --resume");
+                    std::process::exit(130);
+                }
+                note(
+                    "interrupted: finishing the cases in flight and keeping the checkpoint \
+                     (interrupt again to stop at once)",
+                );
+            });
+            token
+        })
+        .clone()
 }
 
 /// Parse `args` and run; output goes to `out`. Errors are user errors (exit status 1).
@@ -596,11 +609,12 @@ fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), ContactError> {
             }
             let plan = SweepPlan::from_config(&config)?;
             let started = std::time::Instant::now();
-            let options = SweepOptions {
+            let mut options = SweepOptions {
                 out: table.clone(),
                 resume: *resume,
                 threads: threads.filter(|&n| n > 0),
-                progress: !*quiet,
+                progress: SweepBar::observer(!*quiet),
+                cancel: CancellationToken::new(),
                 stop_after: *stop_after,
             };
             // Everything is checked before the first case (and before the checkpoint exists).
@@ -609,7 +623,7 @@ fn execute(cli: Cli, out: &mut dyn Write) -> Result<(), ContactError> {
             if let Some(shard) = shard {
                 shard.check_angles(plan.angles_rad.len())?;
             }
-            install_interrupt_handler();
+            options.cancel = install_interrupt_handler();
             if let Some(shard) = shard {
                 let summary = run_shard_sweep(&plan, &options, *shard)?;
                 return w(

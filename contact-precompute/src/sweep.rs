@@ -20,13 +20,14 @@ use crate::fit::fit_power_law;
 use crate::lock::{checkpoint_path, OutputLock};
 use crate::mesh::BoundingBox;
 use crate::problem::ContactSolver;
-use crate::progress::{note, progress_bar};
+use crate::progress::note;
 use crate::shard_spec::ShardSpec;
 use crate::solver::{CgSettings, CgSolver, QpSettings, QpSolver};
+use railmodal_numeric::{CancellationToken, Observer};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 use tables::codec::{RecordLog, TailStatus};
@@ -280,16 +281,17 @@ pub struct SweepOptions {
     pub resume: bool,
     /// Worker threads; default (and 0): rayon's, all cores.
     pub threads: Option<usize>,
-    /// Show a progress bar on stderr (hidden anyway when stderr is not a terminal).
-    pub progress: bool,
+    /// Told the sweep's progress in cases (started with the cases to solve, those resumed and
+    /// the label `"sweep"` or `"shard I/N"`); default none. The command line's bar is
+    /// [`crate::progress::SweepBar`].
+    pub progress: Observer,
+    /// Polled before each case: once cancelled, the sweep starts no new case, finishes the
+    /// ones in flight, keeps the checkpoint and returns [`ContactError::Interrupted`].
+    pub cancel: CancellationToken,
     /// Stop (as if interrupted) once this many cases have been solved in this run: for
     /// testing resumption. Default none.
     pub stop_after: Option<usize>,
 }
-
-/// Set by the Ctrl-C handler the CLI installs: the sweep starts no new case once it is set,
-/// finishes the ones in flight, and returns [`ContactError::Interrupted`].
-pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 /// What a finished sweep did.
 #[derive(Clone, Debug)]
@@ -448,13 +450,14 @@ pub(crate) fn solve_cases(
         Some(s) => format!("shard {s}"),
         None => "sweep".to_string(),
     };
-    let progress = progress_bar(todo as u64, resumed as u64, &label, options.progress);
+    let progress = &options.progress;
+    progress.start(todo as u64, resumed as u64, &label);
     let log_mutex = Mutex::new((&mut log, Instant::now()));
     let solve_count = Mutex::new(SolveCount::default());
     let started = AtomicUsize::new(0);
     let finished = AtomicUsize::new(0);
     let interrupted = || {
-        INTERRUPTED.load(Ordering::Relaxed)
+        options.cancel.is_cancelled()
             || options
                 .stop_after
                 .is_some_and(|n| started.fetch_add(1, Ordering::Relaxed) >= n)
@@ -508,7 +511,7 @@ pub(crate) fn solve_cases(
                         .lock()
                         .unwrap_or_else(|p| p.into_inner())
                         .add(case.solves);
-                    progress.inc(1);
+                    progress.advance(1);
                     row[j] = Some(case.result);
                 }
                 Ok(())
@@ -522,7 +525,7 @@ pub(crate) fn solve_cases(
             .install(|| solve_all(&mut results)),
         None => solve_all(&mut results),
     };
-    progress.finish_and_clear();
+    progress.finish();
     // Whatever happened, what was appended goes to the disk now.
     let _ = log.sync();
     match outcome {

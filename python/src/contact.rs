@@ -7,11 +7,13 @@ use std::path::PathBuf;
 use contact_precompute::case::ContactModel;
 use contact_precompute::config::{GeometryInput, SweepConfig};
 use contact_precompute::lock::checkpoint_path;
+use contact_precompute::progress::SweepBar;
 use contact_precompute::sweep::{run_sweep, SolverSpec, SweepOptions, SweepPlan};
 use contact_precompute::ContactError;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use railmodal_numeric::CancellationToken;
 
 use crate::convert::{detached, from_python, guarded, keyboard_interrupt, to_python};
 use crate::errors;
@@ -81,7 +83,7 @@ pub fn solve_contact<'py>(
             .and_then(|s| s.build())
             .map_err(errors::contact)?;
         let model = ContactModel::new(&geometry).map_err(errors::contact)?;
-        let never = std::sync::atomic::AtomicBool::new(false);
+        let never = railmodal_numeric::CancellationToken::new();
         let run = detached(py, &never, || {
             model.solve_case(solver.as_ref(), &settings, angle_rad, load_n)
         })?;
@@ -186,11 +188,11 @@ pub fn sweep(
             out: out.clone(),
             resume,
             threads,
-            progress,
+            progress: SweepBar::observer(progress),
+            cancel: CancellationToken::new(),
             stop_after: None,
         };
-        let flag = &contact_precompute::sweep::INTERRUPTED;
-        let run = detached(py, flag, || run_sweep(&plan, &options))?;
+        let run = detached(py, &options.cancel, || run_sweep(&plan, &options))?;
         match (run.value, run.interrupted) {
             (Ok(summary), None) => Ok((
                 Table {

@@ -1,12 +1,12 @@
 //! What every binding shares: running library code with the GIL released and Ctrl-C
 //! watched, and converting serde values to and from Python objects.
 
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::time::Duration;
 
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError};
 use pyo3::prelude::*;
+use railmodal_numeric::CancellationToken;
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 
@@ -21,7 +21,7 @@ const WORKER_STACK: usize = 8 << 20;
 pub struct Detached<T> {
     /// The work's result.
     pub value: T,
-    /// Ctrl-C came while the work ran: `interrupt` was set and the work stopped early (or
+    /// Ctrl-C came while the work ran: `cancel` was cancelled and the work stopped early (or
     /// finished anyway). The caller decides what to return; the pending `KeyboardInterrupt`
     /// is in here.
     pub interrupted: Option<PyErr>,
@@ -39,16 +39,16 @@ impl<T> Detached<T> {
 }
 
 /// Run `work` on a worker thread with the GIL released; meanwhile this thread wakes every
-/// 50 ms to run Python's signal handlers. On Ctrl-C (a `KeyboardInterrupt` from them) it sets
-/// `interrupt` — the flag the library polls to stop cleanly, e.g. a sweep keeping its
-/// checkpoint — and waits for the work to return. The flag is cleared before and after.
+/// 50 ms to run Python's signal handlers. On Ctrl-C (a `KeyboardInterrupt` from them) it
+/// cancels `cancel` — the token the work's run options hold and the library polls to stop
+/// cleanly, e.g. a sweep keeping its checkpoint — and waits for the work to return. Each call
+/// takes a new token, so a Ctrl-C stops only the call it came in.
 /// A panic in `work` becomes a `RuntimeError`, never an abort or a Rust panic in Python.
-pub fn detached<T, F>(py: Python<'_>, interrupt: &AtomicBool, work: F) -> PyResult<Detached<T>>
+pub fn detached<T, F>(py: Python<'_>, cancel: &CancellationToken, work: F) -> PyResult<Detached<T>>
 where
     T: Send,
     F: FnOnce() -> T + Send,
 {
-    interrupt.store(false, Ordering::Relaxed);
     let outcome = py.detach(|| {
         std::thread::scope(|scope| {
             let (done, wait) = mpsc::channel();
@@ -71,7 +71,7 @@ where
                     Err(mpsc::RecvTimeoutError::Timeout) => {
                         if interrupted.is_none() {
                             if let Err(e) = Python::attach(|py| py.check_signals()) {
-                                interrupt.store(true, Ordering::Relaxed);
+                                cancel.cancel();
                                 interrupted = Some(e);
                             }
                         }
@@ -85,7 +85,6 @@ where
             }
         })
     });
-    interrupt.store(false, Ordering::Relaxed);
     let (result, interrupted) = outcome?;
     match result {
         Ok(value) => Ok(Detached { value, interrupted }),

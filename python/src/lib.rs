@@ -59,7 +59,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
 #[pyfunction]
 #[pyo3(name = "_panic_in_library_code", signature = (message, detached=true))]
 fn panic_in_library_code(py: Python<'_>, message: String, detached: bool) -> PyResult<()> {
-    let never = std::sync::atomic::AtomicBool::new(false);
+    let never = railmodal_numeric::CancellationToken::new();
     let work = || -> u8 { panic!("{message}") };
     if detached {
         convert::detached(py, &never, work)?;

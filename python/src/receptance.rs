@@ -2,10 +2,10 @@
 //! reference of [`sim_core::fe::harmonic`], on the CLI's uniform grid or at any frequencies.
 
 use std::f64::consts::PI;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use numpy::{Complex64, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
+use railmodal_numeric::CancellationToken;
 use sim_core::fe::harmonic::FeReceptance;
 use sim_core::fe::track::TrackFe;
 use sim_core::frf::receptance::{modal_receptance, FrequencyGrid, ModalTrack, ReceptanceSettings};
@@ -17,9 +17,6 @@ use crate::simulation::load_scenario;
 
 /// The frequencies (Hz) and the complex receptance (m/N) at them.
 type Receptance<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<Complex64>>);
-
-/// Set on Ctrl-C: the FE sweep stops at the next frequency.
-static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 /// The receptance of the scenario's track; returns (f (Hz), H (m/N), complex).
 #[pyfunction]
@@ -78,6 +75,8 @@ pub fn frf<'py>(
         };
         let x = settings.point_on(track).map_err(errors::sim)?;
         let on_grid = f_hz.is_none();
+        // Cancelled on Ctrl-C: the FE sweep stops at the next frequency.
+        let cancel = CancellationToken::new();
         let work = || -> Result<Vec<Complex64>, SimError> {
             match method {
                 "modal" if on_grid => Ok(modal_receptance(track, &settings)?.h_m_per_n),
@@ -92,7 +91,7 @@ pub fn frf<'py>(
                     let point = FeReceptance::new(&fe, rail, x)?;
                     let mut h = Vec::with_capacity(frequencies.len());
                     for &f in &frequencies {
-                        if INTERRUPTED.load(Ordering::Relaxed) {
+                        if cancel.is_cancelled() {
                             break;
                         }
                         h.push(point.at_omega(2.0 * PI * f));
@@ -105,7 +104,7 @@ pub fn frf<'py>(
                 )),
             }
         };
-        let ran = detached(py, &INTERRUPTED, work)?;
+        let ran = detached(py, &cancel, work)?;
         let h = match ran.interrupted {
             Some(_) => {
                 let done = ran.value.map_or(0, |h| h.len());

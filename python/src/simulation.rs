@@ -10,6 +10,8 @@ use std::time::Instant;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use railmodal_numeric::{CancellationToken, Observer};
+use sim_core::io::cli::TerminalProgress;
 use sim_core::io::simulate::{run, run_in_memory, RunOptions, RunResult};
 use sim_core::run::scenario::Scenario;
 
@@ -80,18 +82,20 @@ pub fn simulate<'py>(
 ) -> PyResult<(Vec<String>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     guarded(|| {
         let s = scenario_with(scenario, flags)?;
-        let flag = &sim_core::io::simulate::INTERRUPTED;
-        let ran = detached(py, flag, || {
+        let cancel = CancellationToken::new();
+        let bar = TerminalProgress::simulation(progress);
+        let ran = detached(py, &cancel, || {
             let start = Instant::now();
             let r = match &out {
                 Some(dir) => run(
                     &s,
                     &RunOptions {
                         out: dir.clone(),
-                        progress,
+                        progress: bar.clone(),
+                        cancel: cancel.clone(),
                     },
                 ),
-                None => run_in_memory(&s, progress),
+                None => run_in_memory(&s, &bar, &cancel),
             };
             LAST_LIBRARY_SECONDS.store(start.elapsed().as_secs_f64().to_bits(), Ordering::Relaxed);
             // The history as one row-major block, still without the GIL.
@@ -161,7 +165,7 @@ pub fn library_run_seconds(
         let s = scenario_with(scenario, flags)?;
         let (seconds, r) = py.detach(|| {
             let start = Instant::now();
-            let r = run_in_memory(&s, false);
+            let r = run_in_memory(&s, &Observer::none(), &CancellationToken::new());
             (start.elapsed().as_secs_f64(), r)
         });
         r.map_err(errors::sim)?;

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use clap::{Parser, Subcommand};
 
 use contact_precompute::shard::ShardSpec;
+use railmodal_numeric::CancellationToken;
 use sim_core::SimError;
 
 use crate::study::{merge_parts, run_study, Study, StudyOptions, EXAMPLE_TOML};
@@ -80,12 +81,13 @@ struct StudyMergeArgs {
 /// `--resume`), then exit with status 1 and say so; a user error goes to stderr with exit
 /// status 1. Diagnostics never panic, even when stderr cannot be written.
 pub fn main() -> std::process::ExitCode {
-    let _ = ctrlc::set_handler(|| {
-        sim_core::io::simulate::INTERRUPTED.store(true, std::sync::atomic::Ordering::Relaxed);
-        contact_precompute::sweep::INTERRUPTED.store(true, std::sync::atomic::Ordering::Relaxed);
+    let cancel = CancellationToken::new();
+    let on_signal = cancel.clone();
+    let _ = ctrlc::set_handler(move || {
+        on_signal.cancel();
     });
     let mut out = std::io::stdout();
-    match run(std::env::args_os(), &mut out) {
+    match run_until(std::env::args_os(), &mut out, &cancel) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         // A reader that stops early (`railmodal scenario --default | head`) is not an error.
         Err(StudyError::Sim(SimError::Io { path, source, .. }))
@@ -101,7 +103,21 @@ pub fn main() -> std::process::ExitCode {
 }
 
 /// Parse `args` and run; output goes to `out`. Errors are user errors (exit status 1).
+/// Nothing cancels it ([`main`] passes its signal handler's token to [`run_until`]).
 pub fn run<I, T>(args: I, out: &mut dyn Write) -> Result<(), StudyError>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    run_until(args, out, &CancellationToken::new())
+}
+
+/// [`run`], stopped at the next output sample, case or run once `cancel` is cancelled.
+pub fn run_until<I, T>(
+    args: I,
+    out: &mut dyn Write,
+    cancel: &CancellationToken,
+) -> Result<(), StudyError>
 where
     I: IntoIterator<Item = T>,
     T: Into<std::ffi::OsString> + Clone,
@@ -115,8 +131,8 @@ where
         }
     };
     match cli.command {
-        Command::Sim(c) => Ok(sim_core::io::cli::run_command(c, out)?),
-        Command::Study(a) => study(&a, out),
+        Command::Sim(c) => Ok(sim_core::io::cli::run_command(c, out, cancel)?),
+        Command::Study(a) => study(&a, out, cancel),
         Command::StudyMerge(a) => {
             let n = merge_parts(&a.parts, &a.out)?;
             writeln!(
@@ -134,7 +150,7 @@ fn stdout_error(e: std::io::Error) -> StudyError {
     SimError::io("writing", "stdout", e).into()
 }
 
-fn study(a: &StudyArgs, out: &mut dyn Write) -> Result<(), StudyError> {
+fn study(a: &StudyArgs, out: &mut dyn Write, cancel: &CancellationToken) -> Result<(), StudyError> {
     if a.example {
         return write!(out, "{EXAMPLE_TOML}").map_err(stdout_error);
     }
@@ -157,6 +173,7 @@ fn study(a: &StudyArgs, out: &mut dyn Write) -> Result<(), StudyError> {
         threads: a.threads,
         shard,
         progress: !a.quiet,
+        cancel: cancel.clone(),
     };
     let r = run_study(&study, &options)?;
     writeln!(

@@ -121,7 +121,8 @@ fn the_default_run_in_has_settled() {
             run_out_m: Some(0.5),
         };
         let (s, placement) = run_scenario(&base, &p, &window, None, false).unwrap();
-        let r = sim_core::io::simulate::run_in_memory(&s, false).unwrap();
+        let r = sim_core::io::simulate::run_in_memory(&s, &Default::default(), &Default::default())
+            .unwrap();
         let x_f = placement.flat_position_m.unwrap();
         let impacts: Vec<_> = r.summary.impacts.iter().filter(|i| i.wheel == 1).collect();
         let strike = impacts

@@ -87,7 +87,7 @@ fn time(s: &Scenario) -> Timing {
         s,
         &RunOptions {
             out: out.clone(),
-            progress: false,
+            ..Default::default()
         },
     )
     .expect("the case runs");

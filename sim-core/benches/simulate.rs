@@ -204,7 +204,7 @@ fn table() {
         &s,
         &RunOptions {
             out: dir.clone(),
-            progress: false,
+            ..Default::default()
         },
     )
     .expect("the benchmark run finishes");

@@ -30,7 +30,7 @@ fn run_with(scenario: &Scenario, model: TrackModel, name: &str) -> RunResult {
         &s,
         &RunOptions {
             out: out.clone(),
-            progress: false,
+            ..Default::default()
         },
     )
     .unwrap();

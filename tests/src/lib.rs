@@ -35,7 +35,8 @@ pub fn options(out: PathBuf, threads: usize) -> SweepOptions {
         out,
         resume: false,
         threads: Some(threads),
-        progress: false,
+        progress: Default::default(),
+        cancel: Default::default(),
         stop_after: None,
     }
 }

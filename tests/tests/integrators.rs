@@ -66,7 +66,7 @@ fn run_with(s: &Scenario, method: Method, name: &str) -> RunResult {
         &s,
         &RunOptions {
             out: out.clone(),
-            progress: false,
+            ..Default::default()
         },
     )
     .expect("the run finishes");
@@ -234,7 +234,7 @@ fn nonlinear_pads_run_with_tsit5_under_auto_and_are_refused_by_exponential() {
         &s,
         &RunOptions {
             out: out.clone(),
-            progress: false,
+            ..Default::default()
         },
     )
     .expect("auto runs");
@@ -244,7 +244,7 @@ fn nonlinear_pads_run_with_tsit5_under_auto_and_are_refused_by_exponential() {
         &s,
         &RunOptions {
             out: out.clone(),
-            progress: false,
+            ..Default::default()
         },
     )
     .unwrap_err()
@@ -280,7 +280,7 @@ fn long_run_on_a_corrugated_rail_is_stable_and_bounded() {
         &s,
         &RunOptions {
             out: out.clone(),
-            progress: false,
+            ..Default::default()
         },
     )
     .expect("the long run finishes");

@@ -471,7 +471,7 @@ fn full_run_flat_speed_sweep() {
             &s,
             &RunOptions {
                 out: dir.clone(),
-                progress: false,
+                ..Default::default()
             },
         )
         .unwrap();
@@ -646,7 +646,7 @@ fn summary_reports_a_plausible_static_rail_deflection() {
         &s,
         &RunOptions {
             out: dir.clone(),
-            progress: false,
+            ..Default::default()
         },
     )
     .unwrap();

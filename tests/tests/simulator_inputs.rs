@@ -109,7 +109,7 @@ fn forces_beyond_the_tables_top_load_are_counted_and_warned_about() {
         &s,
         &RunOptions {
             out: out.clone(),
-            progress: false,
+            ..Default::default()
         },
     )
     .unwrap();
@@ -165,7 +165,7 @@ fn every_output_folder_records_what_made_it() {
         &s,
         &RunOptions {
             out: out.clone(),
-            progress: false,
+            ..Default::default()
         },
     )
     .unwrap();
@@ -202,7 +202,7 @@ fn a_long_history_is_kept_decimated_in_memory_and_whole_on_disk() {
         &s,
         &RunOptions {
             out: out.clone(),
-            progress: false,
+            ..Default::default()
         },
     )
     .unwrap();

@@ -28,7 +28,6 @@
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::Ordering;
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -36,8 +35,11 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use contact_precompute::lock::OutputLock;
+use contact_precompute::progress::SweepBar;
 use contact_precompute::shard::ShardSpec;
-use sim_core::io::simulate::{run as run_to_folder, run_in_memory, RunOptions, INTERRUPTED};
+use railmodal_numeric::{CancellationToken, Observer};
+use sim_core::io::cli::TerminalProgress;
+use sim_core::io::simulate::{run as run_to_folder, run_in_memory, RunOptions};
 use sim_core::vehicle::Vehicle;
 use sim_core::SimError;
 use tables::codec::RecordLog;
@@ -65,8 +67,13 @@ pub struct StudyOptions {
     pub threads: Option<usize>,
     /// Run only this shard's runs.
     pub shard: Option<ShardSpec>,
-    /// A progress bar (runs done, ETA) on stderr.
+    /// A progress bar (runs done, ETA) on stderr, the bars of the contact tables it builds,
+    /// and notes on the tables.
     pub progress: bool,
+    /// Polled before each run, by each run at its output samples and by the table sweeps
+    /// before each case: once cancelled, the study keeps its finished runs in the checkpoint
+    /// and returns [`StudyError::Interrupted`].
+    pub cancel: CancellationToken,
 }
 
 /// The checkpoint's header: what the runs are.
@@ -142,17 +149,18 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport, S
         .build()
         .map_err(|e| StudyError::Mismatch(format!("cannot start the worker threads: {e}")))?;
     let threads = pool.current_num_threads();
-    let bar = sim_core::io::cli::progress_bar(options.progress, owned.len(), "runs");
-    bar.iter().for_each(|b| b.set_position(resumed as u64));
+    let bar = TerminalProgress::count(options.progress);
+    bar.start(owned.len() as u64, resumed as u64, "runs");
     let log_error: Mutex<Option<StudyError>> = Mutex::new(None);
     let finished: Mutex<Vec<RunRecord>> = Mutex::new(Vec::new());
     let log_mutex = Mutex::new(&mut log);
     pool.install(|| {
         todo.par_iter().with_max_len(1).for_each(|&i| {
-            if INTERRUPTED.load(Ordering::Relaxed) || lock(&log_error).is_some() {
+            if options.cancel.is_cancelled() || lock(&log_error).is_some() {
                 return;
             }
-            let Some(outcome) = run_one(study, &points[i], i, tables.get(&i), out) else {
+            let table = tables.get(&i);
+            let Some(outcome) = run_one(study, &points[i], i, table, out, &options.cancel) else {
                 return;
             };
             let record = RunRecord { index: i, outcome };
@@ -161,10 +169,10 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport, S
                 return;
             }
             lock(&finished).push(record);
-            bar.iter().for_each(|b| b.inc(1));
+            bar.advance(1);
         })
     });
-    bar.iter().for_each(|b| b.finish_and_clear());
+    bar.finish();
     if let Some(e) = log_error.into_inner().unwrap_or_else(|e| e.into_inner()) {
         return Err(e);
     }
@@ -324,10 +332,11 @@ fn build_tables(
                     path.display()
                 ));
             }
-            ensure_table(&plan, &path, options.threads, options.progress)
+            let progress = SweepBar::observer(options.progress);
+            ensure_table(&plan, &path, options.threads, &progress, &options.cancel)
                 .map_err(|e| format!("building its contact table failed: {e}"))
         });
-        if INTERRUPTED.load(Ordering::Relaxed) {
+        if options.cancel.is_cancelled() {
             return Err(StudyError::Interrupted {
                 done: 0,
                 total: todo.len(),
@@ -346,6 +355,7 @@ fn run_one(
     index: usize,
     table: Option<&Result<PathBuf, String>>,
     out: &Path,
+    cancel: &CancellationToken,
 ) -> Option<RunOutcome> {
     let start = Instant::now();
     let table = match table {
@@ -362,11 +372,12 @@ fn run_one(
     let result = if keep {
         let options = RunOptions {
             out: run_folder(out, index),
-            progress: false,
+            progress: Observer::none(),
+            cancel: cancel.clone(),
         };
         run_to_folder(&scenario, &options)
     } else {
-        run_in_memory(&scenario, false)
+        run_in_memory(&scenario, &Observer::none(), cancel)
     };
     let wall = start.elapsed().as_secs_f64();
     match result {

@@ -15,6 +15,7 @@ use contact_precompute::config::{GeometryInput, SweepConfig};
 use contact_precompute::lock::OutputLock;
 use contact_precompute::sweep::{run_sweep, SweepOptions, SweepPlan};
 use contact_precompute::ContactError;
+use railmodal_numeric::{CancellationToken, Observer};
 use sim_core::run::scenario::Scenario;
 use tables::FlatKind;
 
@@ -78,18 +79,21 @@ pub fn fnv1a(bytes: &[u8]) -> u64 {
 }
 
 /// The table of `plan` at `path`: reused if it is there and is this plan's, else built
-/// (resuming an interrupted build). `threads` as contact-precompute's `--threads`.
+/// (resuming an interrupted build). `threads` as contact-precompute's `--threads`; the sweep
+/// reports to `progress` (with an observer, notes on waiting for another builder go to
+/// stderr too) and stops once `cancel` is cancelled, as does the wait.
 pub fn ensure_table(
     plan: &SweepPlan,
     path: &Path,
     threads: Option<usize>,
-    progress: bool,
+    progress: &Observer,
+    cancel: &CancellationToken,
 ) -> Result<(), ContactError> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(|e| ContactError::io("creating", dir, e))?;
     }
     // One builder per table: the shards of a study that share a cache wait for each other.
-    let _builder = wait_for_builder_lock(path, progress)?;
+    let _builder = wait_for_builder_lock(path, progress.is_some(), cancel)?;
     if path.exists() {
         let table = tables::read_file(path).map_err(ContactError::from)?;
         if table.header.geometry == plan.geometry
@@ -113,7 +117,8 @@ pub fn ensure_table(
             out: path.to_path_buf(),
             resume: true,
             threads,
-            progress,
+            progress: progress.clone(),
+            cancel: cancel.clone(),
             stop_after: None,
         },
     )?;
@@ -125,7 +130,11 @@ const BUILDER_POLL: std::time::Duration = std::time::Duration::from_secs(2);
 
 /// Take the lock `TABLE.build` (distinct from the sweep's own `TABLE.lock`), waiting while
 /// another process holds it: that process is building this table, which this one then reads.
-fn wait_for_builder_lock(path: &Path, progress: bool) -> Result<OutputLock, ContactError> {
+fn wait_for_builder_lock(
+    path: &Path,
+    progress: bool,
+    cancel: &CancellationToken,
+) -> Result<OutputLock, ContactError> {
     let mut name = path.as_os_str().to_owned();
     name.push(".build");
     let guard = PathBuf::from(name);
@@ -141,8 +150,7 @@ fn wait_for_builder_lock(path: &Path, progress: bool) -> Result<OutputLock, Cont
                     ));
                     said = true;
                 }
-                if contact_precompute::sweep::INTERRUPTED.load(std::sync::atomic::Ordering::Relaxed)
-                {
+                if cancel.is_cancelled() {
                     return Err(ContactError::invalid(
                         "the table cache",
                         format!("interrupted while waiting for {}", path.display()),

@@ -8,6 +8,7 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::time::Instant;
 
 use clap::{Parser, Subcommand};
@@ -22,6 +23,7 @@ use crate::run::scenario::{Scenario, TrackModel, BENCHMARK_TOML};
 use crate::track::ModeCount;
 use crate::vehicle::VehicleKind;
 use crate::SimError;
+use railmodal_numeric::{CancellationToken, Observer, Progress};
 use tables::FlatKind;
 
 /// The simulator's commands alone, as a program: how [`apply_simulate_flags`] and [`run`]
@@ -224,7 +226,8 @@ pub fn note(line: &str) {
 }
 
 /// Parse `args` as one of the simulator's commands and run it; output goes to `out`. Errors
-/// are user errors (exit status 1). The `railmodal` program itself is `railmodal::run`.
+/// are user errors (exit status 1). Nothing cancels it (the `railmodal` program itself,
+/// `railmodal::run`, passes the token its signal handler sets).
 pub fn run<I, T>(args: I, out: &mut dyn Write) -> Result<(), SimError>
 where
     I: IntoIterator<Item = T>,
@@ -238,15 +241,19 @@ where
             return Ok(());
         }
     };
-    run_command(cli.command, out)
+    run_command(cli.command, out, &CancellationToken::new())
 }
 
 /// Run one of the simulator's commands; output goes to `out`. Errors are user errors (exit
-/// status 1).
-pub fn run_command(command: Command, out: &mut dyn Write) -> Result<(), SimError> {
+/// status 1). A simulation stops at its next output sample once `cancel` is cancelled.
+pub fn run_command(
+    command: Command,
+    out: &mut dyn Write,
+    cancel: &CancellationToken,
+) -> Result<(), SimError> {
     match command {
         Command::Scenario { default: _ } => write!(out, "{BENCHMARK_TOML}").map_err(stdout_error),
-        Command::Simulate(args) => simulate(&args, out),
+        Command::Simulate(args) => simulate(&args, out, cancel),
         Command::Frf(args) => frf(&args, out),
         Command::ModesNeeded(args) => modes_needed(&args, out),
     }
@@ -261,7 +268,7 @@ fn load_scenario(path: Option<&Path>) -> Result<Scenario, SimError> {
 }
 
 /// A progress bar of `len` steps labelled `what`, or none.
-pub fn progress_bar(show: bool, len: usize, what: &str) -> Option<indicatif::ProgressBar> {
+fn progress_bar(show: bool, len: usize, what: &str) -> Option<indicatif::ProgressBar> {
     if !show {
         return None;
     }
@@ -271,6 +278,77 @@ pub fn progress_bar(show: bool, len: usize, what: &str) -> Option<indicatif::Pro
         indicatif::ProgressStyle::with_template(&template)
             .expect("constant template")
             .progress_chars("=> "),
+    );
+    Some(b)
+}
+
+/// The command line's progress bars on stderr, as a run's [`Progress`] observer: a
+/// simulation's ("…% simulated") or a count's ("pos/len runs"). The bar appears when the run
+/// starts its task and is cleared when it finishes.
+pub struct TerminalProgress {
+    /// Whether the task counts steps (`pos/len what`) or simulated time (percent).
+    counts: bool,
+    bar: Mutex<Option<indicatif::ProgressBar>>,
+}
+
+impl TerminalProgress {
+    /// The bar of a simulation ([`crate::io::simulate::RunOptions::progress`]), or none when
+    /// not `show`.
+    pub fn simulation(show: bool) -> Observer {
+        Self::observer(show, false)
+    }
+
+    /// A bar counting the task's units by its name (`12/40 runs`), or none when not `show`.
+    pub fn count(show: bool) -> Observer {
+        Self::observer(show, true)
+    }
+
+    fn observer(show: bool, counts: bool) -> Observer {
+        if !show {
+            return Observer::none();
+        }
+        Observer::new(TerminalProgress {
+            counts,
+            bar: Mutex::new(None),
+        })
+    }
+
+    fn bar(&self) -> std::sync::MutexGuard<'_, Option<indicatif::ProgressBar>> {
+        self.bar.lock().unwrap_or_else(|p| p.into_inner())
+    }
+}
+
+impl Progress for TerminalProgress {
+    fn start(&self, total: u64, done: u64, what: &str) {
+        let b = if self.counts {
+            progress_bar(true, total as usize, what)
+        } else {
+            simulation_bar(total)
+        };
+        if done > 0 {
+            b.iter().for_each(|b| b.set_position(done));
+        }
+        *self.bar() = b;
+    }
+
+    fn advance(&self, n: u64) {
+        self.bar().iter().for_each(|b| b.inc(n));
+    }
+
+    fn finish(&self) {
+        self.bar().take().iter().for_each(|b| b.finish_and_clear());
+    }
+}
+
+/// The bar of a simulation over `total_us` µs of simulated time.
+fn simulation_bar(total_us: u64) -> Option<indicatif::ProgressBar> {
+    let b = indicatif::ProgressBar::new(total_us);
+    b.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {percent}% simulated, ETA {eta}",
+        )
+        .expect("constant template")
+        .progress_chars("=> "),
     );
     Some(b)
 }
@@ -474,11 +552,16 @@ fn write_modes_table(
     Ok(())
 }
 
-fn simulate(args: &SimulateArgs, out: &mut dyn Write) -> Result<(), SimError> {
+fn simulate(
+    args: &SimulateArgs,
+    out: &mut dyn Write,
+    cancel: &CancellationToken,
+) -> Result<(), SimError> {
     let scenario = scenario_with_flags(args)?;
     let options = RunOptions {
         out: args.out.clone(),
-        progress: !args.quiet,
+        progress: TerminalProgress::simulation(!args.quiet),
+        cancel: cancel.clone(),
     };
     write_run_header(&scenario, out)?;
     let r = run_simulation(&scenario, &options)?;

@@ -9,7 +9,6 @@
 use std::io::Write;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use crate::fe::dynamic::FeSimulation;
@@ -22,14 +21,19 @@ use crate::run::impacts::ImpactTracker;
 use crate::run::scenario::{Scenario, TrackModel};
 use crate::run::{default_stop_position, Forces};
 use crate::SimError;
+use railmodal_numeric::{CancellationToken, Observer};
 
 /// Options of a run that are not part of the scenario.
 #[derive(Clone, Debug, Default)]
 pub struct RunOptions {
     /// Output directory.
     pub out: PathBuf,
-    /// Show a progress bar.
-    pub progress: bool,
+    /// Told the run's progress in microseconds of simulated time ("simulated"); default
+    /// none. The command line's bar is [`crate::io::cli::TerminalProgress::simulation`].
+    pub progress: Observer,
+    /// Polled at every output sample: once cancelled, the run stops there and writes what it
+    /// has, with `summary.status` "interrupted".
+    pub cancel: CancellationToken,
 }
 
 /// The result of [`run`].
@@ -41,8 +45,11 @@ pub struct RunResult {
     pub history: History,
 }
 
-/// Set by Ctrl-C; the run stops at the next output sample and writes what it has.
-pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+/// The observer and the token of a run ([`RunOptions`]).
+struct Watch {
+    progress: Observer,
+    cancel: CancellationToken,
+}
 
 /// Run `scenario` with its track model (`run.model`: the modal model, or the FE reference
 /// model of [`crate::fe::dynamic`]), writing into `options.out`. A run that diverges still
@@ -51,9 +58,13 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunResult, SimEr
     let provenance = Provenance::of(scenario)?;
     check_output_dir(&options.out)?;
     let out = Some(options.out.as_path());
+    let watch = Watch {
+        progress: options.progress.clone(),
+        cancel: options.cancel.clone(),
+    };
     match scenario.run.model {
-        TrackModel::Modal => run_modal(scenario, out, options.progress, provenance),
-        TrackModel::Fe => run_fe(scenario, out, options.progress, provenance),
+        TrackModel::Modal => run_modal(scenario, out, watch, provenance),
+        TrackModel::Fe => run_fe(scenario, out, watch, provenance),
     }
 }
 
@@ -61,12 +72,20 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunResult, SimEr
 /// no files (for front ends that keep the results in memory, such as the Python package; the
 /// history kept is bounded as [`History`] says). A run that diverges or is interrupted is not
 /// an error here: it returns what was computed, with `summary.status` "diverged" (and
-/// `summary.message`) or "interrupted".
-pub fn run_in_memory(scenario: &Scenario, progress: bool) -> Result<RunResult, SimError> {
+/// `summary.message`) or "interrupted" (`cancel`). `progress` as [`RunOptions::progress`].
+pub fn run_in_memory(
+    scenario: &Scenario,
+    progress: &Observer,
+    cancel: &CancellationToken,
+) -> Result<RunResult, SimError> {
     let provenance = Provenance::of(scenario)?;
+    let watch = Watch {
+        progress: progress.clone(),
+        cancel: cancel.clone(),
+    };
     match scenario.run.model {
-        TrackModel::Modal => run_modal(scenario, None, progress, provenance),
-        TrackModel::Fe => run_fe(scenario, None, progress, provenance),
+        TrackModel::Modal => run_modal(scenario, None, watch, provenance),
+        TrackModel::Fe => run_fe(scenario, None, watch, provenance),
     }
 }
 
@@ -196,7 +215,7 @@ impl Provenance {
 fn run_modal(
     scenario: &Scenario,
     out: Option<&Path>,
-    progress: bool,
+    watch: Watch,
     provenance: Provenance,
 ) -> Result<RunResult, SimError> {
     let mut model = Model::new(scenario)?;
@@ -225,7 +244,7 @@ fn run_modal(
     let mut rec = Recording::start(
         scenario,
         out,
-        progress,
+        watch,
         provenance,
         &st.forces,
         Summary {
@@ -296,7 +315,7 @@ pub fn resolved_method(model: &Model, method: Method) -> Method {
 fn run_fe(
     scenario: &Scenario,
     out: Option<&Path>,
-    progress: bool,
+    watch: Watch,
     provenance: Provenance,
 ) -> Result<RunResult, SimError> {
     let mut sim = FeSimulation::new(scenario)?;
@@ -312,7 +331,7 @@ fn run_fe(
     let mut rec = Recording::start(
         scenario,
         out,
-        progress,
+        watch,
         provenance,
         &st.forces,
         Summary {
@@ -370,13 +389,15 @@ struct Work {
 }
 
 /// The outputs of a run while it runs: history.csv streamed, the history kept, the summary's
-/// extremes, the progress bar; shared by the modal and the FE runs.
+/// extremes, the progress and the cancellation; shared by the modal and the FE runs.
 struct Recording {
     /// history.csv; `None` for a run in memory.
     csv: Option<CsvStream>,
     history: History,
     summary: Summary,
-    bar: Option<indicatif::ProgressBar>,
+    watch: Watch,
+    /// The progress reported so far (µs of simulated time).
+    shown_us: u64,
     seats: Vec<(usize, usize)>,
     sleepers: usize,
     dt: f64,
@@ -398,7 +419,7 @@ impl Recording {
     fn start(
         scenario: &Scenario,
         out: Option<&Path>,
-        progress: bool,
+        watch: Watch,
         provenance: Provenance,
         static_forces: &Forces,
         summary: Summary,
@@ -445,7 +466,8 @@ impl Recording {
                 flat_wheels: impacts.wheels().iter().map(|w| w + 1).collect(),
                 ..summary
             },
-            bar: progress_bar(progress, t1),
+            watch: started(watch, t1),
+            shown_us: 0,
             seats,
             sleepers: scenario.track.sleepers,
             dt,
@@ -504,10 +526,12 @@ impl Recording {
             }
         }
         self.samples += 1;
-        if let Some(b) = &self.bar {
-            b.set_position((t * 1e6) as u64);
-        }
-        if INTERRUPTED.load(Ordering::Relaxed) {
+        let t_us = (t * 1e6) as u64;
+        self.watch
+            .progress
+            .advance(t_us.saturating_sub(self.shown_us));
+        self.shown_us = self.shown_us.max(t_us);
+        if self.watch.cancel.is_cancelled() {
             return ControlFlow::Break(());
         }
         ControlFlow::Continue(())
@@ -523,9 +547,7 @@ impl Recording {
         work: Work,
         failure: Option<String>,
     ) -> Result<RunResult, SimError> {
-        if let Some(b) = &self.bar {
-            b.finish_and_clear();
-        }
+        self.watch.progress.finish();
         if let Some(csv) = &mut self.csv {
             csv.flush()?;
         }
@@ -570,7 +592,7 @@ impl Recording {
         }
         let result = match failure {
             None => {
-                s.status = if INTERRUPTED.load(Ordering::Relaxed) {
+                s.status = if self.watch.cancel.is_cancelled() {
                     "interrupted".into()
                 } else {
                     "finished".into()
@@ -774,17 +796,88 @@ fn write_summary(path: &Path, summary: &Summary) -> Result<(), SimError> {
     std::fs::write(path, text + "\n").map_err(|e| SimError::io("writing", path, e))
 }
 
-fn progress_bar(show: bool, t1: f64) -> Option<indicatif::ProgressBar> {
-    if !show {
-        return None;
+/// `watch` with its observer told that a run to `t1` (s) starts, in µs of simulated time.
+fn started(watch: Watch, t1: f64) -> Watch {
+    watch.progress.start((t1 * 1e6) as u64, 0, "simulated");
+    watch
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use railmodal_numeric::Progress;
+    use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+    use std::sync::{Arc, Mutex};
+
+    /// What an observer was told.
+    #[derive(Default)]
+    struct Counts {
+        started: Mutex<Vec<(u64, u64, String)>>,
+        advanced: AtomicU64,
+        finished: AtomicUsize,
     }
-    let b = indicatif::ProgressBar::new((t1 * 1e6) as u64);
-    b.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:40}] {percent}% simulated, ETA {eta}",
+
+    /// An observer that counts, shared with the test.
+    #[derive(Clone, Default)]
+    struct Tally(Arc<Counts>);
+
+    impl Progress for Tally {
+        fn start(&self, total: u64, done: u64, what: &str) {
+            self.0
+                .started
+                .lock()
+                .unwrap()
+                .push((total, done, what.into()));
+        }
+        fn advance(&self, n: u64) {
+            self.0.advanced.fetch_add(n, Ordering::Relaxed);
+        }
+        fn finish(&self) {
+            self.0.finished.fetch_add(1, Ordering::Relaxed);
+        }
+    }
+
+    /// 2 ms of the benchmark with a round wheel, on fewer modes.
+    fn short_run() -> Scenario {
+        let mut s = Scenario::benchmark();
+        s.output.plots = false;
+        s.irregularity.flat.kind = tables::FlatKind::None;
+        s.track.rail_modes = 90.into();
+        s.track.sleeper_modes = 5.into();
+        s.run.duration_s = Some(2e-3);
+        s
+    }
+
+    #[test]
+    fn the_observer_is_told_the_whole_simulated_time_once_from_start_to_finish() {
+        let tally = Tally::default();
+        let r = run_in_memory(
+            &short_run(),
+            &Observer::new(tally.clone()),
+            &CancellationToken::new(),
         )
-        .expect("constant template")
-        .progress_chars("=> "),
-    );
-    Some(b)
+        .unwrap();
+        assert_eq!(r.summary.status, "finished");
+        let total = (r.summary.simulated_s * 1e6) as u64;
+        assert_eq!(
+            *tally.0.started.lock().unwrap(),
+            [(total, 0, "simulated".into())]
+        );
+        assert_eq!(tally.0.advanced.load(Ordering::Relaxed), total);
+        assert_eq!(tally.0.finished.load(Ordering::Relaxed), 1);
+    }
+
+    #[test]
+    fn a_cancelled_run_stops_at_its_first_output_sample_and_says_interrupted() {
+        let cancel = CancellationToken::new();
+        cancel.cancel();
+        for model in [TrackModel::Modal, TrackModel::Fe] {
+            let mut s = short_run();
+            s.run.model = model;
+            let r = run_in_memory(&s, &Observer::none(), &cancel).unwrap();
+            assert_eq!(r.summary.status, "interrupted", "{model:?}");
+            assert_eq!(r.history.rows.len(), 1, "{model:?}");
+            assert_eq!(r.summary.simulated_s, 0.0, "{model:?}");
+        }
+    }
 }

@@ -569,13 +569,15 @@ mod tests {
         ] {
             let mut s = wheelset(flat - 0.8, flat);
             s.run.to_m = Some(flat + 0.6);
-            let modal = crate::io::simulate::run_in_memory(&s, false)
-                .unwrap()
-                .summary;
+            let modal =
+                crate::io::simulate::run_in_memory(&s, &Default::default(), &Default::default())
+                    .unwrap()
+                    .summary;
             s.run.model = crate::run::scenario::TrackModel::Fe;
-            let fe = crate::io::simulate::run_in_memory(&s, false)
-                .unwrap()
-                .summary;
+            let fe =
+                crate::io::simulate::run_in_memory(&s, &Default::default(), &Default::default())
+                    .unwrap()
+                    .summary;
             let (a, b) = (&modal.impacts[0], &fe.impacts[0]);
             assert_eq!(a.peak_rail_seat_sleeper, b.peak_rail_seat_sleeper, "{case}");
             println!(
@@ -629,14 +631,14 @@ mod tests {
         let flat = t.sleeper_x_m(25) + 0.5 * t.sleeper_spacing_m;
         let mut s = wheelset(flat - 0.8, flat);
         s.run.to_m = Some(flat + 0.6);
-        let exp = crate::io::simulate::run_in_memory(&s, false)
+        let exp = crate::io::simulate::run_in_memory(&s, &Default::default(), &Default::default())
             .unwrap()
             .summary;
         s.solver.method = crate::integrate::Method::Tsit5;
         s.solver.rtol = 1e-6;
         s.solver.atol = 1e-9;
         s.solver.max_step_s = 2e-5;
-        let rk = crate::io::simulate::run_in_memory(&s, false)
+        let rk = crate::io::simulate::run_in_memory(&s, &Default::default(), &Default::default())
             .unwrap()
             .summary;
         let (a, b) = (&exp.impacts[0], &rk.impacts[0]);
