@@ -83,6 +83,7 @@ pub enum ContactError {
     },
 
     /// A plot could not be written.
+    #[cfg(feature = "plots")]
     #[error(transparent)]
     Plot(#[from] railmodal_plot::PlotError),
 

@@ -21,7 +21,7 @@
 //! | the fit F = k delta_e^gamma | [`fit`] |
 //! | report and plots against Hertz (plots by `railmodal-plot`) | [`report`] |
 //! | inputs, presets, TOML | [`config`] |
-//! | command line | [`cli`] |
+//! | command line (with the feature `plots`, on by default, as are the plots) | [`cli`] |
 //!
 //! Conventions: x along the rail in the direction of travel, y transverse, z up; SI
 //! units inside; alpha = 0 with the flat's centre at the bottom, alpha > 0 once it has passed.
@@ -32,6 +32,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod case;
+#[cfg(feature = "plots")]
 pub mod cli;
 pub mod config;
 pub mod convolution;

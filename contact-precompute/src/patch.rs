@@ -19,6 +19,7 @@
 use std::io::Write as _;
 use std::path::Path;
 
+#[cfg(feature = "plots")]
 use railmodal_plot::colour_map::{write_colour_map, ColourMap};
 
 use crate::error::ContactError;
@@ -72,6 +73,7 @@ pub fn write_pressure_csv(path: &Path, grid: &Grid, p: &[f64]) -> Result<(), Con
 
 /// Draw the pressure on `grid` as a colour map (mm, MPa) with the outline of the cells whose
 /// pressure exceeds `threshold` (Pa), into `dir/pressure.svg` and `dir/pressure.png`.
+#[cfg(feature = "plots")]
 pub fn write_pressure_plot(
     dir: &Path,
     title: String,

@@ -28,6 +28,7 @@
 //! (`alpha_deg`).
 
 use std::fmt::Write as _;
+#[cfg(feature = "plots")]
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
@@ -35,16 +36,20 @@ use tables::{
     ContactTable, Geometry, Material, SolverKind, SolverRecord, TableHeader, WheelSurface,
 };
 
+#[cfg(feature = "plots")]
 use crate::error::ContactError;
+#[cfg(feature = "plots")]
 use railmodal_plot::{write_figure, write_figure_log_x, Figure, Series};
 
 /// The exponent of the Hertz law F = k_H delta^1.5.
 pub const HERTZ_GAMMA: f64 = 1.5;
 
 /// Most loads drawn as separate lines in the offset and approach plots.
+#[cfg(feature = "plots")]
 const MAX_PLOTTED_LOADS: usize = 6;
 
 /// Colour of reference curves (Hertz, rigid) in the plots: black.
+#[cfg(feature = "plots")]
 const REFERENCE_COLOR: [u8; 3] = [0, 0, 0];
 
 /// Everything the report says about one table; serialisable as JSON (SI units).
@@ -465,6 +470,7 @@ fn render_header(out: &mut String, report: &Report, table: &ContactTable) {
 
 /// One line naming the geometry and materials, for plot subtitles: wheel radius, the tread
 /// (flat kind and size), the rail crown, E and nu.
+#[cfg(feature = "plots")]
 pub(crate) fn geometry_subtitle(g: &Geometry) -> String {
     let mm = |v: f64| trim(v * 1e3, 3);
     let surface = match &g.surface {
@@ -702,6 +708,7 @@ fn zero_expectation(kind: &str) -> &'static str {
 /// * `offset_vs_angle`: the pressure-centre offset e(alpha, F) for up to 6 loads, and the
 ///   rigid first-touch offset;
 /// * `approach_vs_angle`: the total approach eta + delta_e for the same loads, and eta.
+#[cfg(feature = "plots")]
 pub fn write_plots(table: &ContactTable, dir: &Path) -> Result<Vec<PathBuf>, ContactError> {
     let report = summarize(table);
     let subtitle = geometry_subtitle(&table.header.geometry);
@@ -725,16 +732,19 @@ pub fn write_plots(table: &ContactTable, dir: &Path) -> Result<Vec<PathBuf>, Con
 }
 
 /// `figure` with `subtitle` as the title's second line.
+#[cfg(feature = "plots")]
 fn titled(mut figure: Figure, subtitle: &str) -> Figure {
     figure.title = format!("{}\n{subtitle}", figure.title);
     figure
 }
 
 /// Most angles drawn in the F-delta plot.
+#[cfg(feature = "plots")]
 const MAX_PLOTTED_ANGLES: usize = 4;
 
 /// The angles of the F-delta plot: up to [`MAX_PLOTTED_ANGLES`] spread over alpha >= 0 (from
 /// the angle nearest 0; flats are mirror-symmetric) when the table spans 0, else over all.
+#[cfg(feature = "plots")]
 fn chosen_angles(table: &ContactTable) -> Vec<usize> {
     let a = &table.angles_rad;
     let spans_zero = a.first().is_some_and(|&f| f <= 0.0) && a.last().is_some_and(|&l| l >= 0.0);
@@ -753,6 +763,7 @@ fn chosen_angles(table: &ContactTable) -> Vec<usize> {
 
 /// F against delta_e (mm, kN; log-log) at the chosen angles, with the fits, and the round
 /// wheel's F = K_H delta^1.5.
+#[cfg(feature = "plots")]
 fn force_approach_figure(table: &ContactTable) -> Figure {
     let mut series = Vec::new();
     let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
@@ -799,9 +810,11 @@ fn force_approach_figure(table: &ContactTable) -> Figure {
 }
 
 /// Colours of the F-delta plot's angles (points and fit alike): the plot crate's palette.
+#[cfg(feature = "plots")]
 const PLOT_COLOURS: [[u8; 3]; 4] = [[0, 114, 178], [213, 94, 0], [0, 158, 115], [204, 121, 167]];
 
 /// 24 points of F = k delta^gamma (delta in mm, F in kN), delta log-spaced over [lo, hi] m.
+#[cfg(feature = "plots")]
 fn power_law(k: f64, gamma: f64, lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
     let n = 24;
     let delta: Vec<f64> = (0..n)
@@ -812,19 +825,23 @@ fn power_law(k: f64, gamma: f64, lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
 }
 
 /// x-axis label of every plot.
+#[cfg(feature = "plots")]
 const ALPHA_LABEL: &str = "wheel angle α [deg]  (0: flat centre at the bottom)";
 
 /// The table angles in degrees.
+#[cfg(feature = "plots")]
 fn angles_deg(table: &ContactTable) -> Vec<f64> {
     table.angles_rad.iter().map(|a| a.to_degrees()).collect()
 }
 
 /// One value per angle fit.
+#[cfg(feature = "plots")]
 fn per_angle(table: &ContactTable, value: impl Fn(&tables::AngleFit) -> f64) -> Vec<f64> {
     table.angle_fits.iter().map(value).collect()
 }
 
 /// The stiffness at the reference load against Hertz, secant and tangent (module docs).
+#[cfg(feature = "plots")]
 fn k_figure(report: &Report) -> Figure {
     let x: Vec<f64> = report.angles.iter().map(|r| r.alpha_deg).collect();
     let secant = report
@@ -854,6 +871,7 @@ fn k_figure(report: &Report) -> Figure {
 }
 
 /// delta/delta_H at the reference load against alpha, and Hertz's 1.
+#[cfg(feature = "plots")]
 fn approach_ratio_figure(report: &Report) -> Figure {
     let x: Vec<f64> = report.angles.iter().map(|r| r.alpha_deg).collect();
     let ratio = report
@@ -877,6 +895,7 @@ fn approach_ratio_figure(report: &Report) -> Figure {
 }
 
 /// gamma(alpha) against Hertz's 1.5.
+#[cfg(feature = "plots")]
 fn gamma_figure(table: &ContactTable) -> Figure {
     let x = angles_deg(table);
     let hertz = vec![HERTZ_GAMMA; x.len()];
@@ -893,6 +912,7 @@ fn gamma_figure(table: &ContactTable) -> Figure {
 }
 
 /// eta(alpha) from the fine curve, with the solve angles as points.
+#[cfg(feature = "plots")]
 fn rigid_drop_figure(table: &ContactTable) -> Figure {
     let fine = &table.rigid_drop;
     Figure {
@@ -916,6 +936,7 @@ fn rigid_drop_figure(table: &ContactTable) -> Figure {
 }
 
 /// e(alpha, F) for a few loads, and the rigid offset.
+#[cfg(feature = "plots")]
 fn offset_figure(table: &ContactTable) -> Figure {
     let mut series = load_series(table, |c| c.pressure_centre_x_m * 1e3);
     series.push(
@@ -936,6 +957,7 @@ fn offset_figure(table: &ContactTable) -> Figure {
 }
 
 /// Total approach eta + delta_e for a few loads, and eta.
+#[cfg(feature = "plots")]
 fn approach_figure(table: &ContactTable) -> Figure {
     let mut series = load_series(table, |c| c.total_approach_m * 1e3);
     let fine = &table.rigid_drop;
@@ -957,6 +979,7 @@ fn approach_figure(table: &ContactTable) -> Figure {
 }
 
 /// One line per representative load of `value(case)` against alpha (deg).
+#[cfg(feature = "plots")]
 fn load_series(table: &ContactTable, value: impl Fn(&tables::CaseResult) -> f64) -> Vec<Series> {
     let x = angles_deg(table);
     representative_loads(table.loads_n.len(), MAX_PLOTTED_LOADS)
@@ -975,6 +998,7 @@ fn load_series(table: &ContactTable, value: impl Fn(&tables::CaseResult) -> f64)
 }
 
 /// Indices of at most `max` loads out of `n`, spread evenly and including both ends.
+#[cfg(feature = "plots")]
 fn representative_loads(n: usize, max: usize) -> Vec<usize> {
     if n <= max || max < 2 {
         return (0..n.min(max)).collect();
@@ -989,6 +1013,7 @@ fn representative_loads(n: usize, max: usize) -> Vec<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[cfg(feature = "plots")]
     use railmodal_plot::testing::{assert_svg_and_png, TempDir};
     use tables::{AngleFit, CaseResult, RigidDropCurve};
 
@@ -1172,6 +1197,7 @@ mod tests {
         }
     }
 
+    #[cfg(feature = "plots")]
     #[test]
     fn write_plots_writes_seven_svg_png_pairs() {
         let dir = TempDir::new("report-plots");
@@ -1207,6 +1233,7 @@ mod tests {
     /// The fitted line of each angle passes through that angle's cases (the synthetic cases
     /// obey their power law exactly): log-interpolated at a case's delta, the line gives its
     /// load within 1e-9.
+    #[cfg(feature = "plots")]
     #[test]
     fn force_approach_fits_pass_through_their_cases() {
         let table = synthetic_table();
@@ -1236,6 +1263,7 @@ mod tests {
     }
 
     /// `ys` at `x`, interpolated linearly in log-log between the neighbouring points.
+    #[cfg(feature = "plots")]
     fn line_at(xs: &[f64], ys: &[f64], x: f64) -> f64 {
         let j = xs
             .windows(2)
@@ -1245,6 +1273,7 @@ mod tests {
         (ys[j].ln() + t * (ys[j + 1].ln() - ys[j].ln())).exp()
     }
 
+    #[cfg(feature = "plots")]
     #[test]
     fn stiffness_at_the_reference_load_is_one_where_the_law_is_hertz() {
         let report = summarize(&synthetic_table());
@@ -1259,6 +1288,7 @@ mod tests {
         assert!((fig.series[1].y[2] / fig.series[0].y[2] / expected - 1.0).abs() < 1e-12);
     }
 
+    #[cfg(feature = "plots")]
     #[test]
     fn representative_loads_span_the_range() {
         assert_eq!(representative_loads(3, 6), vec![0, 1, 2]);

@@ -51,6 +51,7 @@ pub enum SimError {
     },
 
     /// A plot could not be written.
+    #[cfg(feature = "plots")]
     #[error(transparent)]
     Plot(#[from] railmodal_plot::PlotError),
 

@@ -10,8 +10,13 @@
 //!
 //! A new output column or summary key goes in [`outputs`] and is filled in [`simulate`]; a
 //! new command goes in [`cli`]. Nothing below this module depends on it.
+//!
+//! [`cli`] and [`plots`] are there with the feature `plots` (on by default); without it a run
+//! draws no plots.
 
+#[cfg(feature = "plots")]
 pub mod cli;
 pub mod outputs;
+#[cfg(feature = "plots")]
 pub mod plots;
 pub mod simulate;

@@ -612,7 +612,16 @@ impl Recording {
             }
         };
         if let Some(dir) = out {
+            #[cfg(not(feature = "plots"))]
+            if scenario.output.plots {
+                self.summary.warnings.push(
+                    "no plots: output.plots is true, but sim-core was built without its \
+                     feature plots"
+                        .into(),
+                );
+            }
             write_summary(&dir.join("summary.json"), &self.summary)?;
+            #[cfg(feature = "plots")]
             if scenario.output.plots && !self.history.rows.is_empty() {
                 crate::io::plots::write_plots(&self.history, &self.summary, dir)?;
             }
