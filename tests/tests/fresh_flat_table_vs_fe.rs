@@ -72,7 +72,7 @@ fn run_with(s: &Scenario, model: TrackModel, name: &str) -> RunResult {
         &s,
         &RunOptions {
             out: out.clone(),
-            progress: false,
+            ..Default::default()
         },
     )
     .unwrap();
