@@ -12,7 +12,7 @@
 //!
 //! - Railpads, linearised (eq. 12): F_p = −K_p x − D_p ẋ, each pad a spring k_p and a dashpot
 //!   c_p on its compression χ = ψ(∓d_r)·q_s − φ(b_s)·q_r, with (k_p, c_p) =
-//!   [`Railpad::linear_coefficients`] (the tangent about the unloaded pad, as in the FE model
+//!   [`Railpad::linear_coefficients`](crate::track::railpad::Railpad::linear_coefficients) (the tangent about the unloaded pad, as in the FE model
 //!   [`crate::fe::track`]).
 //! - Ballast: inside the sleeper modes (eq. 3): ω_n² contains k_w/ρA and the uniform foundation
 //!   damping is exactly modal, 2ξ_nω_n = c_w/ρA ([`crate::track::sleeper_modes`]). Nonlinear
@@ -318,7 +318,7 @@ impl Frf {
 
 /// The linearised modal track of eqs. (11)–(15): the [`LinearTrack`] of a [`TrackSettings`]
 /// (shared with the time-domain model) with its pads linear, and the static correction in
-/// the exact frequency-domain form of [`SeatResidual`].
+/// the exact frequency-domain form (the private `SeatResidual`, documented below).
 #[derive(Clone, Debug)]
 pub struct ModalTrack {
     track: LinearTrack,
