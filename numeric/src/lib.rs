@@ -10,6 +10,6 @@ pub mod angle;
 pub mod control;
 pub mod roots;
 
-pub use angle::wrap_pi;
+pub use angle::{wrap_pi, wrap_pi_by_reflection};
 pub use control::{CancellationToken, Observer, Progress};
 pub use roots::{brent_root, golden_max};

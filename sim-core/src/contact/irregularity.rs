@@ -32,9 +32,10 @@ use serde::de::{self, SeqAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use crate::SimError;
+use railmodal_numeric::wrap_pi_by_reflection;
 use tables::FlatKind;
 
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::TAU;
 
 pub use tables::model::{fresh_flat_depth, PAPER_FRESH_FLAT_LENGTH_M, PAPER_ROUNDED_FLAT_LENGTH_M};
 
@@ -43,11 +44,6 @@ pub use tables::model::{fresh_flat_depth, PAPER_FRESH_FLAT_LENGTH_M, PAPER_ROUND
 /// with the drop's sign; see the module docs). Contact is lost when delta <= 0.
 pub fn compression(rail_z: f64, rail_r: f64, wheel_z: f64, eta: f64) -> f64 {
     (rail_z + rail_r) - (wheel_z + eta)
-}
-
-/// Wrap an angle into (-pi, pi].
-pub fn wrap_angle(a: f64) -> f64 {
-    PI - (PI - a).rem_euclid(TAU)
 }
 
 /// Exact rigid drop of a fresh flat (a chord of half-angle beta = asin(L / 2R)) at wheel angle
@@ -742,7 +738,7 @@ impl Irregularities {
         }
         self.wheels[wheel]
             .flat
-            .map(|_| wrap_angle((x - self.flat_position) / self.radius))
+            .map(|_| wrap_pi_by_reflection((x - self.flat_position) / self.radius))
     }
 
     /// Rigid drop of wheel `wheel`'s flat at centre position `x` (m) for Hertz contact: the
@@ -752,7 +748,7 @@ impl Irregularities {
         let Some(shape) = self.wheels[wheel].flat.filter(|_| x >= self.flat_from) else {
             return 0.0;
         };
-        let alpha = wrap_angle((x - self.flat_position) / self.radius);
+        let alpha = wrap_pi_by_reflection((x - self.flat_position) / self.radius);
         match shape {
             FlatShape::Fresh { half_angle } => fresh_flat_drop(self.radius, half_angle, alpha),
             FlatShape::Rounded { length, depth } => {
@@ -790,6 +786,7 @@ impl Irregularities {
 mod tests {
     use super::*;
     use serde::de::value::{Error as DeError, SeqDeserializer, StrDeserializer};
+    use std::f64::consts::PI;
 
     const R: f64 = 0.5;
 
@@ -805,20 +802,6 @@ mod tests {
                 ..WheelFlatSettings::default()
             },
             ..IrregularitySettings::default()
-        }
-    }
-
-    #[test]
-    fn wrap_angle_lands_in_the_half_open_interval() {
-        assert_eq!(wrap_angle(PI), PI);
-        assert!((wrap_angle(-PI) - PI).abs() < 1e-15);
-        assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-12);
-        for k in -5..=5 {
-            for &a in &[-3.0, -0.1, 0.0, 0.7, 3.1] {
-                let w = wrap_angle(a + k as f64 * TAU);
-                assert!(w > -PI && w <= PI);
-                assert!((w - a).abs() < 1e-12, "{a} + {k} 2pi -> {w}");
-            }
         }
     }
 
