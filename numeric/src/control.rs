@@ -8,8 +8,8 @@
 //! when Python reports a `KeyboardInterrupt`.
 
 use std::fmt;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 
 /// A flag that asks a run to stop: cloned into the run's options, set by whoever watches
 /// (a signal handler, another thread). A run polls it at its natural breaks (an output
@@ -103,10 +103,59 @@ impl fmt::Debug for Observer {
     }
 }
 
+/// A [`Progress`] that tallies what it is told, for a caller that polls a run (from another
+/// thread, a GUI) instead of drawing a bar, and for tests of what a run reports. Clones share
+/// the tally.
+#[derive(Clone, Debug, Default)]
+pub struct ProgressTally(Arc<Tally>);
+
+#[derive(Debug, Default)]
+struct Tally {
+    started: Mutex<Vec<(u64, u64, String)>>,
+    advanced: AtomicU64,
+    finished: AtomicUsize,
+}
+
+impl ProgressTally {
+    /// Every [`Progress::start`] so far: (total, done, what).
+    pub fn starts(&self) -> Vec<(u64, u64, String)> {
+        self.0
+            .started
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone()
+    }
+
+    /// The sum of every [`Progress::advance`] so far.
+    pub fn advanced(&self) -> u64 {
+        self.0.advanced.load(Ordering::Relaxed)
+    }
+
+    /// How many times [`Progress::finish`] was called.
+    pub fn finished(&self) -> usize {
+        self.0.finished.load(Ordering::Relaxed)
+    }
+}
+
+impl Progress for ProgressTally {
+    fn start(&self, total: u64, done: u64, what: &str) {
+        self.0
+            .started
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push((total, done, what.into()));
+    }
+    fn advance(&self, n: u64) {
+        self.0.advanced.fetch_add(n, Ordering::Relaxed);
+    }
+    fn finish(&self) {
+        self.0.finished.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::sync::Mutex;
 
     #[test]
     fn a_cancelled_token_is_cancelled_in_every_clone_and_says_so_the_second_time() {

@@ -11,5 +11,5 @@ pub mod control;
 pub mod roots;
 
 pub use angle::{wrap_pi, wrap_pi_by_reflection};
-pub use control::{CancellationToken, Observer, Progress};
+pub use control::{CancellationToken, Observer, Progress, ProgressTally};
 pub use roots::{brent_root, golden_max};

@@ -41,6 +41,24 @@ pub fn options(out: PathBuf, threads: usize) -> SweepOptions {
     }
 }
 
+/// Run `scenario` to a scratch folder `name` (removed after) and return what it recorded.
+pub fn run_in_scratch(
+    scenario: &sim_core::run::scenario::Scenario,
+    name: &str,
+) -> sim_core::io::simulate::RunResult {
+    let out = scratch_dir(name);
+    let r = sim_core::io::simulate::run(
+        scenario,
+        &sim_core::io::simulate::RunOptions {
+            out: out.clone(),
+            ..Default::default()
+        },
+    )
+    .expect("the run finishes");
+    let _ = std::fs::remove_dir_all(&out);
+    r
+}
+
 /// A fresh, empty scratch directory under the system temp dir, unique to this process and call.
 pub fn scratch_dir(name: &str) -> PathBuf {
     tables::test_support::scratch_dir("e2e", name)

@@ -5,9 +5,7 @@ use contact_precompute::config::GeometryInput;
 use contact_precompute::sweep::run_sweep;
 use contact_precompute::ContactError;
 use railmodal_e2e::{options, plan, scratch_dir};
-use railmodal_numeric::{CancellationToken, Observer, Progress};
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex};
+use railmodal_numeric::{CancellationToken, Observer, ProgressTally};
 use tables::{ContactLaw, ForceModel, WheelSurface};
 
 const LOADS: [f64; 5] = [10e3, 30e3, 75e3, 150e3, 250e3];
@@ -260,34 +258,6 @@ fn flags_and_config_resolve_to_the_same_geometry() {
     );
 }
 
-/// What a sweep told its observer.
-#[derive(Default)]
-struct Counts {
-    started: Mutex<Vec<(u64, u64, String)>>,
-    advanced: AtomicU64,
-    finished: AtomicUsize,
-}
-
-/// An observer that counts, shared with the test.
-#[derive(Clone, Default)]
-struct Tally(Arc<Counts>);
-
-impl Progress for Tally {
-    fn start(&self, total: u64, done: u64, what: &str) {
-        self.0
-            .started
-            .lock()
-            .unwrap()
-            .push((total, done, what.into()));
-    }
-    fn advance(&self, n: u64) {
-        self.0.advanced.fetch_add(n, Ordering::Relaxed);
-    }
-    fn finish(&self) {
-        self.0.finished.fetch_add(1, Ordering::Relaxed);
-    }
-}
-
 #[test]
 fn a_resumed_sweep_tells_its_observer_the_cases_resumed_and_each_case_solved() {
     let dir = scratch_dir("observer");
@@ -299,19 +269,16 @@ fn a_resumed_sweep_tells_its_observer_the_cases_resumed_and_each_case_solved() {
         run_sweep(&p, &o),
         Err(ContactError::Interrupted { .. })
     ));
-    let tally = Tally::default();
+    let tally = ProgressTally::default();
     let mut o = options(out, 2);
     o.resume = true;
     o.progress = Observer::new(tally.clone());
     let s = run_sweep(&p, &o).unwrap();
     assert!(s.resumed >= 2 && s.resumed + s.solved == 6, "{s:?}");
     let (todo, resumed) = (s.solved as u64, s.resumed as u64);
-    assert_eq!(
-        *tally.0.started.lock().unwrap(),
-        [(todo, resumed, "sweep".to_string())]
-    );
-    assert_eq!(tally.0.advanced.load(Ordering::Relaxed), todo);
-    assert_eq!(tally.0.finished.load(Ordering::Relaxed), 1);
+    assert_eq!(tally.starts(), [(todo, resumed, "sweep".to_string())]);
+    assert_eq!(tally.advanced(), todo);
+    assert_eq!(tally.finished(), 1);
 }
 
 #[test]

@@ -12,9 +12,9 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use contact_precompute::sweep::run_sweep;
-use railmodal_e2e::{options, plan, scratch_dir};
+use railmodal_e2e::{options, plan, run_in_scratch, scratch_dir};
 use sim_core::contact::ContactModel;
-use sim_core::io::simulate::{run, RunOptions, RunResult};
+use sim_core::io::simulate::RunResult;
 use sim_core::run::scenario::{Scenario, TrackModel};
 use tables::model::PAPER_FRESH_FLAT_LENGTH_M;
 use tables::{FlatKind, WheelSurface};
@@ -67,17 +67,7 @@ fn strike(phase: f64, speed_kmh: f64) -> Scenario {
 fn run_with(s: &Scenario, model: TrackModel, name: &str) -> RunResult {
     let mut s = s.clone();
     s.run.model = model;
-    let out = scratch_dir(name);
-    let r = run(
-        &s,
-        &RunOptions {
-            out: out.clone(),
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    let _ = std::fs::remove_dir_all(&out);
-    r
+    run_in_scratch(&s, name)
 }
 
 /// The largest |modal/FE − 1| of the peak contact force over `cases` (phase, km/h), printed.

@@ -61,17 +61,7 @@ fn run_with(s: &Scenario, method: Method, name: &str) -> RunResult {
         s.solver.tsit5.rtol = 1e-9;
         s.solver.tsit5.atol = 1e-12;
     }
-    let out = scratch_dir(name);
-    let r = run(
-        &s,
-        &RunOptions {
-            out: out.clone(),
-            ..Default::default()
-        },
-    )
-    .expect("the run finishes");
-    let _ = std::fs::remove_dir_all(&out);
-    r
+    railmodal_e2e::run_in_scratch(&s, name)
 }
 
 /// (largest relative peak difference over the wheels, largest |ΔF| over every sample and wheel

@@ -816,37 +816,7 @@ fn started(watch: Watch, t1: f64) -> Watch {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use railmodal_numeric::Progress;
-    use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
-    use std::sync::{Arc, Mutex};
-
-    /// What an observer was told.
-    #[derive(Default)]
-    struct Counts {
-        started: Mutex<Vec<(u64, u64, String)>>,
-        advanced: AtomicU64,
-        finished: AtomicUsize,
-    }
-
-    /// An observer that counts, shared with the test.
-    #[derive(Clone, Default)]
-    struct Tally(Arc<Counts>);
-
-    impl Progress for Tally {
-        fn start(&self, total: u64, done: u64, what: &str) {
-            self.0
-                .started
-                .lock()
-                .unwrap()
-                .push((total, done, what.into()));
-        }
-        fn advance(&self, n: u64) {
-            self.0.advanced.fetch_add(n, Ordering::Relaxed);
-        }
-        fn finish(&self) {
-            self.0.finished.fetch_add(1, Ordering::Relaxed);
-        }
-    }
+    use railmodal_numeric::ProgressTally;
 
     /// 2 ms of the benchmark with a round wheel, on fewer modes.
     fn short_run() -> Scenario {
@@ -861,7 +831,7 @@ mod tests {
 
     #[test]
     fn the_observer_is_told_the_whole_simulated_time_once_from_start_to_finish() {
-        let tally = Tally::default();
+        let tally = ProgressTally::default();
         let r = run_in_memory(
             &short_run(),
             &Observer::new(tally.clone()),
@@ -870,12 +840,9 @@ mod tests {
         .unwrap();
         assert_eq!(r.summary.status, "finished");
         let total = (r.summary.simulated_s * 1e6) as u64;
-        assert_eq!(
-            *tally.0.started.lock().unwrap(),
-            [(total, 0, "simulated".into())]
-        );
-        assert_eq!(tally.0.advanced.load(Ordering::Relaxed), total);
-        assert_eq!(tally.0.finished.load(Ordering::Relaxed), 1);
+        assert_eq!(tally.starts(), [(total, 0, "simulated".into())]);
+        assert_eq!(tally.advanced(), total);
+        assert_eq!(tally.finished(), 1);
     }
 
     #[test]
