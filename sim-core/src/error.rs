@@ -24,6 +24,17 @@ pub enum SimError {
         detail: String,
     },
 
+    /// The scenario asks for something the FE reference model does not represent (the modal
+    /// model does): the key at fault and what the FE model has instead. The front end
+    /// ([`crate::io::hints`]) points to the modal model.
+    #[error("invalid {what}: {detail}")]
+    NotInFeModel {
+        /// The scenario key at fault.
+        what: String,
+        /// What was given and what the FE model has.
+        detail: String,
+    },
+
     /// A numerical method failed on inputs that passed validation: an iteration that did not
     /// converge, a singular or indefinite matrix, a non-finite value. The message says what
     /// to check.

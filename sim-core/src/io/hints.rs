@@ -19,6 +19,9 @@ pub fn hint(e: &SimError) -> String {
             failure: NumericalFailure::NotConverged { .. },
             ..
         } => "; try a smaller fe.time_step_s".into(),
+        SimError::NotInFeModel { .. } => {
+            "; the modal model has it: use --model modal (run.model = \"modal\")".into()
+        }
         _ => String::new(),
     }
 }
@@ -59,6 +62,32 @@ fn quoted_methods(methods: &[Method]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// What the FE reference does not model is refused by the FE run as such, without advice
+    /// in the library's message; the front end points to the modal model.
+    #[test]
+    fn what_the_fe_model_lacks_is_advised_the_modal_model() {
+        let mut s = crate::run::scenario::Scenario::benchmark();
+        s.run.model = crate::run::scenario::TrackModel::Fe;
+        s.output.plots = false;
+        s.track.ballast.tension_less = true;
+        let out = tables::test_support::TempDir::new("not-in-fe");
+        let e = crate::io::simulate::run(
+            &s,
+            &crate::io::simulate::RunOptions {
+                out: out.path().to_path_buf(),
+                ..Default::default()
+            },
+        )
+        .unwrap_err();
+        assert!(matches!(e, SimError::NotInFeModel { .. }), "{e:?}");
+        assert!(!e.to_string().contains("--model"), "{e}");
+        assert!(
+            render(&e).ends_with("use --model modal (run.model = \"modal\")"),
+            "{}",
+            render(&e)
+        );
+    }
 
     /// The exponential integrator's refusal of a nonlinear model reads as before the advice
     /// moved here: the cause, then the methods that can run it, as the `[solver]` key.

@@ -720,28 +720,28 @@ struct StaticLinearisation {
 fn check_representable(scenario: &Scenario) -> Result<(), SimError> {
     let t = &scenario.track;
     if t.rail_damping_ratio != 0.0 {
-        return Err(SimError::invalid(
-            "track.rail_damping_ratio",
-            format!(
-                "{}; the FE model has no modal rail damping (Table 1 gives 0): set it to 0 or \
-                 use --model modal",
+        return Err(SimError::NotInFeModel {
+            what: "track.rail_damping_ratio".into(),
+            detail: format!(
+                "{}; the FE model has no modal rail damping (Table 1 gives 0): set it to 0",
                 t.rail_damping_ratio
             ),
-        ));
+        });
     }
     if t.railpad.law != RailpadLaw::Linear {
-        return Err(SimError::invalid(
-            "track.railpad.law",
-            "only \"linear\" pads are in the FE model; use --model modal for tension-less or \
-             curve pads",
-        ));
+        return Err(SimError::NotInFeModel {
+            what: "track.railpad.law".into(),
+            detail: "only \"linear\" pads are in the FE model, no tension-less or curve pads"
+                .into(),
+        });
     }
     if t.ballast.tension_less || !t.ballast.voided_sleepers.is_empty() {
-        return Err(SimError::invalid(
-            "track.ballast.tension_less / track.ballast.voided_sleepers",
-            "the FE model has linear ballast only; use --model modal for tension-less ballast \
-             or voided sleepers",
-        ));
+        return Err(SimError::NotInFeModel {
+            what: "track.ballast.tension_less / track.ballast.voided_sleepers".into(),
+            detail: "the FE model has linear ballast only, no tension-less ballast or voided \
+                     sleepers"
+                .into(),
+        });
     }
     if (scenario.vehicle.wheel_lateral_half_spacing_m - t.rail_seat_m).abs() > 1e-9 {
         return Err(SimError::invalid(
