@@ -18,7 +18,7 @@ use crate::io::outputs::{
 };
 use crate::model::Model;
 use crate::run::impacts::ImpactTracker;
-use crate::run::scenario::{Scenario, TrackModel};
+use crate::run::scenario::{Scenario, TrackModel, ValidScenario};
 use crate::run::{default_stop_position, Forces};
 use crate::SimError;
 use railmodal_numeric::{CancellationToken, Observer};
@@ -55,6 +55,7 @@ struct Watch {
 /// model of [`crate::fe::dynamic`]), writing into `options.out`. A run that diverges still
 /// writes its history and summary and then returns the error.
 pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunResult, SimError> {
+    let scenario = &scenario.validated()?;
     let provenance = Provenance::of(scenario)?;
     check_output_dir(&options.out)?;
     let out = Some(options.out.as_path());
@@ -78,6 +79,7 @@ pub fn run_in_memory(
     progress: &Observer,
     cancel: &CancellationToken,
 ) -> Result<RunResult, SimError> {
+    let scenario = &scenario.validated()?;
     let provenance = Provenance::of(scenario)?;
     let watch = Watch {
         progress: progress.clone(),
@@ -134,8 +136,7 @@ struct TableInfo {
 impl Provenance {
     /// Read and check the contact table of `scenario`, if it has one
     /// ([`crate::run::table_check::check_table_against_scenario`]).
-    fn of(scenario: &Scenario) -> Result<Self, SimError> {
-        scenario.validate()?;
+    fn of(scenario: &ValidScenario) -> Result<Self, SimError> {
         let c = &scenario.contact;
         let Some(path) = c.model.table_path() else {
             return Ok(Provenance {
@@ -213,12 +214,12 @@ impl Provenance {
 
 /// The modal run: [`Model`] integrated by [`integrate`].
 fn run_modal(
-    scenario: &Scenario,
+    scenario: &ValidScenario,
     out: Option<&Path>,
     watch: Watch,
     provenance: Provenance,
 ) -> Result<RunResult, SimError> {
-    let mut model = Model::new(scenario)?;
+    let mut model = Model::from_valid(scenario)?;
     let start_x: Vec<f64> = (0..model.wheel_count())
         .map(|w| model.wheel_x(w, 0.0))
         .collect();
@@ -313,12 +314,12 @@ pub fn resolved_method(model: &Model, method: Method) -> Method {
 
 /// The FE run: [`FeSimulation`] stepped at its fixed step, sampled every output interval.
 fn run_fe(
-    scenario: &Scenario,
+    scenario: &ValidScenario,
     out: Option<&Path>,
     watch: Watch,
     provenance: Provenance,
 ) -> Result<RunResult, SimError> {
-    let mut sim = FeSimulation::new(scenario)?;
+    let mut sim = FeSimulation::from_valid(scenario)?;
     let start_x: Vec<f64> = (0..sim.wheel_count())
         .map(|w| sim.wheel_x(w, 0.0))
         .collect();

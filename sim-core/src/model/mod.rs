@@ -47,7 +47,7 @@ use crate::error::{NumericalFailure, Stage};
 use crate::integrate::OdeSystem;
 use crate::model::residual_flexibility::ResidualFlexibility;
 use crate::numeric::kernels;
-use crate::run::scenario::Scenario;
+use crate::run::scenario::{Scenario, ValidScenario};
 use crate::run::{check_wheels_on_rail, start_wheel_positions, Forces};
 use crate::track::bending::{
     near_sleepers, DesignSample, RailBending, SleeperBending, SleeperValues,
@@ -138,7 +138,11 @@ struct Scratch {
 impl Model {
     /// Build the model of `scenario` (validated first).
     pub fn new(scenario: &Scenario) -> Result<Self, SimError> {
-        scenario.validate()?;
+        Self::from_valid(&scenario.validated()?)
+    }
+
+    /// Build the model of a checked scenario.
+    pub fn from_valid(scenario: &ValidScenario) -> Result<Self, SimError> {
         let t = &scenario.track;
         let rail_length = t.rail_length_m();
         let parts = rail_parts(t)?;

@@ -194,6 +194,13 @@ impl Scenario {
         Ok(parts.join("; "))
     }
 
+    /// The scenario checked ([`Scenario::validate`]) as the type that the model, the FE
+    /// reference and a run take: a [`ValidScenario`] exists only for a scenario that passed.
+    pub fn validated(&self) -> Result<ValidScenario, SimError> {
+        self.validate()?;
+        Ok(ValidScenario(self.clone()))
+    }
+
     /// Check every value that can be checked without building the model.
     pub fn validate(&self) -> Result<(), SimError> {
         self.track.validate()?;
@@ -331,9 +338,36 @@ impl FeSettings {
     }
 }
 
+/// A [`Scenario`] that passed [`Scenario::validate`], made only by [`Scenario::validated`]:
+/// what [`crate::model::Model::from_valid`], [`crate::fe::dynamic::FeSimulation::from_valid`]
+/// and a run's internals take, so that each checks nothing again and an unchecked scenario
+/// cannot reach them. Read it as a `&Scenario` (it derefs to one).
+#[derive(Clone, Debug)]
+pub struct ValidScenario(Scenario);
+
+impl std::ops::Deref for ValidScenario {
+    type Target = Scenario;
+    fn deref(&self) -> &Scenario {
+        &self.0
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A checked scenario is the scenario itself; a bad one gets none, with validate's error.
+    #[test]
+    fn only_a_scenario_that_validates_becomes_a_valid_scenario() {
+        let s = Scenario::benchmark();
+        let v = s.validated().unwrap();
+        assert_eq!(*v, s);
+        let mut bad = s.clone();
+        bad.run.speed_kmh = -1.0;
+        let e = bad.validated().unwrap_err().to_string();
+        assert_eq!(e, bad.validate().unwrap_err().to_string());
+        assert!(e.contains("run.speed_kmh"), "{e}");
+    }
 
     #[test]
     fn the_built_in_benchmark_parses_and_is_valid() {

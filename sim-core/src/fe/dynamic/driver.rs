@@ -10,7 +10,7 @@ use crate::error::{NumericalFailure, Stage};
 use crate::fe::track::{RailLoad, TrackFe};
 use crate::integrate::hht::Hht;
 use crate::run::scenario::FeSettings;
-use crate::run::scenario::Scenario;
+use crate::run::scenario::{Scenario, ValidScenario};
 use crate::run::{check_wheels_on_rail, start_wheel_positions, Forces};
 use crate::track::bending::{near_sleepers, DesignSample, SleeperValues};
 use crate::track::railpad::{pad_compression, RailpadLaw};
@@ -87,9 +87,12 @@ impl FeSimulation {
     /// ([`FeSimulation::step_for_output`]). Refuses what the FE model does not represent,
     /// naming the key.
     pub fn new(scenario: &Scenario) -> Result<Self, SimError> {
-        scenario.validate()?;
+        Self::from_valid(&scenario.validated()?)
+    }
+
+    /// [`FeSimulation::new`] of a checked scenario (its `[fe]` settings included).
+    pub fn from_valid(scenario: &ValidScenario) -> Result<Self, SimError> {
         let settings = &scenario.fe;
-        settings.validate()?;
         check_representable(scenario)?;
         let (step_s, steps_per_output) =
             Self::step_for_output(1.0 / scenario.run.output_rate_hz, settings.time_step_s);
