@@ -91,7 +91,6 @@ use crate::model::Model;
 use crate::numeric::kernels;
 use crate::run::Forces;
 use crate::track::bending::{near_sleepers, DesignSample, NEAR_SLEEPERS};
-use crate::track::railpad::RailpadLaw;
 use crate::SimError;
 
 /// Step sizes per octave on the ladder h = 2^(k/4) s.
@@ -136,7 +135,7 @@ struct DesignScratch {
 
 /// Why the model cannot be integrated by this method (linear couplings only), or `None`.
 pub fn unsupported_reason(model: &Model) -> Option<String> {
-    if model.pad_law != RailpadLaw::Linear {
+    if !model.track.pad.is_linear() {
         return Some(
             "track.railpad.law is not \"linear\": the exponential integrator solves the railpads \
              as a linear system"

@@ -79,8 +79,6 @@ pub struct Model {
     pub(crate) rail_table: Arc<ModeTable>,
     /// The rail modes' residual flexibility at the contact point (`track.rail_static_correction`).
     pub(crate) rail_residual: Option<Arc<ResidualFlexibility>>,
-    /// The pad law (the exponential integrator needs a linear one).
-    pub(crate) pad_law: crate::track::railpad::RailpadLaw,
     pub(crate) ballast: Ballast,
     /// The vehicle.
     pub vehicle: Vehicle,
@@ -218,7 +216,6 @@ impl Model {
             ballast_psi,
             rail_table: parts.table.clone(),
             rail_residual: parts.residual.clone(),
-            pad_law: t.railpad.law.clone(),
             ballast,
             vehicle,
             contact,

@@ -223,6 +223,12 @@ pub struct Railpad {
 }
 
 impl Railpad {
+    /// Whether the law is `"linear"`: F = k_p χ + c_p χ̇ for every compression, tension
+    /// included (the exponential integrator and the static correction need it).
+    pub fn is_linear(&self) -> bool {
+        matches!(self.spring, Spring::Linear(_)) && !self.tension_less
+    }
+
     /// Check `settings` and build the law.
     pub fn new(settings: &RailpadSettings) -> Result<Self, SimError> {
         settings.validate()?;
@@ -298,6 +304,29 @@ impl Railpad {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Only the `"linear"` law is linear: tension-less and curve laws (even a straight
+    /// curve) are not.
+    #[test]
+    fn only_the_linear_law_is_linear() {
+        let with = |law| {
+            Railpad::new(&RailpadSettings {
+                law,
+                ..Default::default()
+            })
+            .unwrap()
+        };
+        assert!(with(RailpadLaw::Linear).is_linear());
+        assert!(!with(RailpadLaw::TensionLess).is_linear());
+        let points = vec![[-1e-3, -1.5e5], [0.0, 0.0], [1e-3, 1.5e5]];
+        for tension_less in [false, true] {
+            let curve = RailpadLaw::Curve {
+                points: points.clone(),
+                tension_less,
+            };
+            assert!(!with(curve).is_linear());
+        }
+    }
     use serde::de::value::{Error as DeError, MapDeserializer};
 
     fn pad(law: RailpadLaw) -> Railpad {
