@@ -28,6 +28,9 @@ pip=(python3 -m pip install --quiet --disable-pip-version-check)
 # `cargo test` needs no Python.) PYO3_BUILD_EXTENSION_MODULE=1 and PYO3_PYTHON (the venv's
 # python3) are what maturin sets, so that `pip install ./python` below reuses pyo3's build.
 export PYO3_BUILD_EXTENSION_MODULE=1
+# A run from a clean clone gains nothing from incremental compilation, whose caches were a
+# quarter of the target folder (11 of 39 GB); without them the build also needs less disk.
+export CARGO_INCREMENTAL=0
 PYO3_PYTHON="$(python3 -c 'import sys; print(sys.executable)')"
 export PYO3_PYTHON
 
