@@ -380,7 +380,6 @@ impl ContactModel {
             let solution = solver.solve(&problem, start.as_deref()).map_err(|f| {
                 ContactError::SolverFailed {
                     solver: solver.kind().name(),
-                    hint: f.hint(solver.kind().name()),
                     failure: f,
                     angle_deg: alpha.to_degrees(),
                     load_n,
@@ -855,10 +854,9 @@ mod tests {
                 ..QpSettings::default()
             },
         };
-        let e = m
-            .solve_case(&solver, &qp_settings(), 0.0, 1e5)
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("MaxIterations") && e.contains("max_iter"), "{e}");
+        let e = m.solve_case(&solver, &qp_settings(), 0.0, 1e5).unwrap_err();
+        assert!(e.to_string().contains("MaxIterations (2)"), "{e}");
+        let shown = crate::hints::render(&e, crate::hints::Front::CommandLine);
+        assert!(shown.contains("raise qp.max_iter"), "{shown}");
     }
 }

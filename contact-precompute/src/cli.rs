@@ -501,7 +501,10 @@ pub fn main() -> std::process::ExitCode {
         // The reader of stdout left (`| head -1`): what it wanted it has; exit quietly.
         Err(e) if e.is_broken_stdout() => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            note(&format!("error: {e}"));
+            note(&format!(
+                "error: {}",
+                crate::hints::render(&e, crate::hints::Front::CommandLine)
+            ));
             std::process::ExitCode::from(1)
         }
     }

@@ -20,9 +20,10 @@ pub enum ContactError {
     Usage(String),
 
     /// The QP or CG solver did not reach a solution.
+    /// What to change is the front end's advice ([`crate::hints`]).
     #[error(
         "{solver} solver stopped with status {failure} at angle {angle_deg:.4} deg, load {load_n} N \
-         ({cells} cells){}", if hint.is_empty() { String::new() } else { format!("; {hint}") }
+         ({cells} cells)"
     )]
     SolverFailed {
         /// Solver name.
@@ -35,18 +36,15 @@ pub enum ContactError {
         load_n: f64,
         /// Cells of the failing solve.
         cells: usize,
-        /// What to change, from [`SolveFailure::hint`].
-        hint: String,
     },
 
     /// A case's mesh has more cells than the solver's `max_cells` allows: refused before it
-    /// is allocated.
+    /// is allocated. (The coarser mesh to use is the front end's advice, [`crate::hints`].)
     #[error(
         "the mesh at angle {angle_deg:.4} deg, load {load_n} N would have {cells} cells \
          ({dx:.3e} x {dy:.3e} m), more than [solver.{solver}] max_cells = {limit} allows \
          ({solver}.max_cells bounds the memory a case needs: about 200 bytes a cell for cg, \
-         16 n^2 bytes for qp); use a coarser mesh (a larger --cell-size-m, fewer \
-         --cells-across) or raise max_cells if the memory allows"
+         16 n^2 bytes for qp)"
     )]
     GridTooLarge {
         /// Solver name.
@@ -65,11 +63,12 @@ pub enum ContactError {
         load_n: f64,
     },
 
-    /// The adaptive potential-contact box did not settle.
+    /// The adaptive potential-contact box did not settle. (Which geometry inputs to check is
+    /// the front end's advice, [`crate::hints`].)
     #[error(
         "the contact patch at angle {angle_deg:.4} deg, load {load_n} N still touched the \
          potential contact box after {attempts} enlargements ({cells} cells); the geometry may \
-         not be non-conformal there (check --flat-length-m and --profile-csv)"
+         not be non-conformal there"
     )]
     BoxDidNotSettle {
         /// Case angle (deg).
@@ -198,8 +197,8 @@ impl ContactError {
     }
 }
 
-/// Why a solver gave up: a status, as clarabel's `SolverStatus` (the hint of what to change
-/// is the error's, [`crate::error::ContactError::SolverFailed`], not the solver's).
+/// Why a solver gave up: a status, as clarabel's `SolverStatus` (the advice of what to change
+/// is the front end's, [`crate::hints`], not the solver's).
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SolveFailure {
     /// The iteration limit was reached.
@@ -226,74 +225,4 @@ pub enum SolveFailure {
         /// The solver's `max_cells`.
         limit: usize,
     },
-}
-
-impl SolveFailure {
-    /// What the user might change (config keys and flags), for `solver` (`"cg"`, `"qp"`).
-    pub fn hint(&self, solver: &str) -> String {
-        use clarabel::solver::SolverStatus;
-        match self {
-            SolveFailure::MaxIterations { .. } => {
-                format!("raise {solver}.max_iter or loosen {solver}.tolerance")
-            }
-            SolveFailure::NonFinite => "check the geometry and the load".into(),
-            SolveFailure::Qp(
-                SolverStatus::AlmostSolved
-                | SolverStatus::InsufficientProgress
-                | SolverStatus::NumericalError,
-            ) => "the tolerance may be too tight for this mesh: loosen qp.tolerance (e.g. 1e-8)"
-                .into(),
-            SolveFailure::GridTooLarge { .. } => {
-                "use --solver cg, a coarser mesh (--cells-across, --cell-size-m) or raise \
-                 qp.max_cells"
-                    .into()
-            }
-            SolveFailure::Qp(_) | SolveFailure::QpSetup(_) => String::new(),
-        }
-    }
-}
-
-#[cfg(test)]
-mod failure_tests {
-    use super::{ContactError, SolveFailure};
-
-    /// The message reads "status ...; hint" once, the hint naming the solver's own keys.
-    #[test]
-    fn solver_failures_render_their_status_and_one_hint() {
-        let cases = [
-            (
-                SolveFailure::MaxIterations { limit: 7 },
-                "cg",
-                "MaxIterations (7)",
-                "cg.max_iter",
-            ),
-            (SolveFailure::NonFinite, "cg", "non-finite", "the load"),
-            (
-                SolveFailure::Qp(clarabel::solver::SolverStatus::InsufficientProgress),
-                "qp",
-                "InsufficientProgress",
-                "qp.tolerance",
-            ),
-            (
-                SolveFailure::GridTooLarge { cells: 9, limit: 4 },
-                "qp",
-                "9 cells refused",
-                "--solver cg",
-            ),
-        ];
-        for (failure, solver, status, hint) in cases {
-            let e = ContactError::SolverFailed {
-                solver: if solver == "cg" { "cg" } else { "qp" },
-                hint: failure.hint(solver),
-                failure,
-                angle_deg: 0.0,
-                load_n: 1e5,
-                cells: 9,
-            }
-            .to_string();
-            assert!(e.contains(status) && e.contains(hint), "{e}");
-            assert_eq!(e.matches("; ").count(), 1, "{e}");
-            assert!(!e.contains(";;") && !e.contains("; ;"), "{e}");
-        }
-    }
 }

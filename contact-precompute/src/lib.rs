@@ -21,6 +21,7 @@
 //! | the fit F = k delta_e^gamma | [`fit`] |
 //! | report and plots against Hertz (plots by `railmodal-plot`) | [`report`] |
 //! | inputs, presets, TOML | [`config`] |
+//! | the front ends' advice on a failed case (flags, keyword arguments) | [`hints`] |
 //! | command line (with the feature `plots`, on by default, as are the plots) | [`cli`] |
 //!
 //! Conventions: x along the rail in the direction of travel, y transverse, z up; SI
@@ -41,6 +42,7 @@ pub mod error;
 pub mod fit;
 pub mod geometry;
 pub mod hertz;
+pub mod hints;
 pub mod influence;
 pub mod lock;
 pub mod mesh;

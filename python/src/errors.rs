@@ -1,5 +1,7 @@
-//! The libraries' errors as Python exceptions, with the libraries' messages unchanged (they
-//! name the flag or key at fault and what is allowed, as the command lines print them).
+//! The libraries' errors as Python exceptions, with the libraries' messages (they name the key
+//! at fault and what is allowed) and the front ends' advice: a failed contact case is advised
+//! in keyword arguments ([`contact_precompute::hints`]), the simulator's failures as the
+//! scenario keys ([`sim_core::io::hints`]).
 
 use contact_precompute::ContactError;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueError};
@@ -47,17 +49,19 @@ fn os_error(error: &std::io::Error, message: String) -> PyErr {
     }
 }
 
-/// A contact-precompute error.
+/// A contact-precompute error, with the advice for a failed case in Python's words (keyword
+/// arguments, not flags: [`contact_precompute::hints`]).
 pub fn contact(e: ContactError) -> PyErr {
+    let message = contact_precompute::hints::render(&e, contact_precompute::hints::Front::Python);
     match e {
         ContactError::Table(e) => table(e),
-        ContactError::Io { ref source, .. } => os_error(source, e.to_string()),
-        ContactError::Interrupted { .. } => PyKeyboardInterrupt::new_err(e.to_string()),
+        ContactError::Io { ref source, .. } => os_error(source, message),
+        ContactError::Interrupted { .. } => PyKeyboardInterrupt::new_err(message),
         ContactError::SolverFailed { .. } | ContactError::BoxDidNotSettle { .. } => {
-            PyRuntimeError::new_err(e.to_string())
+            PyRuntimeError::new_err(message)
         }
-        ContactError::Plot(_) => PyRuntimeError::new_err(e.to_string()),
-        _ => PyValueError::new_err(e.to_string()),
+        ContactError::Plot(_) => PyRuntimeError::new_err(message),
+        _ => PyValueError::new_err(message),
     }
 }
 

@@ -9,6 +9,7 @@ use railmodal_numeric::CancellationToken;
 use sim_core::fe::harmonic::FeReceptance;
 use sim_core::fe::track::TrackFe;
 use sim_core::frf::receptance::{modal_receptance, FrequencyGrid, ModalTrack, ReceptanceSettings};
+use sim_core::run::scenario::TrackModel;
 use sim_core::SimError;
 
 use crate::convert::{detached, guarded, keyboard_interrupt};
@@ -36,6 +37,9 @@ pub fn frf<'py>(
     rail: usize,
 ) -> PyResult<Receptance<'py>> {
     guarded(|| {
+        // `frf --method`'s words, parsed as the flag parses them.
+        let method: TrackModel = sim_core::io::cli::one_of(method)
+            .map_err(|allowed| errors::invalid("--method", format!("{method:?}; {allowed}")))?;
         let mut scenario = load_scenario(scenario)?;
         if let Some(n) = rail_modes {
             // Parsed and applied by the CLI's own code (`--rail-modes` of `railmodal simulate`,
@@ -79,14 +83,14 @@ pub fn frf<'py>(
         let cancel = CancellationToken::new();
         let work = || -> Result<Vec<Complex64>, SimError> {
             match method {
-                "modal" if on_grid => Ok(modal_receptance(track, &settings)?.h_m_per_n),
-                "modal" => {
+                TrackModel::Modal if on_grid => Ok(modal_receptance(track, &settings)?.h_m_per_n),
+                TrackModel::Modal => {
                     let modes =
                         ModalTrack::new(track, settings.rail_modes_on(track)?)?.decompose()?;
                     let h = modes.point_receptance(rail, x)?;
                     Ok(frequencies.iter().map(|&f| h.at_hz(f)).collect())
                 }
-                "fe" => {
+                TrackModel::Fe => {
                     let fe = TrackFe::new(track, elements_per_bay)?;
                     let point = FeReceptance::new(&fe, rail, x)?;
                     let mut h = Vec::with_capacity(frequencies.len());
@@ -98,10 +102,6 @@ pub fn frf<'py>(
                     }
                     Ok(h)
                 }
-                m => Err(SimError::invalid(
-                    "--method",
-                    format!("{m:?}; allowed modal or fe"),
-                )),
             }
         };
         let ran = detached(py, &cancel, work)?;

@@ -10,9 +10,10 @@ import pytest
 
 import railmodal
 
-# 13 angles x 6 loads = 78 cases on one thread: about a second, long enough to interrupt.
+# 13 angles x 12 loads = 156 cases on one thread: under a second on a quiet machine, long
+# enough to interrupt after the first few.
 ANGLES = "-3:0.5:3"
-LOADS = [10e3, 30e3, 60e3, 100e3, 150e3, 220e3]
+LOADS = [10e3, 20e3, 30e3, 45e3, 60e3, 80e3, 100e3, 125e3, 150e3, 185e3, 220e3, 260e3]
 
 
 def config():
@@ -22,15 +23,20 @@ def config():
     return c
 
 
-def _interrupt_once_checkpointed(checkpoint, finished, min_bytes):
-    """Send SIGINT to this process once the checkpoint holds a few cases (unless the sweep
-    has finished already)."""
+def _interrupt_once_checkpointed(checkpoint, finished, records):
+    """Send SIGINT to this process once the checkpoint has grown by a few case records (about
+    130 bytes each) beyond the size it was first seen with, its header (unless the sweep has
+    finished already)."""
     deadline = time.monotonic() + 60
+    first_seen = None
     while time.monotonic() < deadline and not finished.is_set():
-        if checkpoint.exists() and checkpoint.stat().st_size >= min_bytes:
+        size = checkpoint.stat().st_size if checkpoint.exists() else None
+        if first_seen is None:
+            first_seen = size
+        elif size is not None and size >= first_seen + 100 * records:
             os.kill(os.getpid(), signal.SIGINT)
             return
-        time.sleep(0.002)
+        time.sleep(0.001)
 
 
 def test_interrupting_a_sweep_keeps_its_checkpoint_and_resuming_matches_the_cli(
@@ -38,9 +44,8 @@ def test_interrupting_a_sweep_keeps_its_checkpoint_and_resuming_matches_the_cli(
     out = tmp_path / "py.rmct"
     checkpoint = tmp_path / "py.rmct.partial"
     finished = threading.Event()
-    # The header record holds the plan (~1 kB); each case record ~130 bytes.
     watcher = threading.Thread(target=_interrupt_once_checkpointed,
-                               args=(checkpoint, finished, 2500), daemon=True)
+                               args=(checkpoint, finished, 3), daemon=True)
     watcher.start()
     with pytest.raises(KeyboardInterrupt, match="resume=True") as info:
         try:
@@ -57,7 +62,7 @@ def test_interrupting_a_sweep_keeps_its_checkpoint_and_resuming_matches_the_cli(
 
     table = railmodal.sweep(config(), out=out, resume=True, threads=2, progress=False)
     assert table.sweep_summary["resumed"] > 0
-    assert sum(table.sweep_summary.values()) == 13 * 6
+    assert sum(table.sweep_summary.values()) == 13 * len(LOADS)
     assert not checkpoint.exists()
 
     # The CLI, uninterrupted, from the same configuration as a TOML file.

@@ -98,6 +98,10 @@ pub fn main() -> std::process::ExitCode {
         Err(e) => {
             let message = match &e {
                 StudyError::Sim(e) => sim_core::io::hints::render(e),
+                StudyError::Contact(e) => contact_precompute::hints::render(
+                    e,
+                    contact_precompute::hints::Front::CommandLine,
+                ),
                 e => e.to_string(),
             };
             sim_core::io::cli::note(&format!("railmodal: {message}"));

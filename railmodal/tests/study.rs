@@ -99,20 +99,20 @@ fn num(v: &serde_json::Value) -> f64 {
 /// grows by 5 m (120 km/h, where the settling is slowest; see `study::placement`).
 #[test]
 fn the_default_run_in_has_settled() {
-    use railmodal::study::definition::{RunPoint, RunWindow};
+    use railmodal::study::definition::{RunPoint, RunWindow, StudyContact};
     use railmodal::study::placement::{run_scenario, DEFAULT_RUN_IN_M};
     let mut base = sim_core::run::scenario::Scenario::benchmark();
     base.output.plots = false;
     let p = RunPoint {
         speed_kmh: 120.0,
-        flat_kind: "rounded".into(),
+        flat_kind: tables::FlatKind::Rounded,
         flat_length_m: Some(0.15),
         flat_depth_m: Some(2.15e-3),
         strike_phase: Some(0.0),
         wheel_radius_m: 0.5,
-        vehicle: "wheelset".into(),
-        contact: "hertz".into(),
-        model: "modal".into(),
+        vehicle: sim_core::vehicle::VehicleKind::Wheelset,
+        contact: StudyContact::Hertz,
+        model: sim_core::run::scenario::TrackModel::Modal,
         flat_entry: 0,
     };
     let peak = |run_in: Option<f64>| {

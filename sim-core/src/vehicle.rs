@@ -92,6 +92,13 @@ impl VehicleKind {
     }
 }
 
+impl std::fmt::Display for VehicleKind {
+    /// [`VehicleKind::name`].
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// Vehicle settings (scenario table `[vehicle]`); Table 1 unless stated.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

@@ -69,6 +69,13 @@ impl FlatKind {
     }
 }
 
+impl std::fmt::Display for FlatKind {
+    /// [`FlatKind::name`].
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// Shape of the wheel tread along its circumference.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum WheelSurface {

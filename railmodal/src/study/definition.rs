@@ -122,14 +122,18 @@ pub struct TablePlan {
     pub dir: Option<PathBuf>,
 }
 
-/// One run of the study: its grid values, defaults resolved (a `results.csv` row's first
-/// columns).
+/// One run of the study: its grid values, defaults resolved and names parsed (a
+/// `results.csv` row's first columns).
+///
+/// In a checkpoint (and the study's hash) the kinds are spelled in words, as the study file
+/// spells them ([`RunPointWords`]), so that checkpoints of earlier versions still resume.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(into = "RunPointWords", try_from = "RunPointWords")]
 pub struct RunPoint {
     /// Speed (km/h).
     pub speed_kmh: f64,
-    /// `none`, `fresh` or `rounded`.
-    pub flat_kind: String,
+    /// The flat's kind.
+    pub flat_kind: FlatKind,
     /// Flat length L (m); None without a flat.
     pub flat_length_m: Option<f64>,
     /// Flat depth d (m) (a fresh flat's sagitta); None without a flat.
@@ -138,14 +142,99 @@ pub struct RunPoint {
     pub strike_phase: Option<f64>,
     /// Wheel radius R (m).
     pub wheel_radius_m: f64,
-    /// `wheelset`, `bogie` or `car`.
-    pub vehicle: String,
-    /// `hertz`, `table` or a table's path.
-    pub contact: String,
-    /// `modal` or `fe`.
-    pub model: String,
+    /// The vehicle.
+    pub vehicle: VehicleKind,
+    /// The contact law.
+    pub contact: StudyContact,
+    /// The track model.
+    pub model: TrackModel,
     /// The index of the `[[grid.flat]]` entry it came from (0-based), for the plots' groups.
     pub flat_entry: usize,
+}
+
+/// The contact law of a run (`grid.contact`): `hertz`, `table` (the table the study builds for
+/// the run's wheel and flat) or the path of a table file.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum StudyContact {
+    /// Hertz, eq. (8).
+    Hertz,
+    /// The table the study builds (or finds in its cache) for the run's wheel and flat.
+    Built,
+    /// A table file, relative paths resolved against the study file's folder.
+    File(PathBuf),
+}
+
+impl StudyContact {
+    /// The law a `grid.contact` word names: `hertz`, `table`, else a table's path.
+    pub fn from_word(word: &str) -> Self {
+        match word {
+            "hertz" => StudyContact::Hertz,
+            "table" => StudyContact::Built,
+            path => StudyContact::File(PathBuf::from(path)),
+        }
+    }
+}
+
+impl std::fmt::Display for StudyContact {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StudyContact::Hertz => f.write_str("hertz"),
+            StudyContact::Built => f.write_str("table"),
+            StudyContact::File(path) => write!(f, "{}", path.display()),
+        }
+    }
+}
+
+/// A [`RunPoint`] as checkpoints store it: the kinds as the study file's words.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RunPointWords {
+    speed_kmh: f64,
+    flat_kind: String,
+    flat_length_m: Option<f64>,
+    flat_depth_m: Option<f64>,
+    strike_phase: Option<f64>,
+    wheel_radius_m: f64,
+    vehicle: String,
+    contact: String,
+    model: String,
+    flat_entry: usize,
+}
+
+impl From<RunPoint> for RunPointWords {
+    fn from(p: RunPoint) -> Self {
+        RunPointWords {
+            speed_kmh: p.speed_kmh,
+            flat_kind: p.flat_kind.name().to_string(),
+            flat_length_m: p.flat_length_m,
+            flat_depth_m: p.flat_depth_m,
+            strike_phase: p.strike_phase,
+            wheel_radius_m: p.wheel_radius_m,
+            vehicle: p.vehicle.name().to_string(),
+            contact: p.contact.to_string(),
+            model: p.model.to_string(),
+            flat_entry: p.flat_entry,
+        }
+    }
+}
+
+impl TryFrom<RunPointWords> for RunPoint {
+    type Error = String;
+
+    fn try_from(w: RunPointWords) -> Result<Self, String> {
+        let unknown = |what: &str, word: &str| format!("unknown {what} {word:?}");
+        Ok(RunPoint {
+            speed_kmh: w.speed_kmh,
+            flat_kind: flat_kind(&w.flat_kind).ok_or_else(|| unknown("flat", &w.flat_kind))?,
+            flat_length_m: w.flat_length_m,
+            flat_depth_m: w.flat_depth_m,
+            strike_phase: w.strike_phase,
+            wheel_radius_m: w.wheel_radius_m,
+            vehicle: vehicle_kind(&w.vehicle).ok_or_else(|| unknown("vehicle", &w.vehicle))?,
+            contact: StudyContact::from_word(&w.contact),
+            model: track_model(&w.model).ok_or_else(|| unknown("model", &w.model))?,
+            flat_entry: w.flat_entry,
+        })
+    }
 }
 
 /// A study file read and checked, with its base scenario.
@@ -362,20 +451,25 @@ impl Study {
             .wheel_radius_m
             .clone()
             .unwrap_or_else(|| vec![b.irregularity.wheel_radius_m]);
-        let vehicles = g
-            .vehicle
-            .clone()
-            .unwrap_or_else(|| vec![b.vehicle.kind.name().to_string()]);
-        let contacts = g
-            .contact
-            .clone()
-            .unwrap_or_else(|| vec![b.contact.model.to_string()]);
-        let models = g.model.clone().unwrap_or_else(|| {
-            vec![match b.run.model {
-                TrackModel::Modal => "modal".to_string(),
-                TrackModel::Fe => "fe".to_string(),
-            }]
-        });
+        // The names were checked by `check_lists`; an unknown one would be the base's.
+        let vehicles: Vec<VehicleKind> = match &g.vehicle {
+            Some(list) => list
+                .iter()
+                .map(|v| vehicle_kind(v).unwrap_or(b.vehicle.kind))
+                .collect(),
+            None => vec![b.vehicle.kind],
+        };
+        let contacts: Vec<StudyContact> = match &g.contact {
+            Some(list) => list.iter().map(|c| StudyContact::from_word(c)).collect(),
+            None => vec![StudyContact::from_word(&b.contact.model.to_string())],
+        };
+        let models: Vec<TrackModel> = match &g.model {
+            Some(list) => list
+                .iter()
+                .map(|m| track_model(m).unwrap_or(b.run.model))
+                .collect(),
+            None => vec![b.run.model],
+        };
         let flats = match &g.flat {
             Some(list) => list.clone(),
             None => vec![self.base_flat()],
@@ -396,14 +490,15 @@ impl Study {
                                     for &v in &speeds {
                                         points.push(RunPoint {
                                             speed_kmh: v,
-                                            flat_kind: entry.kind.clone(),
+                                            flat_kind: flat_kind(&entry.kind)
+                                                .unwrap_or(FlatKind::None),
                                             flat_length_m: length,
                                             flat_depth_m: depth,
                                             strike_phase: phase,
                                             wheel_radius_m: r,
-                                            vehicle: vehicle.clone(),
+                                            vehicle: *vehicle,
                                             contact: contact.clone(),
-                                            model: model.clone(),
+                                            model: *model,
                                             flat_entry: e,
                                         });
                                     }
@@ -512,7 +607,7 @@ mod tests {
         assert_eq!(p.len(), 1);
         let b = Scenario::benchmark();
         assert_eq!(p[0].speed_kmh, b.run.speed_kmh);
-        assert_eq!(p[0].flat_kind, "rounded");
+        assert_eq!(p[0].flat_kind, FlatKind::Rounded);
         assert_eq!(p[0].flat_length_m, Some(0.15));
         assert_eq!(p[0].flat_depth_m, Some(2.15e-3));
     }

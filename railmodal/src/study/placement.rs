@@ -30,7 +30,7 @@
 //! fast runs: 0.15 s is 12.5 m at 300 km/h.
 
 use std::f64::consts::PI;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
@@ -41,7 +41,7 @@ use sim_core::vehicle::Vehicle;
 use sim_core::SimError;
 use tables::FlatKind;
 
-use super::definition::{flat_kind, track_model, vehicle_kind, RunPoint, RunWindow};
+use super::definition::{RunPoint, RunWindow, StudyContact};
 
 /// The default run-in's distance (m); see the module docs.
 pub const DEFAULT_RUN_IN_M: f64 = 5.0;
@@ -80,10 +80,9 @@ pub fn run_scenario(
     let mut s = base.clone();
     s.run.speed_kmh = p.speed_kmh;
     s.irregularity.wheel_radius_m = p.wheel_radius_m;
-    // The grid's names were checked when the study was read.
-    s.vehicle.kind = vehicle_kind(&p.vehicle).unwrap_or(s.vehicle.kind);
-    s.run.model = track_model(&p.model).unwrap_or(s.run.model);
-    let kind = flat_kind(&p.flat_kind).unwrap_or(FlatKind::None);
+    s.vehicle.kind = p.vehicle;
+    s.run.model = p.model;
+    let kind = p.flat_kind;
     let flat = &mut s.irregularity.flat;
     flat.kind = kind;
     flat.length_m = p.flat_length_m;
@@ -92,9 +91,12 @@ pub fn run_scenario(
     } else {
         None
     };
-    s.contact.model = match (p.contact.as_str(), table) {
-        ("table", Some(t)) => ContactModel::Table(t.to_path_buf()),
-        _ => ContactModel::from_name(&p.contact),
+    s.contact.model = match (&p.contact, table) {
+        (StudyContact::Hertz, _) => ContactModel::Hertz,
+        (StudyContact::Built, Some(t)) => ContactModel::Table(t.to_path_buf()),
+        // Not built yet (the runs' check): a placeholder the check replaces by Hertz.
+        (StudyContact::Built, None) => ContactModel::Table(PathBuf::from("table")),
+        (StudyContact::File(path), _) => ContactModel::Table(path.clone()),
     };
     s.output.plots = plots;
     let placement = place(&mut s, p, window)?;
@@ -179,14 +181,14 @@ mod tests {
     fn point(vehicle: &str, phase: f64) -> RunPoint {
         RunPoint {
             speed_kmh: 100.0,
-            flat_kind: "rounded".into(),
+            flat_kind: FlatKind::Rounded,
             flat_length_m: Some(0.15),
             flat_depth_m: Some(2.15e-3),
             strike_phase: Some(phase),
             wheel_radius_m: 0.5,
-            vehicle: vehicle.into(),
-            contact: "hertz".into(),
-            model: "modal".into(),
+            vehicle: crate::study::definition::vehicle_kind(vehicle).unwrap(),
+            contact: StudyContact::Hertz,
+            model: sim_core::run::scenario::TrackModel::Modal,
             flat_entry: 0,
         }
     }

@@ -13,6 +13,8 @@ use std::path::Path;
 use railmodal_plot::colour_map::{write_colour_map, ColourMap};
 use railmodal_plot::{write_figure, Figure, Series};
 
+use tables::FlatKind;
+
 use super::definition::RunPoint;
 use super::results::{RunOutcome, IMPACT_COLUMNS};
 use crate::StudyError;
@@ -76,9 +78,9 @@ pub fn write_study_plots(
             p.flat_entry,
             format!("{:?}/{:?}", p.flat_length_m, p.flat_depth_m),
             p.wheel_radius_m.to_string(),
-            p.vehicle.clone(),
-            p.contact.clone(),
-            p.model.clone(),
+            p.vehicle.name().to_string(),
+            p.contact.to_string(),
+            p.model.to_string(),
         );
         groups.entry(key).or_default().push((*i, o));
     }
@@ -90,9 +92,9 @@ pub fn write_study_plots(
     };
     let swept = [
         several(|p| p.wheel_radius_m.to_string()),
-        several(|p| p.vehicle.clone()),
-        several(|p| p.contact.clone()),
-        several(|p| p.model.clone()),
+        several(|p| p.vehicle.name().to_string()),
+        several(|p| p.contact.to_string()),
+        several(|p| p.model.to_string()),
     ];
     for runs in groups.values() {
         let p = &points[runs[0].0];
@@ -270,19 +272,19 @@ fn group_stem(p: &RunPoint, swept: [bool; 4]) -> String {
         v.map(|v| format!("{}", (v * 1e5).round() / 1e2))
             .unwrap_or_default()
     };
-    let mut s = format!("{}-{}mm", p.flat_kind, mm(p.flat_length_m));
-    if p.flat_kind == "rounded" {
+    let mut s = format!("{}-{}mm", p.flat_kind.name(), mm(p.flat_length_m));
+    if p.flat_kind == FlatKind::Rounded {
         s.push_str(&format!("x{}mm", mm(p.flat_depth_m)));
     }
-    let contact = Path::new(&p.contact)
+    let contact = Path::new(&p.contact.to_string())
         .file_stem()
         .map(|f| f.to_string_lossy().into_owned())
         .unwrap_or_default();
     for (on, part) in swept.into_iter().zip([
         format!("R{}m", p.wheel_radius_m),
-        p.vehicle.clone(),
+        p.vehicle.name().to_string(),
         contact,
-        p.model.clone(),
+        p.model.to_string(),
     ]) {
         if on {
             s.push('-');
@@ -306,7 +308,7 @@ fn group_caption(p: &RunPoint) -> String {
         let t = format!("{:.3}", v.unwrap_or(0.0) * 1e3);
         t.trim_end_matches('0').trim_end_matches('.').to_string()
     };
-    let flat = if p.flat_kind == "rounded" {
+    let flat = if p.flat_kind == FlatKind::Rounded {
         format!(
             "rounded flat {} x {} mm",
             mm(p.flat_length_m),
@@ -321,6 +323,9 @@ fn group_caption(p: &RunPoint) -> String {
     };
     format!(
         "{flat}; R = {} m; {}; {} contact; {} model",
-        p.wheel_radius_m, p.vehicle, p.contact, p.model
+        p.wheel_radius_m,
+        p.vehicle.name(),
+        p.contact,
+        p.model
     )
 }

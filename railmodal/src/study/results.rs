@@ -171,14 +171,14 @@ pub fn row(index: usize, p: &RunPoint, o: &RunOutcome, wheels: usize) -> Vec<Str
     let mut r = vec![
         (index + 1).to_string(),
         p.speed_kmh.to_string(),
-        p.flat_kind.clone(),
+        p.flat_kind.name().to_string(),
         num(p.flat_length_m),
         num(p.flat_depth_m),
         num(p.strike_phase),
         p.wheel_radius_m.to_string(),
-        p.vehicle.clone(),
-        p.contact.clone(),
-        p.model.clone(),
+        p.vehicle.name().to_string(),
+        p.contact.to_string(),
+        p.model.to_string(),
         num(pl.and_then(|p| p.flat_position_m)),
         num(pl.and_then(|p| p.strikes_from_m)),
         num(pl.map(|p| p.start_m)),
@@ -246,19 +246,20 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), StudyError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::study::definition::StudyContact;
 
     #[test]
     fn a_row_has_a_value_or_a_blank_for_every_column() {
         let p = RunPoint {
             speed_kmh: 50.0,
-            flat_kind: "none".into(),
+            flat_kind: tables::FlatKind::None,
             flat_length_m: None,
             flat_depth_m: None,
             strike_phase: None,
             wheel_radius_m: 0.5,
-            vehicle: "wheelset".into(),
-            contact: "hertz".into(),
-            model: "modal".into(),
+            vehicle: sim_core::vehicle::VehicleKind::Wheelset,
+            contact: StudyContact::Hertz,
+            model: sim_core::run::scenario::TrackModel::Modal,
             flat_entry: 0,
         };
         let o = RunOutcome::failed(None, "no table, x".into());

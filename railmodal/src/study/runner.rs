@@ -41,11 +41,11 @@ use railmodal_numeric::{CancellationToken, Observer};
 use sim_core::contact::ContactModel;
 use sim_core::io::cli::TerminalProgress;
 use sim_core::io::simulate::{run as run_to_folder, run_in_memory, RunOptions};
-use sim_core::vehicle::Vehicle;
+use sim_core::vehicle::{Vehicle, VehicleKind};
 use sim_core::SimError;
 use tables::codec::RecordLog;
 
-use super::definition::{RunPoint, Study};
+use super::definition::{RunPoint, Study, StudyContact};
 use super::placement::run_scenario;
 use super::results::{write_atomically, write_results_csv, RunOutcome};
 use super::table_cache::{cache_path, ensure_table, fnv1a, table_plan};
@@ -213,7 +213,7 @@ fn check_runs(study: &Study, points: &[RunPoint]) -> Result<(), StudyError> {
     for (i, p) in points.iter().enumerate() {
         let checked =
             run_scenario(&study.base, p, &study.file.run, None, false).and_then(|(mut s, _)| {
-                if s.contact.model == ContactModel::from_name("table") {
+                if p.contact == StudyContact::Built {
                     s.contact.model = ContactModel::Hertz;
                 }
                 s.validate()?;
@@ -313,7 +313,7 @@ fn build_tables(
     let mut tables = HashMap::new();
     for &i in todo {
         let p = &points[i];
-        if p.contact != "table" {
+        if p.contact != StudyContact::Built {
             continue;
         }
         let plan = match table_plan(&study.base, p, &study.file.tables) {
@@ -404,10 +404,10 @@ pub fn run_folder(out: &Path, index: usize) -> PathBuf {
 fn max_wheels(points: &[RunPoint]) -> usize {
     points
         .iter()
-        .map(|p| match p.vehicle.as_str() {
-            "car" => 8,
-            "bogie" => 4,
-            _ => 2,
+        .map(|p| match p.vehicle {
+            VehicleKind::Car => 8,
+            VehicleKind::Bogie => 4,
+            VehicleKind::Wheelset => 2,
         })
         .max()
         .unwrap_or(2)

@@ -30,7 +30,7 @@ pub fn table_plan(
     plan: &TablePlan,
 ) -> Result<SweepPlan, ContactError> {
     let c = &base.contact;
-    let flat = FlatKind::from_name(&p.flat_kind).unwrap_or(FlatKind::None);
+    let flat = p.flat_kind;
     let mut config = SweepConfig::paper();
     config.geometry = GeometryInput {
         wheel_radius_m: Some(p.wheel_radius_m),
@@ -166,6 +166,7 @@ fn wait_for_builder_lock(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::study::definition::StudyContact;
 
     #[test]
     fn fnv1a_matches_its_published_test_vectors() {
@@ -180,14 +181,14 @@ mod tests {
         let base = Scenario::benchmark();
         let p = |l: f64| RunPoint {
             speed_kmh: 100.0,
-            flat_kind: "fresh".into(),
+            flat_kind: tables::FlatKind::Fresh,
             flat_length_m: Some(l),
             flat_depth_m: None,
             strike_phase: Some(0.0),
             wheel_radius_m: 0.5,
-            vehicle: "wheelset".into(),
-            contact: "table".into(),
-            model: "modal".into(),
+            vehicle: sim_core::vehicle::VehicleKind::Wheelset,
+            contact: StudyContact::Built,
+            model: sim_core::run::scenario::TrackModel::Modal,
             flat_entry: 0,
         };
         let plan = TablePlan::default();
@@ -205,14 +206,14 @@ mod tests {
         let p = RunPoint {
             speed_kmh: 100.0,
             // The simulator takes a rounded flat up to d < R; the contact solver up to R / 10.
-            flat_kind: "rounded".into(),
+            flat_kind: tables::FlatKind::Rounded,
             flat_length_m: Some(0.15),
             flat_depth_m: Some(0.04),
             strike_phase: Some(0.0),
             wheel_radius_m: 0.3,
-            vehicle: "wheelset".into(),
-            contact: "table".into(),
-            model: "modal".into(),
+            vehicle: sim_core::vehicle::VehicleKind::Wheelset,
+            contact: StudyContact::Built,
+            model: sim_core::run::scenario::TrackModel::Modal,
             flat_entry: 0,
         };
         let e = table_plan(&base, &p, &TablePlan::default())

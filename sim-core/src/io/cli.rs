@@ -175,7 +175,9 @@ impl From<FlatWheels> for WheelSelection {
 /// the flag (`invalid value 'tram' for '--vehicle <wheelset|bogie|car>': allowed ...`). The
 /// flag's `value_name` spells the names in the help, so clap's own list of possible values is
 /// not added there.
-fn one_of<E: ValueEnum>(word: &str) -> Result<E, String> {
+///
+/// The Python bindings parse the same words with it (`frf(method=...)`).
+pub fn one_of<E: ValueEnum>(word: &str) -> Result<E, String> {
     E::from_str(word, false).map_err(|_| format!("allowed {}", names_of::<E>()))
 }
 

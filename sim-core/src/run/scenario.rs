@@ -59,6 +59,16 @@ pub enum TrackModel {
     Fe,
 }
 
+impl std::fmt::Display for TrackModel {
+    /// The name scenarios and flags use: `modal`, `fe`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            TrackModel::Modal => "modal",
+            TrackModel::Fe => "fe",
+        })
+    }
+}
+
 /// The run (scenario table `[run]`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
