@@ -46,12 +46,18 @@ def test_interrupting_a_sweep_keeps_its_checkpoint_and_resuming_matches_the_cli(
     finished = threading.Event()
     watcher = threading.Thread(target=_interrupt_once_checkpointed,
                                args=(checkpoint, finished, 3), daemon=True)
+    # Python's own Ctrl-C handler, even where the test runner was started with SIGINT ignored
+    # (a shell's background job, nohup): there Python leaves SIGINT ignored.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     watcher.start()
-    with pytest.raises(KeyboardInterrupt, match="resume=True") as info:
-        try:
-            railmodal.sweep(config(), out=out, threads=1, progress=False)
-        finally:
-            finished.set()
+    try:
+        with pytest.raises(KeyboardInterrupt, match="resume=True") as info:
+            try:
+                railmodal.sweep(config(), out=out, threads=1, progress=False)
+            finally:
+                finished.set()
+    finally:
+        signal.signal(signal.SIGINT, previous)
     watcher.join()
     assert "kept in" in str(info.value)
     assert checkpoint.exists() and not out.exists()
