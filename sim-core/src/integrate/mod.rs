@@ -382,7 +382,7 @@ impl fmt::Display for Method {
 /// [solver]
 /// method = "auto"      # "exponential" (linear pads and ballast), else "tsit5"; or "rk4"
 /// rtol = 1e-6
-/// atol = 1e-9
+/// atol = 1e-11
 /// max_step_s = 2e-4
 /// min_step_s = 1e-12
 /// switch_step_s = 1e-6 # 0: no shortened steps at contact changes
@@ -440,8 +440,17 @@ pub struct Tsit5Settings {
     /// benchmark. Allowed: 1e-13 ≤ rtol ≤ 0.1.
     pub rtol: f64,
     /// Absolute tolerance, in state units (m and m/s for physical states, modal units for
-    /// modal ones), scaled per state by [`OdeSystem::atol_weights`]. Default 1e-9 (a nanometre):
-    /// far below the micrometre dynamic displacements of interest. Must be > 0.
+    /// modal ones), scaled per state by [`OdeSystem::atol_weights`]. Default 1e-11. Must be
+    /// > 0.
+    ///
+    /// Why not 1e-9 (a nanometre, the default until 2026-12): Tsit5's steps sit at the
+    /// stability limit of the top modes, whose amplitudes the error norm then lets grow up to
+    /// the absolute tolerance, and through the contact stiffness (about 1.3 GN/m at the
+    /// static load) that showed as a spurious 5.4 kHz ripple of ±8 kN on the contact force
+    /// with the default 266 rail modes. Measured on the benchmark (0.3 s, level rail and the
+    /// rounded flat at 30, 50, 100 and 150 km/h, against rtol 1e-10 / atol 1e-14): 1e-9 left
+    /// 6.7–9.6 kN and a peak 2.4 % high at 100 km/h; 1e-11 leaves at most 0.10 kN, peaks within
+    /// 0.02 %, for 2.5–4.7 % more steps.
     pub atol: f64,
     /// Largest step, s. Default 2e-4 s, so that no step can jump over a short irregularity:
     /// 2e-4 s is 6 mm at 108 km/h, which the stages sample every 1–2 mm (with the default 5
@@ -454,7 +463,7 @@ impl Default for Tsit5Settings {
     fn default() -> Self {
         Tsit5Settings {
             rtol: 1e-6,
-            atol: 1e-9,
+            atol: 1e-11,
             max_step_s: 2e-4,
         }
     }

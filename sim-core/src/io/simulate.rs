@@ -228,6 +228,16 @@ fn run_modal(
     model.check_wheels_on_the_track(t1)?;
     create_out(out)?;
     let st = model.static_equilibrium()?;
+    if let Some(imbalance) = st.start_imbalance_n {
+        provenance.warnings.push(format!(
+            "the static start takes the tension-less pads and ballast as linear (the model has \
+             no rail weight or fastening preload to seat them): the tension it leaves in the \
+             lifted ones, at most {:.2} kN ({:.2} % of the static wheel load), is released at \
+             t = 0 and settles in the run-in",
+            imbalance / 1e3,
+            100.0 * imbalance / model.vehicle.static_wheel_load_n()
+        ));
+    }
     let static_moments = (0..model.wheel_count())
         .map(|w| model.rail_moment(&st.state, w))
         .collect();
@@ -828,6 +838,76 @@ mod tests {
         s.track.sleeper_modes = 5.into();
         s.run.duration_s = Some(2e-3);
         s
+    }
+
+    /// Tension-less pads and ballast start (from the equilibrium with the laws' linear parts,
+    /// the tension released at t = 0 below 1 % of the wheel load, and said so), never pull,
+    /// and carry the vehicle: on a level rail the contact force averages the static wheel
+    /// load to 0.5 % once the release has settled.
+    #[test]
+    fn tension_less_pads_and_ballast_start_never_pull_and_carry_the_load() {
+        use crate::track::railpad::RailpadLaw;
+        for (pads, ballast) in [(true, false), (false, true), (true, true)] {
+            let mut s = Scenario::benchmark();
+            s.output.plots = false;
+            s.irregularity.flat.kind = tables::FlatKind::None;
+            s.track.rail_modes = 90.into();
+            s.track.sleeper_modes = 5.into();
+            s.run.duration_s = Some(0.1);
+            if pads {
+                s.track.railpad.law = RailpadLaw::TensionLess;
+                s.track.rail_static_correction = false;
+            }
+            s.track.ballast.tension_less = ballast;
+            let r = run_in_memory(&s, &Observer::default(), &CancellationToken::new()).unwrap();
+            let note = r
+                .summary
+                .warnings
+                .iter()
+                .find(|w| w.contains("released at t = 0"));
+            let note = note.unwrap_or_else(|| panic!("{:?}", r.summary.warnings));
+            let share: f64 = note
+                .split(" kN (")
+                .nth(1)
+                .unwrap()
+                .split(' ')
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap();
+            assert!(share < 1.0, "{note}");
+            let h = &r.history;
+            if pads {
+                let seats = h
+                    .columns
+                    .iter()
+                    .filter(|c| c.starts_with("rail_seat_force_n"));
+                for c in seats {
+                    let min = h
+                        .column(c)
+                        .unwrap()
+                        .into_iter()
+                        .fold(f64::INFINITY, f64::min);
+                    assert!(min >= 0.0, "{c}: {min} N");
+                }
+            }
+            // Over whole bays (the sleeper passing is periodic), after the release.
+            let bay_s = s.track.sleeper_spacing_m / s.speed_m_s();
+            let window = 0.05..0.05 + 2.0 * bay_s;
+            let (t, f) = (h.column("t_s").unwrap(), h.column("force_n_1").unwrap());
+            let settled: Vec<f64> = t
+                .iter()
+                .zip(&f)
+                .filter(|(t, _)| window.contains(*t))
+                .map(|(_, f)| *f)
+                .collect();
+            let mean = settled.iter().sum::<f64>() / settled.len() as f64;
+            let p0 = s.vehicle.static_wheel_load_n;
+            assert!(
+                (mean / p0 - 1.0).abs() < 5e-3,
+                "pads {pads}, ballast {ballast}: {mean} N"
+            );
+        }
     }
 
     #[test]

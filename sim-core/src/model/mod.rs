@@ -38,7 +38,7 @@ pub mod energy;
 pub mod exponential;
 pub mod residual_flexibility;
 
-use crate::track::ballast::Ballast;
+use crate::track::ballast::{Ballast, BallastLaw};
 use std::sync::{Arc, Mutex};
 
 use crate::contact::irregularity::{compression, Irregularities};
@@ -105,6 +105,9 @@ pub struct Model {
     pub(crate) sleeper_bending: SleeperBending,
     /// The wheels with the flat, whose design quantities are sampled (0-based).
     pub(crate) design_wheels: Vec<usize>,
+    /// While the static start is solved with tension-less pads or ballast: those laws act
+    /// with their linear parts ([`Model::static_equilibrium`]).
+    linear_start: bool,
 }
 
 #[derive(Default)]
@@ -228,6 +231,7 @@ impl Model {
             forces,
             regime: 0,
             track,
+            linear_start: false,
         };
         model.check_wheels_on_the_track(0.0)?;
         Ok(model)
@@ -316,20 +320,49 @@ impl Model {
             y[vo + dof] -= drop;
         }
         let unknowns = self.static_unknowns();
+        // Tension-less pads or ballast: on the undeformed track every pad and ballast point
+        // sits on the law's kink (no force, no stiffness in tension), where Newton's method has
+        // no Jacobian, and with no rail weight or fastening preload in the model the lifted
+        // parts of the track have no unique rest position. So the start is the equilibrium
+        // with those laws' linear parts; the tension it puts in the lifted pads and ballast is
+        // released at t = 0 (`start_imbalance_n`).
+        let clamps = self.has_tension_clamps();
+        self.linear_start = clamps;
+        let solved = self.static_newton(y, &unknowns);
+        self.linear_start = false;
+        let (y, iterations) = solved?;
+        let start_imbalance_n = clamps.then(|| max_abs(&self.static_residual(&y, &unknowns)));
+        self.rhs(0.0, &y.clone(), &mut vec![0.0; n]);
+        self.evaluate_design(&y);
+        Ok(StaticSolution {
+            state: y,
+            iterations,
+            forces: self.forces.clone(),
+            start_imbalance_n,
+        })
+    }
+
+    /// Whether a law clamps its force at zero in tension: tension-less pads or ballast.
+    fn has_tension_clamps(&self) -> bool {
+        self.track.pad.is_tension_less()
+            || (0..self.sleeper_count).any(|s| self.ballast.law(s) == BallastLaw::TensionLess)
+    }
+
+    /// Newton's method with backtracking on the static residual from `y`: the state and the
+    /// iterations taken.
+    fn static_newton(
+        &mut self,
+        mut y: Vec<f64>,
+        unknowns: &[usize],
+    ) -> Result<(Vec<f64>, usize), SimError> {
         let scale = self.vehicle.static_wheel_load_n() * self.wheel_count() as f64;
-        let mut g = self.static_residual(&y, &unknowns);
+        let mut g = self.static_residual(&y, unknowns);
         let mut norm = max_abs(&g);
         for iteration in 0..40 {
             if norm <= 1e-10 * scale {
-                self.rhs(0.0, &y.clone(), &mut vec![0.0; n]);
-                self.evaluate_design(&y);
-                return Ok(StaticSolution {
-                    state: y,
-                    iterations: iteration,
-                    forces: self.forces.clone(),
-                });
+                return Ok((y, iteration));
             }
-            let jac = self.static_jacobian(&y, &unknowns, &g);
+            let jac = self.static_jacobian(&y, unknowns, &g);
             // faer's blocked LU: a thousand unknowns at the defaults, where an unblocked
             // factorisation took half a second of the set-up. On one thread: the same bits
             // for every thread count.
@@ -356,7 +389,7 @@ impl Model {
                     trial[i] -= lambda * step[k];
                 }
                 self.set_static_momenta(&mut trial);
-                let gt = self.static_residual(&trial, &unknowns);
+                let gt = self.static_residual(&trial, unknowns);
                 let nt = max_abs(&gt);
                 if nt < norm || lambda < 1e-6 {
                     (y, g, norm) = (trial, gt, nt);
@@ -549,6 +582,10 @@ pub struct StaticSolution {
     pub iterations: usize,
     /// The interaction forces in equilibrium.
     pub forces: Forces,
+    /// With tension-less pads or ballast: the largest force imbalance (N) of the start under
+    /// the true laws, the tension in the lifted pads and ballast of the linear-part
+    /// equilibrium, released at t = 0 ([`Model::static_equilibrium`]). None otherwise.
+    pub start_imbalance_n: Option<f64>,
 }
 
 /// The rail's modal data of a track: its modes, their table at moving points, the static
@@ -856,6 +893,15 @@ impl Model {
         let blocks = &y[so..so + 2 * ns * n_s];
         kernels::row_dots(blocks, 2 * ns, rows, &mut sc.sleeper_motion);
         let corrected = self.rail_residual.is_some();
+        // The static start with tension-less pads: the law's linear part (`static_equilibrium`).
+        let linear = self
+            .linear_start
+            .then(|| self.track.pad.linear_coefficients());
+        let pad = &self.track.pad;
+        let force = |chi: f64, chi_dot: f64| match linear {
+            Some((k, c)) => k * chi + c * chi_dot,
+            None => pad.force(chi, chi_dot),
+        };
         let motion = sc.sleeper_motion.iter().zip(&sc.seat_motion).enumerate();
         for (s, (sleeper, rail)) in motion {
             for r in 0..2 {
@@ -863,11 +909,11 @@ impl Model {
                 let chi_dot = sleeper[2 * r + 1] - rail[2 * r + 1];
                 let i = r * n_s + s;
                 if corrected {
-                    let spring = self.track.pad.force(chi, 0.0);
+                    let spring = force(chi, 0.0);
                     self.forces.railpad_n[i] = spring;
-                    sc.pad_damping[i] = self.track.pad.force(chi, chi_dot) - spring;
+                    sc.pad_damping[i] = force(chi, chi_dot) - spring;
                 } else {
-                    self.forces.railpad_n[i] = self.track.pad.force(chi, chi_dot);
+                    self.forces.railpad_n[i] = force(chi, chi_dot);
                 }
             }
         }
@@ -928,7 +974,10 @@ impl Model {
                 dq[n] = -c[n] * q[n] + p[n];
                 dp[n] = -w2[n] * q[n] + (-pad[0] * psi0[n] - pad[1] * psi1[n]);
             }
-            if !self.ballast.law(s).is_linear() {
+            let law = self.ballast.law(s);
+            // The static start takes tension-less ballast as linear (`static_equilibrium`).
+            let as_linear = self.linear_start && law == BallastLaw::TensionLess;
+            if !law.is_linear() && !as_linear {
                 self.ballast_correction(s, q, p, sc);
                 dp.iter_mut().zip(&sc.ballast_f).for_each(|(f, b)| *f += b);
             }

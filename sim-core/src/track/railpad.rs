@@ -248,6 +248,12 @@ impl Railpad {
         })
     }
 
+    /// Whether the force is clamped at zero in tension (`tension_less`, or a curve with
+    /// `tension_less = true`).
+    pub fn is_tension_less(&self) -> bool {
+        self.tension_less
+    }
+
     /// Spring force and its slope at `chi`.
     fn spring(&self, chi: f64) -> (f64, f64) {
         match &self.spring {
