@@ -451,24 +451,11 @@ impl Study {
             .wheel_radius_m
             .clone()
             .unwrap_or_else(|| vec![b.irregularity.wheel_radius_m]);
-        // The names were checked by `check_lists`; an unknown one would be the base's.
-        let vehicles: Vec<VehicleKind> = match &g.vehicle {
-            Some(list) => list
-                .iter()
-                .map(|v| vehicle_kind(v).unwrap_or(b.vehicle.kind))
-                .collect(),
-            None => vec![b.vehicle.kind],
-        };
+        let vehicles = parsed(&g.vehicle, vehicle_kind, b.vehicle.kind);
+        let models = parsed(&g.model, track_model, b.run.model);
         let contacts: Vec<StudyContact> = match &g.contact {
             Some(list) => list.iter().map(|c| StudyContact::from_word(c)).collect(),
             None => vec![StudyContact::from_word(&b.contact.model.to_string())],
-        };
-        let models: Vec<TrackModel> = match &g.model {
-            Some(list) => list
-                .iter()
-                .map(|m| track_model(m).unwrap_or(b.run.model))
-                .collect(),
-            None => vec![b.run.model],
         };
         let flats = match &g.flat {
             Some(list) => list.clone(),
@@ -561,6 +548,15 @@ impl Study {
     /// The folder of the study file (relative paths of the study are resolved against it).
     pub fn folder(&self) -> &Path {
         self.path.parent().unwrap_or(Path::new("."))
+    }
+}
+
+/// A grid list of names parsed by `parse`, or the base's value alone. The names were checked
+/// by [`Study::check_lists`]; an unknown one would stand for the base's value.
+fn parsed<T: Copy>(list: &Option<Vec<String>>, parse: fn(&str) -> Option<T>, base: T) -> Vec<T> {
+    match list {
+        Some(list) => list.iter().map(|w| parse(w).unwrap_or(base)).collect(),
+        None => vec![base],
     }
 }
 
