@@ -66,3 +66,13 @@ def test_frf_rail_modes_go_through_the_cli_parser():
     a = railmodal.frf(x_m=16.5, f_hz=[50.0, 400.0], rail_modes=20)
     b = railmodal.frf(x_m=16.5, f_hz=[50.0, 400.0], rail_modes="20")
     assert (a.h_m_per_n == b.h_m_per_n).all()
+
+
+def test_a_failed_contact_case_is_advised_in_keyword_arguments_not_flags():
+    # A mesh too fine for the solver's max_cells: the advice names solve_contact's own
+    # arguments (contact_precompute::hints, Front::Python), where the CLI names its flags.
+    with pytest.raises(ValueError) as info:
+        railmodal.solve_contact(angle_rad=0.05, load_n=1e5, cell_size_m=[1e-7, 1e-7])
+    message = str(info.value)
+    assert "max_cells" in message and "cell_size_m" in message, message
+    assert "--" not in message, message
