@@ -450,7 +450,10 @@ pub struct Tsit5Settings {
     /// with the default 266 rail modes. Measured on the benchmark (0.3 s, level rail and the
     /// rounded flat at 30, 50, 100 and 150 km/h, against rtol 1e-10 / atol 1e-14): 1e-9 left
     /// 6.7–9.6 kN and a peak 2.4 % high at 100 km/h; 1e-11 leaves at most 0.10 kN, peaks within
-    /// 0.02 %, for 2.5–4.7 % more steps.
+    /// 0.02 %, for 2.5–4.7 % more steps. Over one passage of a flat struck over a sleeper and
+    /// mid-bay (rounded and fresh flats, 30/100/150 km/h, wheelset and car,
+    /// `scripts/tsit5_tolerance_sweep.py`): peaks within 3.14 % with 1e-9, within 0.024 % with
+    /// 1e-11, for 0.1–5 % more steps.
     pub atol: f64,
     /// Largest step, s. Default 2e-4 s, so that no step can jump over a short irregularity:
     /// 2e-4 s is 6 mm at 108 km/h, which the stages sample every 1–2 mm (with the default 5
