@@ -310,18 +310,22 @@ impl ModalPropagator {
         let s = nodes.degree();
         let degree = N - 3;
         debug_assert_eq!(degree, s + 1);
-        let mut transition = vec![std::array::from_fn(|_| vec![0.0; modes]); s];
-        let mut weights = vec![vec![std::array::from_fn(|_| vec![0.0; modes]); s + 1]; s];
-        let mut node_polynomial = [vec![0.0; modes], vec![0.0; modes]];
-        let mut trapezoid = [
+        let transition = vec![std::array::from_fn(|_| vec![0.0; modes]); s];
+        let weights = vec![vec![std::array::from_fn(|_| vec![0.0; modes]); s + 1]; s];
+        let node_polynomial = [vec![0.0; modes], vec![0.0; modes]];
+        let trapezoid = [
             [vec![0.0; modes], vec![0.0; modes]],
             [vec![0.0; modes], vec![0.0; modes]],
         ];
+        let mut prop = ModalPropagator {
+            modes,
+            s,
+            transition,
+            weights,
+            node_polynomial,
+            trapezoid,
+        };
         let np = nodes.node_polynomial();
-        let mut factorial = [1.0; 8];
-        for k in 1..8 {
-            factorial[k] = factorial[k - 1] * k as f64;
-        }
         let inner = &nodes.c()[1..];
         for m in 0..modes {
             let mut previous: Option<[[f64; N]; N]> = None;
@@ -335,43 +339,142 @@ impl ModalPropagator {
                     _ => expm_fixed(&augmented::<N>(c[m], omega2[m], h, cj, degree)),
                 };
                 previous = Some(e);
-                let tr: &mut [Vec<f64>; 4] = &mut transition[j];
-                tr[0][m] = e[0][0];
-                tr[1][m] = e[0][1];
-                tr[2][m] = e[1][0];
-                tr[3][m] = e[1][1];
-                // Y_k on (q, p) = column 2 + k of the top rows.
-                for (i, basis) in nodes.basis.iter().enumerate() {
-                    for r in 0..2 {
-                        weights[j][i][r][m] = basis
-                            .iter()
-                            .enumerate()
-                            .map(|(k, a)| a * factorial[k] * e[r][2 + k])
-                            .sum();
-                    }
-                }
-                if j + 1 == s {
-                    for r in 0..2 {
-                        node_polynomial[r][m] = np
-                            .iter()
-                            .enumerate()
-                            .map(|(k, a)| a * factorial[k] * e[r][2 + k])
-                            .sum();
-                        trapezoid[0][r][m] = e[r][2] - e[r][3];
-                        trapezoid[1][r][m] = e[r][3];
-                    }
-                }
+                prop.store_node(j, m, &e, nodes, &np);
             }
         }
-        ModalPropagator {
-            modes,
-            s,
-            transition,
-            weights,
-            node_polynomial,
-            trapezoid,
+        prop
+    }
+
+    /// The propagator and the dense sub-points θ_k = k/K of the same modes from one
+    /// exponential per mode, at θ = 1/K, and its powers (the augmented matrix is linear in
+    /// θ, and its leading block is the dense output's smaller one): equal to
+    /// [`ModalPropagator::new`] and [`DenseModal::new`] (or [`DenseModal::with_rates`]) to
+    /// rounding, at about half their cost. Needs every node on the sub-points (the 3 Lobatto
+    /// nodes with even K); otherwise it builds the two separately.
+    pub fn with_dense(
+        c: &[f64],
+        omega2: &[f64],
+        nodes: &Nodes,
+        h: f64,
+        count: usize,
+        rates: bool,
+    ) -> (Self, DenseModal) {
+        let on_grid: Option<Vec<usize>> = nodes.c()[1..]
+            .iter()
+            .map(|&cj| {
+                let k = (cj * count as f64).round();
+                ((cj * count as f64 - k).abs() <= 1e-12 && k >= 1.0).then_some(k as usize)
+            })
+            .collect();
+        match (nodes.len(), on_grid) {
+            (3, Some(k)) if count >= 2 => {
+                Self::build_with_dense::<6>(c, omega2, nodes, h, count, rates, &k)
+            }
+            _ => (
+                Self::new(c, omega2, nodes, h),
+                DenseModal::build_rows(c, omega2, nodes, h, count, rates),
+            ),
         }
     }
+
+    /// [`ModalPropagator::with_dense`] with the inner nodes at the sub-points `node_k`.
+    // The powers are indexed by their sub-point, as the equations number them.
+    #[allow(clippy::needless_range_loop)]
+    fn build_with_dense<const N: usize>(
+        c: &[f64],
+        omega2: &[f64],
+        nodes: &Nodes,
+        h: f64,
+        count: usize,
+        rates: bool,
+        node_k: &[usize],
+    ) -> (Self, DenseModal) {
+        let modes = c.len();
+        let s = nodes.degree();
+        let degree = N - 3;
+        debug_assert_eq!(degree, s + 1);
+        let mut prop = ModalPropagator {
+            modes,
+            s,
+            transition: vec![std::array::from_fn(|_| vec![0.0; modes]); s],
+            weights: vec![vec![std::array::from_fn(|_| vec![0.0; modes]); s + 1]; s],
+            node_polynomial: [vec![0.0; modes], vec![0.0; modes]],
+            trapezoid: std::array::from_fn(|_| [vec![0.0; modes], vec![0.0; modes]]),
+        };
+        let mut dense = DenseModal::zeros(modes, s, count, rates);
+        let np = nodes.node_polynomial();
+        let th = 1.0 / count as f64;
+        let mut powers = vec![[[0.0; N]; N]; count + 1];
+        for m in 0..modes {
+            let step = expm_fixed(&augmented::<N>(c[m], omega2[m], h, th, degree));
+            powers[1] = step;
+            for k in 2..=count {
+                // The end of the step as the square of its middle, as ModalPropagator::new.
+                powers[k] = if k == count && count.is_multiple_of(2) {
+                    mat_mul(&powers[count / 2], &powers[count / 2])
+                } else {
+                    mat_mul(&powers[k - 1], &step)
+                };
+            }
+            for k in 1..count {
+                dense.store(k - 1, m, &powers[k], nodes);
+            }
+            for (j, &k) in node_k.iter().enumerate() {
+                prop.store_node(j, m, &powers[k], nodes, &np);
+            }
+        }
+        (prop, dense)
+    }
+
+    /// Node j's transition and weights of mode m from the exponential `e` of its augmented
+    /// matrix (`np`: the node polynomial's coefficients).
+    // Rows r of `e` and of the tables are indexed together (q, then p).
+    #[allow(clippy::needless_range_loop)]
+    fn store_node<const N: usize>(
+        &mut self,
+        j: usize,
+        m: usize,
+        e: &[[f64; N]; N],
+        nodes: &Nodes,
+        np: &[f64],
+    ) {
+        let factorial = factorials();
+        let tr: &mut [Vec<f64>; 4] = &mut self.transition[j];
+        tr[0][m] = e[0][0];
+        tr[1][m] = e[0][1];
+        tr[2][m] = e[1][0];
+        tr[3][m] = e[1][1];
+        // Y_k on (q, p) = column 2 + k of the top rows.
+        for (i, basis) in nodes.basis.iter().enumerate() {
+            for r in 0..2 {
+                self.weights[j][i][r][m] = basis
+                    .iter()
+                    .enumerate()
+                    .map(|(k, a)| a * factorial[k] * e[r][2 + k])
+                    .sum();
+            }
+        }
+        if j + 1 == self.s {
+            for r in 0..2 {
+                self.node_polynomial[r][m] = np
+                    .iter()
+                    .enumerate()
+                    .map(|(k, a)| a * factorial[k] * e[r][2 + k])
+                    .sum();
+                self.trapezoid[0][r][m] = e[r][2] - e[r][3];
+                self.trapezoid[1][r][m] = e[r][3];
+            }
+        }
+    }
+}
+
+/// k! for k < 8.
+fn factorials() -> [f64; 8] {
+    let mut factorial = [1.0; 8];
+    for k in 1..8 {
+        factorial[k] = factorial[k - 1] * k as f64;
+    }
+    factorial
 }
 
 /// The augmented matrix of one modal oscillator over the fraction `theta` of a step `h`:
@@ -456,17 +559,7 @@ impl DenseModal {
         let s = nodes.degree();
         let degree = N - 3;
         debug_assert_eq!(degree, s);
-        let mut transition = vec![[vec![0.0; modes], vec![0.0; modes]]; count - 1];
-        let mut weights = vec![vec![vec![0.0; modes]; s + 1]; count - 1];
-        let (mut rate_transition, mut rate_weights) = if rates {
-            (transition.clone(), weights.clone())
-        } else {
-            (Vec::new(), Vec::new())
-        };
-        let mut factorial = [1.0; 8];
-        for k in 1..8 {
-            factorial[k] = factorial[k - 1] * k as f64;
-        }
+        let mut dense = Self::zeros(modes, s, count, rates);
         let th = 1.0 / count as f64;
         for m in 0..modes {
             let step = expm_fixed(&augmented::<N>(c[m], omega2[m], h, th, degree));
@@ -475,32 +568,55 @@ impl DenseModal {
                 if k > 0 {
                     e = mat_mul(&e, &step);
                 }
-                let rows = if rates { 2 } else { 1 };
-                for (row, t, w) in [
-                    (0, &mut transition, &mut weights),
-                    (1, &mut rate_transition, &mut rate_weights),
-                ]
-                .into_iter()
-                .take(rows)
-                {
-                    t[k][0][m] = e[row][0];
-                    t[k][1][m] = e[row][1];
-                    for (i, basis) in nodes.basis.iter().enumerate() {
-                        w[k][i][m] = basis
-                            .iter()
-                            .enumerate()
-                            .map(|(d, a)| a * factorial[d] * e[row][2 + d])
-                            .sum();
-                    }
-                }
+                dense.store(k, m, &e, nodes);
             }
         }
+        dense
+    }
+
+    /// All zeros, for `modes` modes, `s` + 1 nodes and `count` sub-intervals.
+    fn zeros(modes: usize, s: usize, count: usize, rates: bool) -> Self {
+        let transition = vec![[vec![0.0; modes], vec![0.0; modes]]; count - 1];
+        let weights = vec![vec![vec![0.0; modes]; s + 1]; count - 1];
+        let (rate_transition, rate_weights) = if rates {
+            (transition.clone(), weights.clone())
+        } else {
+            (Vec::new(), Vec::new())
+        };
         DenseModal {
             count,
             transition,
             weights,
             rate_transition,
             rate_weights,
+        }
+    }
+
+    /// Sub-point k + 1 of mode m from the exponential `e` of its augmented matrix (of the
+    /// nodes' degree or higher: its leading block is the same).
+    fn store<const N: usize>(&mut self, k: usize, m: usize, e: &[[f64; N]; N], nodes: &Nodes) {
+        let factorial = factorials();
+        let rows = if self.rate_transition.is_empty() {
+            1
+        } else {
+            2
+        };
+        for (row, t, w) in [
+            (0, &mut self.transition, &mut self.weights),
+            (1, &mut self.rate_transition, &mut self.rate_weights),
+        ]
+        .into_iter()
+        .take(rows)
+        {
+            t[k][0][m] = e[row][0];
+            t[k][1][m] = e[row][1];
+            for (i, basis) in nodes.basis.iter().enumerate() {
+                w[k][i][m] = basis
+                    .iter()
+                    .enumerate()
+                    .map(|(d, a)| a * factorial[d] * e[row][2 + d])
+                    .sum();
+            }
         }
     }
 }
@@ -810,6 +926,100 @@ mod tests {
                 (z - via_fine).abs() < 1e-12 * via_fine.abs().max(1e-30),
                 "{z} {via_fine}"
             );
+        }
+    }
+
+    /// One exponential per mode and its powers ([`ModalPropagator::with_dense`]) give the
+    /// node and sub-point tables of the separate builds to rounding: damped and undamped
+    /// modes from 0 to 6 kHz, steps of 1 µs to 4 ms, each entry within 1e-11 of its scale
+    /// (the largest entry of the same table and mode: the weights of fast modes span many
+    /// orders over the nodes).
+    #[test]
+    fn shared_exponential_matches_the_separate_builds() {
+        let nodes = Nodes::lobatto(3);
+        let freqs = [0.0, 0.5, 50.0, 600.0, 2000.0, 6000.0];
+        let omega2: Vec<f64> = freqs
+            .iter()
+            .map(|f| (2.0 * std::f64::consts::PI * f).powi(2))
+            .collect();
+        let c: Vec<f64> = omega2.iter().map(|w2| 2.0 * 0.02 * w2.sqrt()).collect();
+        let close = |a: &[f64], b: &[f64], scale: &[f64], what: &str| {
+            for m in 0..a.len() {
+                let tol = 1e-11 * scale[m].max(1e-300);
+                assert!(
+                    (a[m] - b[m]).abs() <= tol,
+                    "{what} mode {m}: {} {}",
+                    a[m],
+                    b[m]
+                );
+            }
+        };
+        for damping in [c.clone(), vec![0.0; c.len()]] {
+            for h in [1e-6, 3e-5, 2e-4, 1e-3, 4e-3] {
+                let (prop, dense) =
+                    ModalPropagator::with_dense(&damping, &omega2, &nodes, h, 8, true);
+                let p0 = ModalPropagator::new(&damping, &omega2, &nodes, h);
+                let d0 = DenseModal::with_rates(&damping, &omega2, &nodes, h, 8);
+                let scale_of = |tables: &[&Vec<f64>]| -> Vec<f64> {
+                    (0..omega2.len())
+                        .map(|m| tables.iter().map(|t| t[m].abs()).fold(0.0, f64::max))
+                        .collect()
+                };
+                for j in 0..2 {
+                    let t: Vec<&Vec<f64>> = p0.transition[j].iter().collect();
+                    let sc = scale_of(&t);
+                    for r in 0..4 {
+                        close(
+                            &prop.transition[j][r],
+                            &p0.transition[j][r],
+                            &sc,
+                            "transition",
+                        );
+                    }
+                    for r in 0..2 {
+                        let w: Vec<&Vec<f64>> = (0..3).map(|i| &p0.weights[j][i][r]).collect();
+                        let sc = scale_of(&w);
+                        for i in 0..3 {
+                            close(&prop.weights[j][i][r], &p0.weights[j][i][r], &sc, "weights");
+                        }
+                    }
+                }
+                // The node polynomial's response and the trapezoid's weights are differences
+                // of the end node's monomial responses (cancelling to about zero for slow
+                // modes): measured on the scale of the end node's weights.
+                for r in 0..2 {
+                    let w: Vec<&Vec<f64>> = (0..3).map(|i| &p0.weights[1][i][r]).collect();
+                    let sc = scale_of(&w);
+                    close(
+                        &prop.node_polynomial[r],
+                        &p0.node_polynomial[r],
+                        &sc,
+                        "node poly",
+                    );
+                    for l in 0..2 {
+                        close(&prop.trapezoid[l][r], &p0.trapezoid[l][r], &sc, "trapezoid");
+                    }
+                }
+                for k in 0..7 {
+                    for (a, b) in [
+                        (&dense.transition[k], &d0.transition[k]),
+                        (&dense.rate_transition[k], &d0.rate_transition[k]),
+                    ] {
+                        let sc = scale_of(&[&b[0], &b[1]]);
+                        close(&a[0], &b[0], &sc, "dense transition");
+                        close(&a[1], &b[1], &sc, "dense transition");
+                    }
+                    for (a, b) in [
+                        (&dense.weights[k], &d0.weights[k]),
+                        (&dense.rate_weights[k], &d0.rate_weights[k]),
+                    ] {
+                        let sc = scale_of(&b.iter().collect::<Vec<_>>());
+                        for i in 0..3 {
+                            close(&a[i], &b[i], &sc, "dense weights");
+                        }
+                    }
+                }
+            }
         }
     }
 

@@ -27,7 +27,8 @@
 //! * **Railpads** (linear, so this is a linear system): R_j = K_s χ_j + c_p χ̇_j, where the
 //!   compressions χ_j depend linearly on all the R_i and F_i through the propagation. The
 //!   matrix of that system depends on h only; it is assembled and LU-factored once per step
-//!   size (step sizes come from a ladder 2^(k/4) s, so a run uses a few dozen), split in the
+//!   size (step sizes come from a ladder 2^(k/4) s, one per octave below 2^(−15) s, so a run
+//!   uses two or three dozen), split in the
 //!   track's lateral symmetric and antisymmetric parts (the two rails are identical and every
 //!   sleeper mode is even or odd). K_s = k_p (I + k_p C_ss)⁻¹ with the static correction
 //!   ([`crate::model::residual_flexibility`]), k_p I without.
@@ -58,7 +59,11 @@
 //! h · 0.8 ‖e‖^(−1/4), within [0.2 h, 2 h], rounded down to the ladder and at most
 //! `max_step_s`. A step across which a wheel makes or loses contact, or enters or leaves its
 //! flat's zone, is rejected and retried up to the change (located by bisection on the node
-//! polynomials), until it is crossed by a step of at most `switch_step_s`.
+//! polynomials), until it is crossed by a step of at most `switch_step_s`: the steps after
+//! the rejection aim at the located change (each is the largest ladder step that ends short
+//! of it) instead of growing past it again. (The restart after the change grows at most 2x a
+//! step: a faster restart, 4x, saved 2 % of the attempts on the benchmark but moved the
+//! rail's hogging moment by 0.6 %, `exponential_design_output_matches_the_exact_state`.)
 //!
 //! Output samples inside a long step come from a dense output: the modes under the wheels are
 //! propagated exactly to 8 sub-points of the step under the force polynomials and the contact
@@ -96,9 +101,18 @@ use crate::SimError;
 /// Step sizes per octave on the ladder h = 2^(k/4) s.
 const LADDER_PER_OCTAVE: f64 = 4.0;
 
+/// Below this ladder index (2^(−15) s ≈ 31 µs) the ladder has one step per octave: such
+/// steps are only taken around regime changes, a few each, and every size costs its tables.
+const FINE_LADDER_FROM: i32 = -60;
+
 /// The ladder index of the largest ladder step ≤ h.
 fn ladder_index(h: f64) -> i32 {
-    (h.log2() * LADDER_PER_OCTAVE + 1e-9).floor() as i32
+    let k = (h.log2() * LADDER_PER_OCTAVE + 1e-9).floor() as i32;
+    if k < FINE_LADDER_FROM {
+        k.div_euclid(LADDER_PER_OCTAVE as i32) * LADDER_PER_OCTAVE as i32
+    } else {
+        k
+    }
 }
 
 /// The ladder step of index k (s).
@@ -122,6 +136,21 @@ const DESIGN_STRIDE: usize = 4;
 
 /// Most sleeper modes the design output handles on the stack.
 const MAX_SLEEPER_MODES: usize = 64;
+
+/// Reused buffers of [`Exponential::dense_output`].
+#[derive(Clone, Debug, Default)]
+struct DenseScratch {
+    /// The rails' modal forces per node, `[i][r * nr + m]`.
+    g: Vec<Vec<f64>>,
+    /// The vehicle's inputs per node (the contact forces and 1).
+    u: Vec<DVector<f64>>,
+    /// The sub-point values' buffers (moved into `last.sub`).
+    sub: Vec<Vec<[f64; 5]>>,
+    phi: Vec<f64>,
+    qs: Vec<f64>,
+    gs: Vec<f64>,
+    r1: Vec<f64>,
+}
 
 /// Reused buffers of [`Exponential::design_output`].
 #[derive(Clone, Debug, Default)]
@@ -361,6 +390,7 @@ pub struct Exponential {
     /// The mean sleeper spacing (m).
     seat_spacing: f64,
     pad_scratch: PadScratch,
+    contact_scratch: ContactScratch,
     pair_scratch: Vec<[f64; 2]>,
     /// The Gauss–Seidel contraction seen (the contacts' model error per pass).
     contraction: f64,
@@ -375,15 +405,93 @@ pub struct Exponential {
     /// P0 (N).
     p0: f64,
     design_scratch: DesignScratch,
+    dense_scratch: DenseScratch,
+    /// The time of the regime change the last rejected step located, while the steps
+    /// approach it.
+    event_at: Option<f64>,
 }
 
-/// The contacts' linearised model of the pads ([`Exponential::pad_model`]).
+/// The contacts' linearised model of the pads ([`Exponential::pad_model`]), with the
+/// buffers it is built in (kept between attempts).
+#[derive(Default)]
 struct PadModel {
     /// E = C X (n_w s × n_w s).
     e: DMatrix<f64>,
     /// X: the pads' response to a unit contact force per (wheel, inner node), laid out
     /// `[(j − 1) * 2 + r) * n_s + seat]`.
     x: Vec<Vec<f64>>,
+    /// Per column (wheel, inner node): the first local seat and the local compressions per
+    /// unit force `[(l * s + j) * width + a]`.
+    first_seat: Vec<usize>,
+    chi: Vec<f64>,
+    wphi: Vec<f64>,
+    wphid: Vec<f64>,
+    dots1: Vec<[f64; 1]>,
+    dots2: Vec<[f64; 2]>,
+    chi_row: Vec<f64>,
+    chid_row: Vec<f64>,
+    b_loc: Vec<(usize, usize, f64)>,
+    bw: Vec<f64>,
+    cls: [Vec<f64>; 2],
+    rows: Vec<(usize, usize, f64)>,
+    /// The static correction's rows per (inner node i, rail): `[i * 2 + rail][seat]`.
+    stat: Vec<Vec<f64>>,
+}
+
+/// Scratch of the contact Newton ([`Exponential::solve_contacts`]), n = n_w s unknowns;
+/// the n × n matrices row-major.
+#[derive(Default)]
+struct ContactScratch {
+    used_x: Vec<f64>,
+    /// The rails' modal displacements without inner-node contact forces `[j][r * nr + m]`.
+    qnc: Vec<f64>,
+    wphi: Vec<f64>,
+    forces: Vec<f64>,
+    a: Vec<f64>,
+    rail_a: Vec<f64>,
+    wheel_a: Vec<f64>,
+    explicit_v: Vec<f64>,
+    /// D: the compressions' influence per contact force (rail, vehicle and pad model).
+    d: Vec<f64>,
+    /// The vehicle's part of D.
+    wheel_d: Vec<f64>,
+    /// D F.
+    df: Vec<f64>,
+    g: Vec<f64>,
+    jac: Vec<f64>,
+}
+
+impl ContactScratch {
+    fn resize(&mut self, n: usize, s: usize, nr: usize) {
+        for v in [
+            &mut self.used_x,
+            &mut self.forces,
+            &mut self.a,
+            &mut self.rail_a,
+            &mut self.wheel_a,
+            &mut self.explicit_v,
+            &mut self.df,
+            &mut self.g,
+        ] {
+            v.resize(n, 0.0);
+        }
+        for v in [&mut self.d, &mut self.wheel_d, &mut self.jac] {
+            v.resize(n * n, 0.0);
+        }
+        self.qnc.resize(s * 2 * nr, 0.0);
+        self.wphi.resize(nr, 0.0);
+    }
+
+    /// df = D F (each row summed in order).
+    fn multiply_d(&mut self, n: usize) {
+        for (k, df) in self.df.iter_mut().enumerate() {
+            let row = &self.d[k * n..(k + 1) * n];
+            *df = row
+                .iter()
+                .zip(&self.forces)
+                .fold(0.0, |acc, (d, f)| acc + d * f);
+        }
+    }
 }
 
 /// Scratch of the pad solves.
@@ -515,8 +623,9 @@ impl Exponential {
                 b: vec![0.0; 2 * n_s],
                 ..Default::default()
             },
+            contact_scratch: ContactScratch::default(),
             pair_scratch: Vec::new(),
-            used_force: Vec::new(),
+            used_force: vec![0.0; nw * s],
             output_interval: 0.0,
             contraction: 1.0,
             seat_spacing: if n_s > 1 {
@@ -528,6 +637,8 @@ impl Exponential {
             force_rtol: ex.force_rtol,
             p0: model.vehicle.static_wheel_load_n(),
             design_scratch: DesignScratch::default(),
+            dense_scratch: DenseScratch::default(),
+            event_at: None,
             nodes,
         };
         let np = me.nodes.node_polynomial();
@@ -681,36 +792,41 @@ impl Exponential {
 
     fn build_tables(&self, model: &Model, h: f64) -> Result<StepTables, SimError> {
         let (s, nr, ns, n_s) = (self.s, self.nr, self.ns, self.n_s);
-        let rail = ModalPropagator::new(
+        let (rail, dense_rail) = ModalPropagator::with_dense(
             &model.track.rail_c,
             &model.track.rail_omega2,
             &self.nodes,
             h,
+            DENSE_SUB_STEPS,
+            false,
         );
-        let sleeper = ModalPropagator::new(
+        let (sleeper, dense_sleeper) = ModalPropagator::with_dense(
             &model.track.sleeper_c,
             &model.track.sleeper_omega2,
             &self.nodes,
             h,
+            DENSE_SUB_STEPS,
+            true,
         );
         let vehicle = PolynomialResponse::new(&self.veh_a, &self.veh_b, &self.nodes, h);
         // Pad influences: G^q_ji = T diag(W^q) Tᵀ, G^q̇_ji = T diag(W^p − c W^q) Tᵀ.
-        let t_mat = DMatrix::from_row_slice(n_s, nr, &model.track.seat_phi);
-        let (mut g_q, mut g_qd, mut sl_q, mut sl_qd) = (vec![], vec![], vec![], vec![]);
+        let mut diagonals = Vec::with_capacity(2 * s * s);
         for j in 0..s {
             for i in 1..=s {
                 let [wq, wp] = &rail.weights[j][i];
                 let wqd: Vec<f64> = (0..nr)
                     .map(|m| wp[m] - model.track.rail_c[m] * wq[m])
                     .collect();
-                for (w, out) in [(wq.as_slice(), &mut g_q), (wqd.as_slice(), &mut g_qd)] {
-                    let mut scaled = t_mat.clone();
-                    for m in 0..nr {
-                        scaled.column_mut(m).scale_mut(w[m]);
-                    }
-                    let g = &scaled * t_mat.transpose();
-                    out.push(g.transpose().as_slice().to_vec());
-                }
+                diagonals.push(wq.clone());
+                diagonals.push(wqd);
+            }
+        }
+        let mut products = seat_products(&model.track.seat_phi, nr, &diagonals).into_iter();
+        let (mut g_q, mut g_qd, mut sl_q, mut sl_qd) = (vec![], vec![], vec![], vec![]);
+        for j in 0..s {
+            for i in 1..=s {
+                g_q.push(products.next().expect("one product per weight"));
+                g_qd.push(products.next().expect("one product per weight"));
                 let [sq, sp] = &sleeper.weights[j][i];
                 let sqd: Vec<f64> = (0..ns)
                     .map(|n| sp[n] - model.track.sleeper_c[n] * sq[n])
@@ -800,20 +916,6 @@ impl Exponential {
             .collect();
         let vehicle_node_polynomial =
             polynomial_input_response(&self.veh_a, &self.veh_b, &self.nodes.node_polynomial(), h);
-        let dense_rail = DenseModal::new(
-            &model.track.rail_c,
-            &model.track.rail_omega2,
-            &self.nodes,
-            h,
-            DENSE_SUB_STEPS,
-        );
-        let dense_sleeper = DenseModal::with_rates(
-            &model.track.sleeper_c,
-            &model.track.sleeper_omega2,
-            &self.nodes,
-            h,
-            DENSE_SUB_STEPS,
-        );
         let dense_vehicle = PolynomialResponse::at_sub_points(
             &self.veh_a,
             &self.veh_b,
@@ -890,6 +992,7 @@ impl Exponential {
             match attempt {
                 Attempt::Event { theta } if h > settings.switch_step_s => {
                     self.stats.rejected_steps += 1;
+                    self.event_at = Some(self.t + theta * h);
                     h_try = (theta * h).max(settings.switch_step_s).min(0.5 * h);
                 }
                 Attempt::Failed => {
@@ -922,7 +1025,19 @@ impl Exponential {
                     } else {
                         2.0
                     };
-                    return Ok((h, h * grow));
+                    let mut h_next = h * grow;
+                    // Approaching a located regime change: end the next step at it.
+                    if event {
+                        self.event_at = None;
+                    } else if let Some(te) = self.event_at {
+                        let left = te - self.t;
+                        if left > 0.0 && left < h_next {
+                            h_next = left.max(settings.switch_step_s);
+                        } else if left <= 0.0 {
+                            self.event_at = None;
+                        }
+                    }
+                    return Ok((h, h_next));
                 }
             }
         }
@@ -980,7 +1095,9 @@ impl Exponential {
             self.passes += 1;
             self.solve_pads(model, tb);
             if self.passes == 1 {
-                self.pad_model = Some(self.pad_model(model, tb));
+                let mut pm = self.pad_model.take().unwrap_or_default();
+                self.pad_model(model, tb, &mut pm);
+                self.pad_model = Some(pm);
             }
             let pm = self.pad_model.take();
             let change = self.solve_contacts(model, tb, pm.as_ref().map(|m| &m.e));
@@ -1098,27 +1215,33 @@ impl Exponential {
     fn sleeper_bases(&mut self, model: &Model, tb: &StepTables) {
         let (s, ns, n_s) = (self.s, self.ns, self.n_s);
         let (psi0, psi1) = self.psi.split_at(ns);
+        let damping = &model.track.sleeper_c[..ns];
+        let pads0 = &self.pads[0];
         for j in 0..s {
             let tr = &tb.sleeper.transition[j];
+            let (t0, t1, t2, t3) = (&tr[0][..ns], &tr[1][..ns], &tr[2][..ns], &tr[3][..ns]);
             let [wq0, wp0] = &tb.sleeper.weights[j][0];
-            for sl in 0..n_s {
+            let (wq0, wp0) = (&wq0[..ns], &wp0[..ns]);
+            let bases = self.sb[j].chunks_exact_mut(2 * ns);
+            for ((sl, sb), seat) in bases.enumerate().zip(self.sleeper_seat[j].iter_mut()) {
                 let o = model.sleeper_offset(sl);
-                let (r0, r1) = (self.pads[0][sl], self.pads[0][n_s + sl]);
+                let (q, p) = (&self.y[o..o + ns], &self.y[o + ns..o + 2 * ns]);
+                let (sq, sp) = sb.split_at_mut(ns);
+                let (r0, r1) = (pads0[sl], pads0[n_s + sl]);
                 let (mut u0, mut ud0, mut u1, mut ud1) = (0.0, 0.0, 0.0, 0.0);
                 for n in 0..ns {
-                    let (q, p) = (self.y[o + n], self.y[o + ns + n]);
                     let g0 = -(psi0[n] * r0 + psi1[n] * r1);
-                    let qv = tr[0][n] * q + tr[1][n] * p + wq0[n] * g0;
-                    let pv = tr[2][n] * q + tr[3][n] * p + wp0[n] * g0;
-                    self.sb[j][sl * 2 * ns + n] = qv;
-                    self.sb[j][sl * 2 * ns + ns + n] = pv;
-                    let qd = pv - model.track.sleeper_c[n] * qv;
+                    let qv = t0[n] * q[n] + t1[n] * p[n] + wq0[n] * g0;
+                    let pv = t2[n] * q[n] + t3[n] * p[n] + wp0[n] * g0;
+                    sq[n] = qv;
+                    sp[n] = pv;
+                    let qd = pv - damping[n] * qv;
                     u0 += psi0[n] * qv;
                     ud0 += psi0[n] * qd;
                     u1 += psi1[n] * qv;
                     ud1 += psi1[n] * qd;
                 }
-                self.sleeper_seat[j][sl] = [u0, ud0, u1, ud1];
+                *seat = [u0, ud0, u1, ud1];
             }
         }
     }
@@ -1247,14 +1370,16 @@ impl Exponential {
         let (s, nr, nw) = (self.s, self.nr, self.nw);
         let n = nw * s;
         let p0 = model.vehicle.static_wheel_load_n();
-        let used: Vec<f64> = (0..n)
-            .map(|k| self.contact[k / s][k % s + 1].force)
-            .collect();
-        self.used_force.clone_from(&used);
-        let used_x: Vec<f64> = (0..n).map(|k| self.contact[k / s][k % s + 1].xc).collect();
+        let mut sc = std::mem::take(&mut self.contact_scratch);
+        sc.resize(n, s, nr);
+        for k in 0..n {
+            let c = &self.contact[k / s][k % s + 1];
+            self.used_force[k] = c.force;
+            sc.used_x[k] = c.xc;
+        }
+        sc.forces.copy_from_slice(&self.used_force);
         // The rails' modal displacement at the inner nodes without any inner-node contact force.
-        let mut qnc = vec![vec![0.0; 2 * nr]; s];
-        for (j, q) in qnc.iter_mut().enumerate() {
+        for (j, q) in sc.qnc.chunks_exact_mut(2 * nr).enumerate() {
             q.copy_from_slice(&self.qb[j]);
             for i in 1..=s {
                 let wq = &tb.rail.weights[j][i][0];
@@ -1268,92 +1393,113 @@ impl Exponential {
                 }
             }
         }
-        let mut wphi = vec![0.0; nr];
-        let mut forces: Vec<f64> = used.clone();
-        let mut explicit_v: Vec<f64> = Vec::new();
+        let result = self.contact_newton(model, tb, pad_model, &mut sc, p0);
+        let change = result.map(|()| {
+            (0..n)
+                .map(|k| {
+                    let c = &self.contact[k / s][k % s + 1];
+                    ((c.force - self.used_force[k]).abs()
+                        + c.force * (c.xc - sc.used_x[k]).abs() / 1e-3)
+                        / p0
+                })
+                .fold(0.0, f64::max)
+        });
+        self.contact_scratch = sc;
+        change
+    }
+
+    /// The Newton iterations of [`Exponential::solve_contacts`], and with a table the
+    /// contact points' moves (at most 8 rounds), on the scratch `sc` it prepared.
+    fn contact_newton(
+        &mut self,
+        model: &Model,
+        tb: &StepTables,
+        pad_model: Option<&DMatrix<f64>>,
+        sc: &mut ContactScratch,
+        p0: f64,
+    ) -> Option<()> {
+        let (s, nr, nw, nv) = (self.s, self.nr, self.nw, self.nv);
+        let n = nw * s;
         for _offset_pass in 0..8 {
             // Affine parts and influences at the current contact points.
-            let mut a = vec![0.0; n];
-            let mut d = DMatrix::zeros(n, n);
-            let mut wheel_a = vec![0.0; n];
-            let mut rail_a = vec![0.0; n];
-            explicit_v.resize(n, 0.0);
             for k in 0..n {
                 let (w, j) = (k / s, k % s);
                 let r = model.wheel_rail[w];
                 let c = &self.contact[w][j + 1];
-                let vm = kernels::dot(&c.phi, &qnc[j][r * nr..(r + 1) * nr]);
+                let vm = kernels::dot(&c.phi, &sc.qnc[j * 2 * nr + r * nr..][..nr]);
                 let explicit = if self.ks.is_some() {
                     let chi = &self.chi[j][r * self.n_s..(r + 1) * self.n_s];
                     c.r1.iter().zip(chi).map(|(a, b)| a * b).sum()
                 } else {
                     0.0
                 };
-                let wz: f64 = (0..self.nv)
+                let wz: f64 = (0..nv)
                     .map(|dof| self.wheel_map[(w, dof)] * self.vb[j][dof])
                     .sum();
-                rail_a[k] = vm + explicit;
-                explicit_v[k] = explicit;
-                wheel_a[k] = wz;
-                a[k] = compression(vm + explicit, c.rail_irregularity, wz, c.eta);
+                sc.rail_a[k] = vm + explicit;
+                sc.explicit_v[k] = explicit;
+                sc.wheel_a[k] = wz;
+                sc.a[k] = compression(vm + explicit, c.rail_irregularity, wz, c.eta);
                 for l in 0..n {
                     let (w2, i) = (l / s, l % s);
                     let mut dv = 0.0;
                     if model.wheel_rail[w2] == r {
                         let wq = &tb.rail.weights[j][i + 1][0];
                         let c2 = &self.contact[w2][i + 1];
-                        for ((v, w), p) in wphi.iter_mut().zip(wq).zip(&c2.phi) {
+                        for ((v, w), p) in sc.wphi.iter_mut().zip(wq).zip(&c2.phi) {
                             *v = w * p;
                         }
-                        dv += kernels::dot(&c.phi, &wphi);
+                        dv += kernels::dot(&c.phi, &sc.wphi);
                     }
                     let wv = &tb.vehicle.weights[j][i + 1];
-                    dv += (0..self.nv)
+                    let vehicle: f64 = (0..nv)
                         .map(|dof| self.wheel_map[(w, dof)] * wv[(dof, w2)])
-                        .sum::<f64>();
-                    d[(k, l)] = dv;
+                        .sum();
+                    sc.wheel_d[k * n + l] = vehicle;
+                    dv += vehicle;
+                    sc.d[k * n + l] = dv;
                 }
             }
             // The pads' linearised response to the contact forces' change from those they
             // were solved for: δ = a − D F + E (F − F_used).
             if let Some(e) = pad_model {
-                let eu = e * DVector::from_column_slice(&used);
                 for k in 0..n {
-                    a[k] -= eu[k];
-                    rail_a[k] -= eu[k];
+                    let eu = (0..n).fold(0.0, |acc, l| acc + e[(k, l)] * self.used_force[l]);
+                    sc.a[k] -= eu;
+                    sc.rail_a[k] -= eu;
+                    for l in 0..n {
+                        sc.d[k * n + l] -= e[(k, l)];
+                    }
                 }
-                d -= e;
             }
             // Newton on G(F) = F − F_ser(α, a − D F).
             let mut converged = false;
             for _ in 0..40 {
-                let df = &d * DVector::from_column_slice(&forces);
-                let mut g = DVector::zeros(n);
-                let mut jac = DMatrix::identity(n, n);
+                sc.multiply_d(n);
+                let mut g_max = 0.0f64;
                 for k in 0..n {
                     let (w, j) = (k / s, k % s);
                     let c = &self.contact[w][j + 1];
-                    let total = a[k] - df[k];
+                    let total = sc.a[k] - sc.df[k];
                     let (_, f) = model.contact.force_in_series(c.alpha, total, c.c_eff);
-                    g[k] = forces[k] - f.force_n;
+                    sc.g[k] = sc.forces[k] - f.force_n;
+                    g_max = g_max.max(sc.g[k].abs());
                     for l in 0..n {
-                        jac[(k, l)] += f.stiffness_n_per_m * d[(k, l)];
+                        let identity = if k == l { 1.0 } else { 0.0 };
+                        sc.jac[k * n + l] = identity + f.stiffness_n_per_m * sc.d[k * n + l];
                     }
                 }
-                if g.amax() <= 1e-11 * p0 {
+                if g_max <= 1e-11 * p0 {
                     converged = true;
                     break;
                 }
-                let mut step = g.as_slice().to_vec();
-                // Row-major for solve_small: nalgebra stores columns.
-                let mut rows = jac.transpose();
-                if !solve_small(n, rows.as_mut_slice(), &mut step) {
+                if !solve_small(n, &mut sc.jac, &mut sc.g) {
                     return None;
                 }
                 for k in 0..n {
-                    forces[k] = (forces[k] - step[k]).max(0.0);
+                    sc.forces[k] = (sc.forces[k] - sc.g[k]).max(0.0);
                 }
-                if !forces.iter().all(|f| f.is_finite()) {
+                if !sc.forces.iter().all(|f| f.is_finite()) {
                     return None;
                 }
             }
@@ -1361,33 +1507,24 @@ impl Exponential {
                 return None;
             }
             // Store the node values; with a table, move the contact points.
-            let df = &d * DVector::from_column_slice(&forces);
+            sc.multiply_d(n);
             let mut moved = 0.0f64;
             for k in 0..n {
                 let (w, j) = (k / s, k % s);
-                let total = a[k] - df[k];
+                let total = sc.a[k] - sc.df[k];
                 let c = &self.contact[w][j + 1];
                 let (delta_c, f) = model.contact.force_in_series(c.alpha, total, c.c_eff);
-                let wheel_dyn: f64 = (0..n)
-                    .map(|l| {
-                        let (w2, i) = (l / s, l % s);
-                        let wv = &tb.vehicle.weights[j][i + 1];
-                        (0..self.nv)
-                            .map(|dof| self.wheel_map[(w, dof)] * wv[(dof, w2)])
-                            .sum::<f64>()
-                            * forces[l]
-                    })
-                    .sum();
-                let rail_dyn = df[k] - wheel_dyn;
+                let wheel_dyn: f64 = (0..n).map(|l| sc.wheel_d[k * n + l] * sc.forces[l]).sum();
+                let rail_dyn = sc.df[k] - wheel_dyn;
                 let c = &mut self.contact[w][j + 1];
-                c.force = forces[k];
+                c.force = sc.forces[k];
                 c.compression = delta_c;
                 c.total = total;
                 c.stiffness = f.stiffness_n_per_m;
-                c.rail_z = rail_a[k] - rail_dyn - c.c_eff * forces[k];
-                c.wheel_z = wheel_a[k] + wheel_dyn;
-                c.explicit = explicit_v[k];
-                if let Some(e) = model.contact.contact_point_shift(c.alpha, forces[k]) {
+                c.rail_z = sc.rail_a[k] - rail_dyn - c.c_eff * sc.forces[k];
+                c.wheel_z = sc.wheel_a[k] + wheel_dyn;
+                c.explicit = sc.explicit_v[k];
+                if let Some(e) = model.contact.contact_point_shift(c.alpha, sc.forces[k]) {
                     let xc = (c.x + e).clamp(0.0, model.rail_length);
                     moved = moved.max((xc - c.xc).abs());
                 }
@@ -1409,14 +1546,7 @@ impl Exponential {
                 }
             }
         }
-        let change = (0..n)
-            .map(|k| {
-                let c = &self.contact[k / s][k % s + 1];
-                ((c.force - used[k]).abs() + c.force * (c.xc - used_x[k]).abs() / 1e-3) / p0
-            })
-            .fold(0.0, f64::max);
-        let _ = nr;
-        Some(change)
+        Some(())
     }
 
     /// The contacts' linearised view of the pads, E = C P⁻¹ B (n_w s × n_w s): how the
@@ -1424,10 +1554,11 @@ impl Exponential {
     /// contact force rises (module docs). Built from the rail seats within [`LOCAL_SEATS`]
     /// of each wheel (the rail's response within one step spreads over a few bays), with the
     /// exact pad system; it only guides the contact Newton, the pad solves stay exact.
-    fn pad_model(&self, model: &Model, tb: &StepTables) -> PadModel {
+    fn pad_model(&self, model: &Model, tb: &StepTables, pm: &mut PadModel) {
         let (s, nr, n_s, nw) = (self.s, self.nr, self.n_s, self.nw);
         let n = nw * s;
         let size = s * n_s;
+        let width = 2 * LOCAL_SEATS + 1;
         let h = std::f64::consts::FRAC_1_SQRT_2;
         let local = |xc: f64| -> std::ops::Range<usize> {
             let a0 = ((xc - model.track.seat_x[0]) / self.seat_spacing)
@@ -1435,37 +1566,50 @@ impl Exponential {
                 .clamp(0.0, (n_s - 1) as f64) as usize;
             a0.saturating_sub(LOCAL_SEATS)..(a0 + LOCAL_SEATS + 1).min(n_s)
         };
+        pm.wphi.resize(nr, 0.0);
+        pm.wphid.resize(nr, 0.0);
+        pm.chi.clear();
+        pm.chi.resize(n * s * width, 0.0);
+        pm.first_seat.clear();
+        pm.chi_row.resize(n_s, 0.0);
+        pm.chid_row.resize(n_s, 0.0);
+        pm.x.resize_with(n, Vec::new);
+        for c in pm.cls.iter_mut() {
+            c.resize(size, 0.0);
+        }
         // Per column (w', i): the local compression changes per unit force at every inner
         // node j (displacement, velocity), the local pad right-hand side B and X = P⁻¹ B.
-        let mut x_cols: Vec<Vec<f64>> = Vec::with_capacity(n);
-        let mut chi_cols: Vec<Vec<Vec<f64>>> = Vec::with_capacity(n);
-        let mut wphi = vec![0.0; nr];
-        let mut wphid = vec![0.0; nr];
         for l in 0..n {
             let (w2, i) = (l / s, l % s + 1);
             let r2 = model.wheel_rail[w2];
             let c2 = &self.contact[w2][i];
             let seats = local(c2.xc);
+            pm.first_seat.push(seats.start);
             // B on (node j, seat a) of rail r2, local seats only.
-            let mut b_loc: Vec<(usize, usize, f64)> = Vec::with_capacity(s * seats.len());
-            let mut chis = Vec::with_capacity(s);
+            pm.b_loc.clear();
             for j in 0..s {
                 let wq = &tb.rail.weights[j][i][0];
                 let wqd = &tb.rail_wqd[j][i];
-                for m in 0..nr {
-                    wphi[m] = wq[m] * c2.phi[m];
-                    wphid[m] = wqd[m] * c2.phi[m];
+                for (((v, vd), (w, wd)), p) in pm
+                    .wphi
+                    .iter_mut()
+                    .zip(pm.wphid.iter_mut())
+                    .zip(wq.iter().zip(wqd))
+                    .zip(&c2.phi)
+                {
+                    *v = w * p;
+                    *vd = wd * p;
                 }
-                let mut chi = vec![0.0; n_s];
-                let mut chid = vec![0.0; n_s];
-                let mut local_dots = vec![[0.0; 2]; seats.len()];
+                pm.dots2.clear();
+                pm.dots2.resize(seats.len(), [0.0; 2]);
                 kernels::row_dots(
                     &model.track.seat_phi[seats.start * nr..seats.end * nr],
                     nr,
-                    [&wphi, &wphid],
-                    &mut local_dots,
+                    [&pm.wphi, &pm.wphid],
+                    &mut pm.dots2,
                 );
-                for (a, d) in seats.clone().zip(&local_dots) {
+                let (chi, chid) = (&mut pm.chi_row, &mut pm.chid_row);
+                for (a, d) in seats.clone().zip(&pm.dots2) {
                     chi[a] = d[0];
                     chid[a] = d[1];
                 }
@@ -1481,67 +1625,87 @@ impl Exponential {
                         }
                         None => bv += self.kp * chi[a],
                     }
-                    b_loc.push((j, a, bv));
+                    pm.b_loc.push((j, a, bv));
                 }
-                chis.push(chi);
+                let keep = &mut pm.chi[(l * s + j) * width..][..seats.len()];
+                keep.copy_from_slice(&chi[seats.clone()]);
             }
-            // X = P⁻¹ B per class: B on rail r2 is (B/√2)(1, ±1) in the (+, −) classes.
-            let mut x = vec![0.0; 2 * n_s * s];
-            let mut cls = [vec![0.0; size], vec![0.0; size]];
-            for (c, out) in cls.iter_mut().enumerate() {
+            // X = P⁻¹ B per class: B on rail r2 is (B/√2)(1, ±1) in the (+, −) classes; the
+            // local seats of node j are consecutive columns of P⁻¹.
+            let width_l = seats.len();
+            for (c, out) in pm.cls.iter_mut().enumerate() {
+                out.fill(0.0);
                 let sign = if c == 1 && r2 == 1 { -h } else { h };
                 let inv = &tb.pad_inverse_columns[c];
-                for &(j, a, bv) in &b_loc {
-                    let col = j * n_s + a;
-                    let f = sign * bv;
-                    let column = &inv[col * size..(col + 1) * size];
-                    out.iter_mut().zip(column).for_each(|(o, v)| *o += v * f);
+                for j in 0..s {
+                    pm.bw.clear();
+                    pm.bw.extend(
+                        pm.b_loc[j * width_l..(j + 1) * width_l]
+                            .iter()
+                            .map(|&(_, _, bv)| sign * bv),
+                    );
+                    let first = j * n_s + seats.start;
+                    let block = &inv[first * size..(first + width_l) * size];
+                    kernels::accumulate_rows(block, [&pm.bw], [&mut out[..]]);
                 }
             }
+            let x = &mut pm.x[l];
+            x.resize(2 * n_s * s, 0.0);
+            let [plus, minus] = &pm.cls;
             for j in 0..s {
                 for a in 0..n_s {
-                    let (p, m) = (cls[0][j * n_s + a], cls[1][j * n_s + a]);
+                    let (p, m) = (plus[j * n_s + a], minus[j * n_s + a]);
                     x[(j * 2) * n_s + a] = h * (p + m);
                     x[(j * 2 + 1) * n_s + a] = h * (p - m);
                 }
             }
-            x_cols.push(x);
-            chi_cols.push(chis);
         }
         // E = C X + the direct seat path, C the compressions' sensitivity to the pad forces
         // (local seats).
-        let mut e = DMatrix::zeros(n, n);
+        if pm.e.shape() != (n, n) {
+            pm.e = DMatrix::zeros(n, n);
+        }
+        pm.stat.resize_with(2 * s, Vec::new);
         for k in 0..n {
             let (w, j) = (k / s, k % s);
             let r = model.wheel_rail[w];
             let c = &self.contact[w][j + 1];
             let seats = local(c.xc);
             // Rail modal path: Σ_i Σ_a T_a(W^q_ji ⊙ φ) R_{r,i,a}.
-            let mut rows: Vec<(usize, usize, f64)> = Vec::with_capacity(s * seats.len());
+            pm.rows.clear();
             for i in 0..s {
                 let wq = &tb.rail.weights[j][i + 1][0];
-                for m in 0..nr {
-                    wphi[m] = wq[m] * c.phi[m];
+                for ((v, w), p) in pm.wphi.iter_mut().zip(wq).zip(&c.phi) {
+                    *v = w * p;
                 }
-                let mut local_dots = vec![[0.0; 1]; seats.len()];
+                pm.dots1.clear();
+                pm.dots1.resize(seats.len(), [0.0; 1]);
                 kernels::row_dots(
                     &model.track.seat_phi[seats.start * nr..seats.end * nr],
                     nr,
-                    [&wphi],
-                    &mut local_dots,
+                    [&pm.wphi],
+                    &mut pm.dots1,
                 );
-                for (a, d) in seats.clone().zip(&local_dots) {
-                    rows.push((i, a, d[0]));
+                for (a, d) in seats.clone().zip(&pm.dots1) {
+                    pm.rows.push((i, a, d[0]));
                 }
             }
-            // Static correction: −Σ_i r₁ᵀ(G_ji + S_ji) R_i, r₁ on the local seats.
-            let mut stat: Vec<(usize, usize, Vec<f64>)> = Vec::new();
+            // Static correction: −Σ_i r₁ᵀ(G_ji + S_ji) R_i, r₁ on the local seats
+            // (`stat[i * 2 + rail]`).
             if self.ks.is_some() {
                 for i in 0..s {
                     let idx = j * s + i;
                     let g = &tb.g_q[idx];
                     let [same, other] = tb.sl_q[idx];
-                    let mut same_rail = vec![0.0; n_s];
+                    let (lo, hi) = pm.stat.split_at_mut(i * 2 + 1);
+                    let (first, second) = (&mut lo[i * 2], &mut hi[0]);
+                    let (same_rail, other_rail) = if r == 0 {
+                        (first, second)
+                    } else {
+                        (second, first)
+                    };
+                    same_rail.clear();
+                    same_rail.resize(n_s, 0.0);
                     for a in seats.clone() {
                         let ra = c.r1[a];
                         let grow = &g[a * n_s..(a + 1) * n_s];
@@ -1551,34 +1715,44 @@ impl Exponential {
                             .for_each(|(v, gv)| *v += ra * gv);
                         same_rail[a] += same * ra;
                     }
-                    let mut other_rail = vec![0.0; n_s];
+                    other_rail.clear();
+                    other_rail.resize(n_s, 0.0);
                     for a in seats.clone() {
                         other_rail[a] = other * c.r1[a];
                     }
-                    stat.push((i, r, same_rail));
-                    stat.push((i, 1 - r, other_rail));
                 }
             }
-            for (l, x) in x_cols.iter().enumerate() {
+            for (l, x) in pm.x.iter().enumerate() {
                 let mut v = 0.0;
-                for &(i, a, coef) in &rows {
+                for &(i, a, coef) in &pm.rows {
                     v += coef * x[(i * 2 + r) * n_s + a];
                 }
-                for (i, rr, vec) in &stat {
-                    let xs = &x[(i * 2 + rr) * n_s..(i * 2 + rr + 1) * n_s];
-                    v -= kernels::dot(vec, xs);
+                if self.ks.is_some() {
+                    for i in 0..s {
+                        for rr in [r, 1 - r] {
+                            let xs = &x[(i * 2 + rr) * n_s..(i * 2 + rr + 1) * n_s];
+                            v -= kernels::dot(&pm.stat[i * 2 + rr], xs);
+                        }
+                    }
                 }
                 // The force moves the rail seats near the wheel, and with them r₁ᵀχ directly.
                 if self.ks.is_some() && model.wheel_rail[l / s] == r {
+                    let first = pm.first_seat[l];
+                    let chi = &pm.chi[(l * s + j) * width..][..width];
                     v += seats
                         .clone()
-                        .map(|a| c.r1[a] * chi_cols[l][j][a])
+                        .map(|a| {
+                            let chi_a = match a.checked_sub(first) {
+                                Some(o) if o < width => chi[o],
+                                _ => 0.0,
+                            };
+                            c.r1[a] * chi_a
+                        })
                         .sum::<f64>();
                 }
-                e[(k, l)] = v;
+                pm.e[(k, l)] = v;
             }
         }
-        PadModel { e, x: x_cols }
     }
 
     /// On leaving the Gauss–Seidel passes: the pads' response to the contacts' last change
@@ -1972,7 +2146,11 @@ impl Exponential {
         let s = self.s;
         self.last.t0 = self.t;
         self.last.h = h;
-        self.last.sub.clear();
+        // An empty `last.sub` means no dense output; its buffers are kept for the next one.
+        let spent = std::mem::take(&mut self.last.sub);
+        if !spent.is_empty() {
+            self.dense_scratch.sub = spent;
+        }
         if dense {
             self.dense_output(model, tb, h);
         }
@@ -2023,49 +2201,63 @@ impl Exponential {
     fn dense_output(&mut self, model: &Model, tb: &StepTables, h: f64) {
         let (s, nr, nv, nw) = (self.s, self.nr, self.nv, self.nw);
         let count = tb.dense_rail.count;
+        let mut ds = std::mem::take(&mut self.dense_scratch);
         // The modal forces of the rails at every node.
-        let mut g = vec![vec![0.0; 2 * nr]; s + 1];
-        let mut u = vec![DVector::zeros(nw + 1); s + 1];
+        ds.g.resize_with(s + 1, Vec::new);
+        ds.u.resize_with(s + 1, || DVector::zeros(nw + 1));
         for i in 0..=s {
-            g[i].copy_from_slice(&self.tr[i]);
+            let g = &mut ds.g[i];
+            g.clear();
+            g.extend_from_slice(&self.tr[i]);
             for w in 0..nw {
                 let c = &self.contact[w][i];
                 let r = model.wheel_rail[w];
-                for m in 0..nr {
-                    g[i][r * nr + m] -= c.phi[m] * c.force;
+                for (g, p) in g[r * nr..(r + 1) * nr].iter_mut().zip(&c.phi) {
+                    *g -= p * c.force;
                 }
-                u[i][w] = c.force;
+                ds.u[i][w] = c.force;
             }
-            u[i][nw] = 1.0;
+            ds.u[i][nw] = 1.0;
         }
+        let (g, u) = (&ds.g, &ds.u);
         let vo = self.y.len() - 2 * nv;
         let v0 = DVector::from_column_slice(&self.y[vo..]);
-        let mut sub = vec![vec![[0.0; 5]; count + 1]; nw];
+        let mut sub = std::mem::take(&mut ds.sub);
+        sub.resize_with(nw, Vec::new);
+        for v in sub.iter_mut() {
+            v.clear();
+            v.resize(count + 1, [0.0; 5]);
+        }
         for w in 0..nw {
             let c0 = &self.contact[w][0];
             let cs = &self.contact[w][s];
             sub[w][0] = [c0.force, c0.rail_z, c0.wheel_z, c0.compression, c0.xc];
             sub[w][count] = [cs.force, cs.rail_z, cs.wheel_z, cs.compression, cs.xc];
         }
-        let mut phi = vec![0.0; nr];
-        let mut qs = vec![0.0; nr];
-        let mut l = vec![0.0; s + 1];
-        let mut gs = vec![0.0; self.n_s];
-        let mut r1 = vec![0.0; self.n_s];
+        ds.phi.resize(nr, 0.0);
+        ds.qs.resize(nr, 0.0);
+        ds.gs.resize(self.n_s, 0.0);
+        ds.r1.resize(self.n_s, 0.0);
+        let (phi, qs, gs, r1) = (&mut ds.phi, &mut ds.qs, &mut ds.gs, &mut ds.r1);
+        let mut l = [0.0; 8];
+        let l = &mut l[..s + 1];
+        let mut vs = DVector::zeros(2 * nv);
+        let mut vi = DVector::zeros(2 * nv);
         for k in 1..count {
             let theta = k as f64 / count as f64;
-            self.nodes.lagrange(theta, &mut l);
+            self.nodes.lagrange(theta, l);
             let t = self.t + theta * h;
-            let mut vs = &tb.dense_vehicle.transition[k - 1] * &v0;
+            vs.gemv(1.0, &tb.dense_vehicle.transition[k - 1], &v0, 0.0);
             for i in 0..=s {
-                vs += &tb.dense_vehicle.weights[k - 1][i] * &u[i];
+                vi.gemv(1.0, &tb.dense_vehicle.weights[k - 1][i], &u[i], 0.0);
+                vs += &vi;
             }
             let [e0, e1] = &tb.dense_rail.transition[k - 1];
             let wk = &tb.dense_rail.weights[k - 1];
             for w in 0..nw {
                 let nodes = &self.contact[w];
                 let interp = |f: &dyn Fn(&ContactNode) -> f64| -> f64 {
-                    nodes.iter().zip(&l).map(|(n, a)| a * f(n)).sum()
+                    nodes.iter().zip(l.iter()).map(|(n, a)| a * f(n)).sum()
                 };
                 let r = model.wheel_rail[w];
                 let x = model.wheel_x(w, t);
@@ -2076,7 +2268,7 @@ impl Exponential {
                     Some(e) => (x + e).clamp(0.0, model.rail_length),
                     None => x.clamp(0.0, model.rail_length),
                 };
-                model.rail_table.eval_all(xc, &mut phi);
+                model.rail_table.eval_all(xc, phi);
                 let o = model.rail_offset(r);
                 let (yq, yp) = self.y[o..o + 2 * nr].split_at(nr);
                 for (((q, e0), e1), (yq, yp)) in
@@ -2084,16 +2276,16 @@ impl Exponential {
                 {
                     *q = e0 * yq + e1 * yp;
                 }
-                for (wki, gi) in wk.iter().zip(&g) {
+                for (wki, gi) in wk.iter().zip(g.iter()) {
                     let gi = &gi[r * nr..(r + 1) * nr];
                     for ((q, w), f) in qs.iter_mut().zip(wki).zip(gi) {
                         *q += w * f;
                     }
                 }
-                let vm = kernels::dot(&phi, &qs);
+                let vm = kernels::dot(phi, qs);
                 let explicit = interp(&|n| n.explicit);
                 let c_eff = match &model.rail_residual {
-                    Some(res) => res.contact_terms(xc, &[], &mut gs, &mut r1).1,
+                    Some(res) => res.contact_terms(xc, &[], gs, r1).1,
                     None => 0.0,
                 };
                 let wz: f64 = (0..nv).map(|d| self.wheel_map[(w, d)] * vs[d]).sum();
@@ -2110,6 +2302,7 @@ impl Exponential {
             }
         }
         self.last.sub = sub;
+        self.dense_scratch = ds;
     }
 
     /// The flat wheels' design quantities ([`crate::track::bending`]) at every
@@ -2346,6 +2539,47 @@ fn cubic_weights(theta: f64, count: usize) -> Option<(usize, [f64; 4])> {
     ))
 }
 
+/// T diag(w_k) Tᵀ (row-major n_s × n_s, symmetric) for every weight vector w_k, T the
+/// row-major n_s × nr rail-seat matrix: each entry a ≤ b once, as the dot product of row b
+/// of T with row a scaled by every w_k in one pass ([`kernels::row_dots`]), then mirrored.
+fn seat_products(t: &[f64], nr: usize, weights: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let n_s = t.len() / nr;
+    let mut out = vec![vec![0.0; n_s * n_s]; weights.len()];
+    let mut scaled = vec![vec![0.0; nr]; 4];
+    // Groups of up to 4 weight vectors per pass (the kernel's register blocks).
+    for group in (0..weights.len()).collect::<Vec<_>>().chunks(4) {
+        let mut dots = vec![[0.0; 4]; n_s];
+        for a in 0..n_s {
+            let row = &t[a * nr..(a + 1) * nr];
+            for (k, &w) in group.iter().enumerate() {
+                scaled[k]
+                    .iter_mut()
+                    .zip(row.iter().zip(&weights[w]))
+                    .for_each(|(v, (p, x))| *v = p * x);
+            }
+            for k in group.len()..4 {
+                scaled[k].fill(0.0);
+            }
+            let v = [
+                &scaled[0][..],
+                &scaled[1][..],
+                &scaled[2][..],
+                &scaled[3][..],
+            ];
+            let rest = &mut dots[a..];
+            kernels::row_dots(&t[a * nr..], nr, v, rest);
+            for (k, &w) in group.iter().enumerate() {
+                let g = &mut out[w];
+                for (b, d) in (a..n_s).zip(rest.iter()) {
+                    g[a * n_s + b] = d[k];
+                    g[b * n_s + a] = d[k];
+                }
+            }
+        }
+    }
+    out
+}
+
 /// A⁻¹ by faer's blocked LU with partial pivoting, on this thread only (the integration is
 /// single-threaded; nalgebra's unblocked inverse was a quarter of the step tables' cost).
 fn sequential_inverse(a: faer::Mat<f64>) -> faer::Mat<f64> {
@@ -2554,6 +2788,43 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The rail-seat products T diag(w) Tᵀ of the step tables against the plain triple sum:
+    /// 1, 4 and 6 weight vectors (a partial group of the kernel), 13 seats, 37 modes, to
+    /// 1e-13 of the largest entry.
+    #[test]
+    fn seat_products_match_the_plain_sum() {
+        let (n_s, nr) = (13, 37);
+        let t: Vec<f64> = (0..n_s * nr)
+            .map(|k| ((k * 7 % 23) as f64 * 0.37).sin())
+            .collect();
+        for count in [1, 4, 6] {
+            let weights: Vec<Vec<f64>> = (0..count)
+                .map(|w| {
+                    (0..nr)
+                        .map(|m| ((w * 5 + m) as f64).cos() / (1.0 + m as f64))
+                        .collect()
+                })
+                .collect();
+            let products = seat_products(&t, nr, &weights);
+            assert_eq!(products.len(), count);
+            for (w, g) in weights.iter().zip(&products) {
+                let mut worst = 0.0f64;
+                let mut scale = 0.0f64;
+                for a in 0..n_s {
+                    for b in 0..n_s {
+                        let want: f64 = (0..nr).map(|m| t[a * nr + m] * w[m] * t[b * nr + m]).sum();
+                        worst = worst.max((g[a * n_s + b] - want).abs());
+                        scale = scale.max(want.abs());
+                    }
+                }
+                assert!(
+                    worst <= 1e-13 * scale,
+                    "{count} weights: {worst} of {scale}"
+                );
+            }
+        }
+    }
 
     /// The sequential LU inverse of a non-symmetric, row-pivoting matrix (a zero leading
     /// entry) of the pad system's size: A A⁻¹ = I to 1e-13.
