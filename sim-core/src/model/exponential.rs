@@ -27,8 +27,7 @@
 //! * **Railpads** (linear, so this is a linear system): R_j = K_s χ_j + c_p χ̇_j, where the
 //!   compressions χ_j depend linearly on all the R_i and F_i through the propagation. The
 //!   matrix of that system depends on h only; it is assembled and LU-factored once per step
-//!   size (step sizes come from a ladder 2^(k/4) s, one per octave below 2^(−15) s, so a run
-//!   uses two or three dozen), split in the
+//!   size (step sizes come from a ladder 2^(k/4) s, so a run uses a few dozen), split in the
 //!   track's lateral symmetric and antisymmetric parts (the two rails are identical and every
 //!   sleeper mode is even or odd). K_s = k_p (I + k_p C_ss)⁻¹ with the static correction
 //!   ([`crate::model::residual_flexibility`]), k_p I without.
@@ -101,18 +100,9 @@ use crate::SimError;
 /// Step sizes per octave on the ladder h = 2^(k/4) s.
 const LADDER_PER_OCTAVE: f64 = 4.0;
 
-/// Below this ladder index (2^(−15) s ≈ 31 µs) the ladder has one step per octave: such
-/// steps are only taken around regime changes, a few each, and every size costs its tables.
-const FINE_LADDER_FROM: i32 = -60;
-
 /// The ladder index of the largest ladder step ≤ h.
 fn ladder_index(h: f64) -> i32 {
-    let k = (h.log2() * LADDER_PER_OCTAVE + 1e-9).floor() as i32;
-    if k < FINE_LADDER_FROM {
-        k.div_euclid(LADDER_PER_OCTAVE as i32) * LADDER_PER_OCTAVE as i32
-    } else {
-        k
-    }
+    (h.log2() * LADDER_PER_OCTAVE + 1e-9).floor() as i32
 }
 
 /// The ladder step of index k (s).
