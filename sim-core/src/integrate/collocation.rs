@@ -310,21 +310,7 @@ impl ModalPropagator {
         let s = nodes.degree();
         let degree = N - 3;
         debug_assert_eq!(degree, s + 1);
-        let transition = vec![std::array::from_fn(|_| vec![0.0; modes]); s];
-        let weights = vec![vec![std::array::from_fn(|_| vec![0.0; modes]); s + 1]; s];
-        let node_polynomial = [vec![0.0; modes], vec![0.0; modes]];
-        let trapezoid = [
-            [vec![0.0; modes], vec![0.0; modes]],
-            [vec![0.0; modes], vec![0.0; modes]],
-        ];
-        let mut prop = ModalPropagator {
-            modes,
-            s,
-            transition,
-            weights,
-            node_polynomial,
-            trapezoid,
-        };
+        let mut prop = Self::zeros(modes, s);
         let np = nodes.node_polynomial();
         let inner = &nodes.c()[1..];
         for m in 0..modes {
@@ -393,14 +379,7 @@ impl ModalPropagator {
         let s = nodes.degree();
         let degree = N - 3;
         debug_assert_eq!(degree, s + 1);
-        let mut prop = ModalPropagator {
-            modes,
-            s,
-            transition: vec![std::array::from_fn(|_| vec![0.0; modes]); s],
-            weights: vec![vec![std::array::from_fn(|_| vec![0.0; modes]); s + 1]; s],
-            node_polynomial: [vec![0.0; modes], vec![0.0; modes]],
-            trapezoid: std::array::from_fn(|_| [vec![0.0; modes], vec![0.0; modes]]),
-        };
+        let mut prop = Self::zeros(modes, s);
         let mut dense = DenseModal::zeros(modes, s, count, rates);
         let np = nodes.node_polynomial();
         let th = 1.0 / count as f64;
@@ -424,6 +403,19 @@ impl ModalPropagator {
             }
         }
         (prop, dense)
+    }
+
+    /// All zeros, for `modes` modes and `s` inner nodes.
+    fn zeros(modes: usize, s: usize) -> Self {
+        let two = || [vec![0.0; modes], vec![0.0; modes]];
+        ModalPropagator {
+            modes,
+            s,
+            transition: vec![std::array::from_fn(|_| vec![0.0; modes]); s],
+            weights: vec![vec![two(); s + 1]; s],
+            node_polynomial: two(),
+            trapezoid: [two(), two()],
+        }
     }
 
     /// Node j's transition and weights of mode m from the exponential `e` of its augmented
