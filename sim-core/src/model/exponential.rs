@@ -420,7 +420,8 @@ struct PadModel {
     dots2: Vec<[f64; 2]>,
     chi_row: Vec<f64>,
     chid_row: Vec<f64>,
-    b_loc: Vec<(usize, usize, f64)>,
+    /// B on the local seats, `[j * width + a]`, and the same with a class's sign.
+    b_loc: Vec<f64>,
     bw: Vec<f64>,
     cls: [Vec<f64>; 2],
     rows: Vec<(usize, usize, f64)>,
@@ -1615,7 +1616,7 @@ impl Exponential {
                         }
                         None => bv += self.kp * chi[a],
                     }
-                    pm.b_loc.push((j, a, bv));
+                    pm.b_loc.push(bv);
                 }
                 let keep = &mut pm.chi[(l * s + j) * width..][..seats.len()];
                 keep.copy_from_slice(&chi[seats.clone()]);
@@ -1632,7 +1633,7 @@ impl Exponential {
                     pm.bw.extend(
                         pm.b_loc[j * width_l..(j + 1) * width_l]
                             .iter()
-                            .map(|&(_, _, bv)| sign * bv),
+                            .map(|bv| sign * bv),
                     );
                     let first = j * n_s + seats.start;
                     let block = &inv[first * size..(first + width_l) * size];
@@ -2537,14 +2538,14 @@ fn seat_products(t: &[f64], nr: usize, weights: &[Vec<f64>]) -> Vec<Vec<f64>> {
     let mut out = vec![vec![0.0; n_s * n_s]; weights.len()];
     let mut scaled = vec![vec![0.0; nr]; 4];
     // Groups of up to 4 weight vectors per pass (the kernel's register blocks).
-    for group in (0..weights.len()).collect::<Vec<_>>().chunks(4) {
+    for (g, group) in weights.chunks(4).enumerate() {
         let mut dots = vec![[0.0; 4]; n_s];
         for a in 0..n_s {
             let row = &t[a * nr..(a + 1) * nr];
-            for (k, &w) in group.iter().enumerate() {
+            for (k, w) in group.iter().enumerate() {
                 scaled[k]
                     .iter_mut()
-                    .zip(row.iter().zip(&weights[w]))
+                    .zip(row.iter().zip(w))
                     .for_each(|(v, (p, x))| *v = p * x);
             }
             for k in group.len()..4 {
@@ -2558,11 +2559,10 @@ fn seat_products(t: &[f64], nr: usize, weights: &[Vec<f64>]) -> Vec<Vec<f64>> {
             ];
             let rest = &mut dots[a..];
             kernels::row_dots(&t[a * nr..], nr, v, rest);
-            for (k, &w) in group.iter().enumerate() {
-                let g = &mut out[w];
+            for (k, product) in out[4 * g..4 * g + group.len()].iter_mut().enumerate() {
                 for (b, d) in (a..n_s).zip(rest.iter()) {
-                    g[a * n_s + b] = d[k];
-                    g[b * n_s + a] = d[k];
+                    product[a * n_s + b] = d[k];
+                    product[b * n_s + a] = d[k];
                 }
             }
         }
