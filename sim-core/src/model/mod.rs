@@ -358,22 +358,24 @@ impl Model {
         let scale = self.vehicle.static_wheel_load_n() * self.wheel_count() as f64;
         let mut g = self.static_residual(&y, unknowns);
         let mut norm = max_abs(&g);
+        // Chord Newton: the Jacobian (one residual per unknown, by differences, and a dense
+        // LU; most of the set-up's static solve) is kept while each step cuts the residual by
+        // at least 4x, and rebuilt at the current state when one does not.
+        let mut lu: Option<crate::numeric::kernels::SequentialLu> = None;
+        let mut last_norm = f64::INFINITY;
         for iteration in 0..40 {
             if norm <= 1e-10 * scale {
                 return Ok((y, iteration));
             }
-            let jac = self.static_jacobian(&y, unknowns, &g);
-            // faer's blocked LU: a thousand unknowns at the defaults, where an unblocked
-            // factorisation took half a second of the set-up. On one thread: the same bits
-            // for every thread count.
-            let step: Vec<f64> = crate::numeric::kernels::sequential_lu_solve(
-                jac,
-                faer::Mat::from_fn(g.len(), 1, |i, _| g[i]),
-            )
-            .col(0)
-            .iter()
-            .copied()
-            .collect();
+            if lu.is_none() || norm > 0.25 * last_norm {
+                // faer's blocked LU: a thousand unknowns at the defaults, where an unblocked
+                // factorisation took half a second of the set-up. On one thread: the same bits
+                // for every thread count.
+                let jac = self.static_jacobian(&y, unknowns, &g);
+                lu = Some(crate::numeric::kernels::SequentialLu::new(jac));
+            }
+            last_norm = norm;
+            let step = lu.as_ref().expect("factored above").solve(&g);
             if !step.iter().all(|v| v.is_finite()) {
                 return Err(SimError::numerical(
                     Stage::StaticEquilibrium,

@@ -682,6 +682,63 @@ pub fn sequential_lu_solve(mut a: faer::Mat<f64>, mut b: faer::Mat<f64>) -> faer
     b
 }
 
+/// A sequential LU factorisation kept for several solves: [`sequential_lu_solve`]'s
+/// factorisation (the same bits on every machine), reused.
+pub struct SequentialLu {
+    lu: faer::Mat<f64>,
+    perm: Vec<usize>,
+    perm_inv: Vec<usize>,
+}
+
+impl SequentialLu {
+    /// Factor A (partial pivoting, on this thread only).
+    pub fn new(mut a: faer::Mat<f64>) -> Self {
+        use faer::dyn_stack::{MemBuffer, MemStack};
+        use faer::linalg::lu::partial_pivoting::factor;
+        let (n, par) = (a.nrows(), faer::Par::Seq);
+        let (mut perm, mut perm_inv) = (vec![0usize; n], vec![0usize; n]);
+        let mut buf = MemBuffer::new(factor::lu_in_place_scratch::<usize, f64>(
+            n,
+            n,
+            par,
+            Default::default(),
+        ));
+        factor::lu_in_place(
+            a.as_mut(),
+            &mut perm,
+            &mut perm_inv,
+            par,
+            MemStack::new(&mut buf),
+            Default::default(),
+        );
+        SequentialLu {
+            lu: a,
+            perm,
+            perm_inv,
+        }
+    }
+
+    /// A⁻¹ b.
+    pub fn solve(&self, b: &[f64]) -> Vec<f64> {
+        use faer::dyn_stack::{MemBuffer, MemStack};
+        use faer::linalg::lu::partial_pivoting::solve;
+        use faer::perm::PermRef;
+        let (n, par) = (self.lu.nrows(), faer::Par::Seq);
+        let mut x = faer::Mat::from_fn(n, 1, |i, _| b[i]);
+        let mut buf = MemBuffer::new(solve::solve_in_place_scratch::<usize, f64>(n, 1, par));
+        let perm = PermRef::new_checked(&self.perm, &self.perm_inv, n);
+        solve::solve_in_place(
+            self.lu.as_ref(),
+            self.lu.as_ref(),
+            perm,
+            x.as_mut(),
+            par,
+            MemStack::new(&mut buf),
+        );
+        x.col(0).iter().copied().collect()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

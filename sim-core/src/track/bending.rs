@@ -33,7 +33,7 @@
 //! impact; this keeps the per-sample cost small), the sleeper's over all its modes.
 
 use crate::track::beam::BeamSection;
-use crate::track::mode_table::ModeTable;
+use crate::track::mode_table::{ModeShapes, ModeTable};
 use crate::track::rail_modes::{RailModes, DEFAULT_TABLE_SPACING_M};
 use crate::track::sleeper_modes::SleeperModes;
 use crate::SimError;
@@ -113,6 +113,36 @@ pub struct RailBending {
     c2: f64,
 }
 
+/// The bending moments EI dψ/dx of the first `n` rail modes and their slopes, as shapes for
+/// [`ModeTable::from_shapes`].
+struct MomentShapes<'a> {
+    modes: &'a RailModes,
+    n: usize,
+    ei: f64,
+}
+
+impl ModeShapes for MomentShapes<'_> {
+    fn mode_count(&self) -> usize {
+        self.n
+    }
+
+    fn domain(&self) -> (f64, f64) {
+        (0.0, self.modes.length())
+    }
+
+    fn value_and_slope(&self, mode: usize, x: f64) -> (f64, f64) {
+        let (d1, d2) = self.modes.rotation_derivatives(mode, x);
+        (self.ei * d1, self.ei * d2)
+    }
+
+    fn values_and_slopes(&self, mode: usize, x: f64, h: f64, out: &mut [(f64, f64)]) {
+        self.modes.rotation_derivatives_run(mode, x, h, out);
+        for o in out.iter_mut() {
+            *o = (self.ei * o.0, self.ei * o.1);
+        }
+    }
+}
+
 impl RailBending {
     /// The moments of `modes`, the dynamic part over those up to `max_hz`.
     pub fn new(modes: &RailModes, max_hz: f64) -> Result<Self, SimError> {
@@ -123,10 +153,8 @@ impl RailBending {
             .count()
             .max(2);
         let ei = modes.section().bending_stiffness();
-        let table = ModeTable::from_fn(0.0, modes.length(), n, DEFAULT_TABLE_SPACING_M, |m, x| {
-            let (d1, d2) = modes.rotation_derivatives(m, x);
-            (ei * d1, ei * d2)
-        })?;
+        let table =
+            ModeTable::from_shapes(&MomentShapes { modes, n, ei }, DEFAULT_TABLE_SPACING_M)?;
         let sec = modes.section();
         let l = modes.length();
         let (rho_a, rho_i) = (sec.mass_per_length(), sec.rotary_inertia_per_length());

@@ -230,6 +230,154 @@ impl Shape {
         }
     }
 
+    /// (φ, dφ/dx) at ξ₀ + i d for every entry of `out`: [`Shape::eval`]'s values along a run
+    /// of points ([`Shape::run`]).
+    fn eval_run(&self, xi0: f64, d: f64, h: f64, out: &mut [(f64, f64)]) {
+        let (be, a, b) = (self.beta, self.a, self.b);
+        let odd = self.kind == Kind::Antisymmetric;
+        self.run(
+            xi0,
+            d,
+            h,
+            out,
+            |xi| {
+                let (v, dv, _) = self.eval(xi, h);
+                (v, dv)
+            },
+            |[c, s, a2, sb, cb]| {
+                if odd {
+                    (a * a2 * s + b * sb, a * a2 * c + b * be * cb)
+                } else {
+                    (a * c + b * cb, a * a2 * s - b * be * sb)
+                }
+            },
+        );
+    }
+
+    /// (dψ/dx, d²ψ/dx²) at ξ₀ + i d for every entry of `out`: [`Shape::rotation_derivatives`]
+    /// along a run of points ([`Shape::run`]).
+    fn rotation_derivatives_run(&self, xi0: f64, d: f64, h: f64, out: &mut [(f64, f64)]) {
+        let (be, p2) = (self.beta, self.r2 * self.beta);
+        let (a, b, p1) = (self.a, self.b, self.p1);
+        let odd = self.kind == Kind::Antisymmetric;
+        self.run(
+            xi0,
+            d,
+            h,
+            out,
+            |xi| self.rotation_derivatives(xi, h),
+            |[c, s, a2, sb, cb]| {
+                if odd {
+                    (
+                        a * p1 * a2 * s - b * p2 * sb,
+                        a * p1 * a2 * c - b * p2 * be * cb,
+                    )
+                } else {
+                    (a * p1 * c - b * p2 * cb, a * p1 * a2 * s + b * p2 * be * sb)
+                }
+            },
+        );
+    }
+
+    /// `combine([c, s, a, sin βξ, cos βξ])` at ξ₀ + i d for every entry of `out`, with (c, s,
+    /// a) the α functions of [`Shape::alpha_functions`]; the trigonometric and exponential
+    /// functions of each point come from the previous point's by the addition theorems
+    /// (cos β(ξ + d) = cos βξ cos βd − sin βξ sin βd, …; e^{±α(ξ+d)} = e^{±αξ} e^{±αd}): a
+    /// few multiplications a point, their rounding growing with the run's length (the caller
+    /// keeps runs short: [`crate::track::mode_table::ModeTable::from_shapes`]). The rigid modes
+    /// and the α = 0 limits go point by point (`pointwise`).
+    fn run(
+        &self,
+        xi0: f64,
+        d: f64,
+        h: f64,
+        out: &mut [(f64, f64)],
+        pointwise: impl Fn(f64) -> (f64, f64),
+        combine: impl Fn([f64; 5]) -> (f64, f64),
+    ) {
+        // (c, s) of the α part: C, S (second spectrum) as rotations or hyperbolic rotations
+        // of (c, r s) by d, or ĉ, ŝ/α (first) from P = e^{α(ξ−h)}, Q = e^{−α(ξ+h)} scaled by
+        // e^{±αd}: ĉ = (P + Q)/(1 + e^{−2αh}), ŝ/α = (P − Q)/(α (1 + e^{−2αh})), P, Q ≤ 1
+        // on the beam.
+        enum Alpha {
+            Trig {
+                c: f64,
+                s: f64,
+                cd: f64,
+                sd: f64,
+                r: f64,
+            },
+            Hyp {
+                c: f64,
+                s: f64,
+                cd: f64,
+                sd: f64,
+                r: f64,
+            },
+            Scaled {
+                p: f64,
+                q: f64,
+                ep: f64,
+                eq: f64,
+                den: f64,
+            },
+        }
+        let al = self.alpha;
+        let elastic = matches!(self.kind, Kind::Symmetric | Kind::Antisymmetric);
+        let start = match self.second {
+            _ if !elastic => None,
+            Some(a2) if a2 < 0.0 => {
+                let r = (-a2).sqrt();
+                let (sd, cd) = (r * d).sin_cos();
+                let (c, s) = (cosh_gen(a2, xi0), r * sinh_gen(a2, xi0));
+                Some((Alpha::Trig { c, s, cd, sd, r }, a2))
+            }
+            Some(a2) if a2 > 0.0 => {
+                let r = a2.sqrt();
+                let (cd, sd) = ((r * d).cosh(), (r * d).sinh());
+                let (c, s) = (cosh_gen(a2, xi0), r * sinh_gen(a2, xi0));
+                Some((Alpha::Hyp { c, s, cd, sd, r }, a2))
+            }
+            None if al > 0.0 => {
+                let den = al * (1.0 + (-2.0 * al * h).exp());
+                let (p, q) = ((al * (xi0 - h)).exp(), (-al * (xi0 + h)).exp());
+                let (ep, eq) = ((al * d).exp(), (-al * d).exp());
+                Some((Alpha::Scaled { p, q, ep, eq, den }, al * al))
+            }
+            _ => None,
+        };
+        let Some((mut alpha, a2)) = start else {
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = pointwise(xi0 + i as f64 * d);
+            }
+            return;
+        };
+        let be = self.beta;
+        let (mut sb, mut cb) = (be * xi0).sin_cos();
+        let (sbd, cbd) = (be * d).sin_cos();
+        for o in out.iter_mut() {
+            let (c, s) = match &mut alpha {
+                Alpha::Trig { c, s, cd, sd, r } => {
+                    let v = (*c, *s / *r);
+                    (*c, *s) = (*c * *cd - *s * *sd, *s * *cd + *c * *sd);
+                    v
+                }
+                Alpha::Hyp { c, s, cd, sd, r } => {
+                    let v = (*c, *s / *r);
+                    (*c, *s) = (*c * *cd + *s * *sd, *s * *cd + *c * *sd);
+                    v
+                }
+                Alpha::Scaled { p, q, ep, eq, den } => {
+                    let v = (al * (*p + *q) / *den, (*p - *q) / *den);
+                    (*p, *q) = (*p * *ep, *q * *eq);
+                    v
+                }
+            };
+            *o = combine([c, s, a2, sb, cb]);
+            (sb, cb) = (sb * cbd + cb * sbd, cb * cbd - sb * sbd);
+        }
+    }
+
     /// dψ/dx at ξ (the bending moment over EI), analytically.
     #[cfg(test)]
     fn rotation_slope(&self, xi: f64, h: f64) -> f64 {
@@ -1092,6 +1240,14 @@ impl RailModes {
         self.shapes[mode].rotation_derivatives(x - h, h)
     }
 
+    /// (dψ/dx, d²ψ/dx²) of `mode` at x + i h for every entry of `out`: what
+    /// [`RailModes::rotation_derivatives`] gives at each, by a recurrence along the points
+    /// (within rounding; for short runs, as in [`ModeTable::from_shapes`]).
+    pub fn rotation_derivatives_run(&self, mode: usize, x: f64, h: f64, out: &mut [(f64, f64)]) {
+        let half = 0.5 * self.length;
+        self.shapes[mode].rotation_derivatives_run(x - half, h, half, out);
+    }
+
     /// Upper bound of the cubic Hermite interpolation error of mode `mode` on a grid of spacing
     /// `spacing_m`: h⁴ max|φ''''| / 384 ([`crate::track::mode_table::hermite_error_bound`]).
     pub fn interpolation_error_bound(&self, mode: usize, spacing_m: f64) -> f64 {
@@ -1118,6 +1274,11 @@ impl ModeShapes for RailModes {
     fn value_and_slope(&self, mode: usize, x: f64) -> (f64, f64) {
         let (w, dw, _) = self.eval(mode, x);
         (w, dw)
+    }
+
+    fn values_and_slopes(&self, mode: usize, x: f64, h: f64, out: &mut [(f64, f64)]) {
+        let half = 0.5 * self.length;
+        self.shapes[mode].eval_run(x - half, h, half, out);
     }
 }
 
@@ -1779,6 +1940,60 @@ mod tests {
             assert!(
                 *e <= 1.01 * bound + 1e-14,
                 "mode {m}: {e:e} above {bound:e}"
+            );
+        }
+    }
+
+    /// The table's recurrence along each block of points gives the pointwise shapes: every
+    /// tabulated value and slope of the benchmark rail's 266 elastic modes (first spectrum) and
+    /// of the 1.95 m rail's 120 (past ω_c, second spectrum) within 1e-12 of the mode's largest
+    /// (measured: 1.8e-13), and so do the bending moments' runs.
+    #[test]
+    fn tabulated_runs_match_the_pointwise_shapes() {
+        for rail in [
+            paper(266),
+            RailModes::new(&BeamSection::paper_rail(), 1.95, 120).unwrap(),
+        ] {
+            let table = rail.table(DEFAULT_TABLE_SPACING_M).unwrap();
+            let (n, h) = (rail.len(), table.spacing());
+            let mut worst = 0.0f64;
+            for p in 0..table.n_points() {
+                let x = if p + 1 == table.n_points() {
+                    rail.length()
+                } else {
+                    p as f64 * h
+                };
+                let (vals, slopes) = table.point(p);
+                for m in 0..n {
+                    let (v, s) = rail.value_and_slope(m, x);
+                    let scale = rail.shapes[m].a.abs().max(rail.shapes[m].b.abs());
+                    let beta = rail.shapes[m].beta.max(rail.shapes[m].alpha).max(1.0);
+                    worst = worst
+                        .max((vals[m] - v).abs() / scale)
+                        .max((slopes[m] / h - s).abs() / (beta * scale));
+                }
+            }
+            assert!(worst < 1e-12, "{} m rail: {worst:e}", rail.length());
+            // The bending moments' run (RailBending's table): 64 points from a few starts.
+            let mut run = vec![(0.0, 0.0); 64];
+            let mut worst = 0.0f64;
+            for start in [0.0, 0.3 * rail.length(), rail.length() - 63.0 * h] {
+                for m in 0..n {
+                    rail.rotation_derivatives_run(m, start, h, &mut run);
+                    let scale = rail.shapes[m].a.abs().max(rail.shapes[m].b.abs());
+                    let beta = rail.shapes[m].beta.max(rail.shapes[m].alpha).max(1.0);
+                    for (i, &(d1, d2)) in run.iter().enumerate() {
+                        let (e1, e2) = rail.rotation_derivatives(m, start + i as f64 * h);
+                        worst = worst
+                            .max((d1 - e1).abs() / (beta * beta * scale))
+                            .max((d2 - e2).abs() / (beta * beta * beta * scale));
+                    }
+                }
+            }
+            assert!(
+                worst < 1e-12,
+                "{} m rail, moments: {worst:e}",
+                rail.length()
             );
         }
     }
