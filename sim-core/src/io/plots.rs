@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use railmodal_plot::{write_figure, Figure, Series};
+use rayon::prelude::*;
 
 use crate::frf::receptance::Frf;
 use crate::frf::truncation::ModesNeeded;
@@ -53,31 +54,27 @@ pub fn write_plots(history: &History, summary: &Summary, dir: &Path) -> Result<(
             by_t.push(p0_line(p0, (t0, t1)));
         }
     }
-    let force = |title: String, x_label: &str, series, stem| {
-        write_figure(
-            &Figure {
-                title,
-                x_label: x_label.into(),
-                y_label: "contact force [kN]".into(),
-                series,
-                log_y: false,
-            },
-            dir,
-            stem,
-        )
+    // The figures first, then all written at once (in parallel: each file is its own).
+    let mut figures: Vec<(Figure, &str)> = Vec::new();
+    let force = |title: String, x_label: &str, series| Figure {
+        title,
+        x_label: x_label.into(),
+        y_label: "contact force [kN]".into(),
+        series,
+        log_y: false,
     };
-    force(
-        titled("Wheel–rail contact force"),
-        "wheel position x [m]",
-        by_x,
+    figures.push((
+        force(
+            titled("Wheel–rail contact force"),
+            "wheel position x [m]",
+            by_x,
+        ),
         "contact_force_vs_x",
-    )?;
-    force(
-        titled("Wheel–rail contact force"),
-        "time t [ms]",
-        by_t,
+    ));
+    figures.push((
+        force(titled("Wheel–rail contact force"), "time t [ms]", by_t),
         "contact_force_vs_t",
-    )?;
+    ));
     let impacts = impact_series(history, summary);
     if !impacts.is_empty() {
         let shown = summary.impacts.len().min(MAX_ZOOMED_IMPACTS);
@@ -95,12 +92,14 @@ pub fn write_plots(history: &History, summary: &Summary, dir: &Path) -> Result<(
         if let Some(p0) = p0 {
             series.push(p0_line(p0, (-ZOOM_HALF_WIDTH_M, ZOOM_HALF_WIDTH_M)));
         }
-        force(
-            titled(&what),
-            "wheel position from the strike point x - x_strike [m]",
-            series,
+        figures.push((
+            force(
+                titled(&what),
+                "wheel position from the strike point x - x_strike [m]",
+                series,
+            ),
             "contact_force_impacts",
-        )?;
+        ));
     }
     let seats: Vec<Series> = history
         .columns
@@ -116,19 +115,21 @@ pub fn write_plots(history: &History, summary: &Summary, dir: &Path) -> Result<(
         })
         .collect();
     if !seats.is_empty() {
-        write_figure(
-            &Figure {
+        figures.push((
+            Figure {
                 title: titled("Railpad (rail-seat) forces"),
                 x_label: "time t [ms]".into(),
                 y_label: "rail-seat force [kN]".into(),
                 series: seats,
                 log_y: false,
             },
-            dir,
             "rail_seat_forces",
-        )?;
+        ));
     }
-    Ok(())
+    figures.par_iter().try_for_each(|(figure, stem)| {
+        write_figure(figure, dir, stem)?;
+        Ok(())
+    })
 }
 
 /// Half-width of the impact zoom around each strike point (m).

@@ -265,14 +265,22 @@ impl ResidualFlexibility {
         // Each grid point's row depends on that point only: in parallel, the same bytes
         // whatever the thread count.
         rows.par_chunks_exact_mut(stride).enumerate().for_each_init(
-            || (vec![0.0; table.n_modes()], vec![0.0; ns], vec![0.0; ns]),
-            |(phi, g, r1), (i, row)| {
+            || {
+                let rows = vec![[0.0]; ns];
+                (
+                    vec![0.0; table.n_modes()],
+                    vec![0.0; ns],
+                    vec![0.0; ns],
+                    rows,
+                )
+            },
+            |(phi, g, r1, dots), (i, row)| {
                 let x = self.x0 + self.spacing * i as f64;
                 table.eval_all(x, phi);
                 let kept: f64 = phi.iter().zip(inverse_omega2).map(|(p, w)| p * p * w).sum();
                 let c = (free_free_flexibility(modes, x, x) - kept).max(0.0);
-                self.seat_kernel(x, phi, g);
-                self.relieve(g, r1);
+                self.seat_kernel_with(x, phi, g, dots);
+                self.relieve(g, r1, dots);
                 r1.iter_mut().for_each(|v| *v *= self.pad_stiffness);
                 let stiffening: f64 = g.iter().zip(r1.iter()).map(|(a, b)| a * b).sum();
                 row[0] = c;
@@ -329,27 +337,26 @@ impl ResidualFlexibility {
     /// uses the tabulated one, [`ResidualFlexibility::contact_terms`]).
     pub fn seat_kernel(&self, x: f64, phi: &[f64], g: &mut [f64]) {
         let mut kept = vec![[0.0]; g.len()];
+        self.seat_kernel_with(x, phi, g, &mut kept);
+    }
+
+    /// [`ResidualFlexibility::seat_kernel`] with its scratch (`g.len()` entries).
+    fn seat_kernel_with(&self, x: f64, phi: &[f64], g: &mut [f64], kept: &mut [[f64; 1]]) {
         crate::numeric::kernels::row_dots(
             &self.seat_phi_scaled[..g.len() * self.n_modes],
             self.n_modes,
             [phi],
-            &mut kept,
+            kept,
         );
-        for (j, (gj, k)) in g.iter_mut().zip(&kept).enumerate() {
+        for (j, (gj, k)) in g.iter_mut().zip(kept.iter()).enumerate() {
             *gj = self.seats[j].flexibility(x) - k[0];
         }
     }
 
-    /// out = A⁻¹ p.
-    fn relieve(&self, p: &[f64], out: &mut [f64]) {
-        let ns = self.n_seats;
-        for (j, o) in out.iter_mut().enumerate() {
-            *o = self.a_inverse[j * ns..(j + 1) * ns]
-                .iter()
-                .zip(p)
-                .map(|(a, b)| a * b)
-                .sum();
-        }
+    /// out = A⁻¹ p (SIMD rows; `dots`: n_seats of scratch).
+    fn relieve(&self, p: &[f64], out: &mut [f64], dots: &mut [[f64; 1]]) {
+        crate::numeric::kernels::row_dots(&self.a_inverse, self.n_seats, [p], dots);
+        out.iter_mut().zip(dots.iter()).for_each(|(o, d)| *o = d[0]);
     }
 
     /// p ← A⁻¹ p for both rails at once: the modal pad spring forces `[r * n_seats + s]` to
