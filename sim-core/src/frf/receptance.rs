@@ -617,23 +617,6 @@ struct Layout {
     units: Vec<Unit>,
 }
 
-/// +1 if b = a, −1 if b = −a (within 1e-9 of max |a|, max |b|), else `None`.
-fn parity(a: &[f64], b: &[f64]) -> Option<f64> {
-    let scale = a.iter().chain(b).fold(0.0f64, |m, v| m.max(v.abs()));
-    let near = |sign: f64| {
-        a.iter()
-            .zip(b)
-            .all(|(x, y)| (y - sign * x).abs() <= 1e-9 * scale)
-    };
-    if near(1.0) {
-        Some(1.0)
-    } else if near(-1.0) {
-        Some(-1.0)
-    } else {
-        None
-    }
-}
-
 /// The classes of a split: +1 and −1, or one class (`None`: no split) if `parities` is `None`.
 fn classes(parities: &Option<Vec<f64>>) -> Vec<Option<f64>> {
     match parities {
@@ -691,37 +674,10 @@ impl ModalTrack {
         self.track.dof_count()
     }
 
-    /// The lateral parity of every sleeper mode at the rail seats, ψ_n(d_r) = ±ψ_n(−d_r)
-    /// (module docs), or `None` if one is neither.
-    fn sleeper_parities(&self) -> Option<Vec<f64>> {
-        let (a, b) = (self.track.seat_psi_of(0), self.track.seat_psi_of(1));
-        a.iter()
-            .zip(b)
-            .map(|(&p0, &p1)| parity(&[p0], &[p1]))
-            .collect()
-    }
-
-    /// The longitudinal parity of every rail mode at the sleepers, φ_m(b_{N−1−s}) = ±φ_m(b_s)
-    /// (module docs), or `None` if one is neither.
-    fn rail_parities(&self) -> Option<Vec<f64>> {
-        let nr = self.track.rail.len();
-        let at = |s: usize, m: usize| self.track.seat_phi[s * nr + m];
-        (0..nr)
-            .map(|m| {
-                let a: Vec<f64> = (0..self.track.sleeper_count()).map(|s| at(s, m)).collect();
-                let b: Vec<f64> = (0..self.track.sleeper_count())
-                    .rev()
-                    .map(|s| at(s, m))
-                    .collect();
-                parity(&a, &b)
-            })
-            .collect()
-    }
-
     /// The layouts of the uncoupled problems: split by the lateral and the longitudinal
     /// symmetry where every mode has a parity (module docs), or the whole system.
     fn layouts(&self) -> Vec<Layout> {
-        let (lateral, longitudinal) = (self.sleeper_parities(), self.rail_parities());
+        let (lateral, longitudinal) = (self.track.sleeper_parities(), self.track.rail_parities());
         let mut out = Vec::new();
         for lat in classes(&lateral) {
             for lon in classes(&longitudinal) {

@@ -95,6 +95,7 @@ use crate::model::Model;
 use crate::numeric::kernels;
 use crate::run::Forces;
 use crate::track::bending::{near_sleepers, DesignSample, NEAR_SLEEPERS};
+use crate::track::symmetry::SeatSplit;
 use crate::SimError;
 
 /// Step sizes per octave on the ladder h = 2^(k/4) s.
@@ -158,6 +159,13 @@ pub fn unsupported_reason(model: &Model) -> Option<String> {
         return Some(
             "track.railpad.law is not \"linear\": the exponential integrator solves the railpads \
              as a linear system"
+                .into(),
+        );
+    }
+    if model.track.rail_parities().is_none() {
+        return Some(
+            "a rail mode is neither even nor odd about the track's centre at the rail seats: \
+             the exponential integrator splits the railpad system by that symmetry"
                 .into(),
         );
     }
@@ -323,6 +331,11 @@ pub struct Exponential {
     cp: f64,
     /// K_s = k_p A⁻¹ (row-major), with the static correction.
     ks: Option<Vec<f64>>,
+    /// The rail seats split by the track's longitudinal symmetry, and K_s (k_p I without the
+    /// static correction) in its even and odd seat-pair blocks: the pad systems of the step
+    /// tables are built and inverted per block ([`crate::track::symmetry`]).
+    split: SeatSplit,
+    ks_blocks: [DMatrix<f64>; 2],
     /// ψ_n(y_r) `[r * ns + n]`.
     psi: Vec<f64>,
     /// Vehicle first-order matrices.
@@ -551,6 +564,22 @@ impl Exponential {
         let (kp, cp) = model.track.pad.linear_coefficients();
         let ks = model.rail_residual.as_ref().map(|r| r.relieved_stiffness());
         let (veh_a, veh_b) = vehicle_first_order(model);
+        let unsupported = |why: String| -> SimError {
+            IntegrationError::unsupported(Method::Exponential, why, &[Method::Tsit5]).into()
+        };
+        let split = SeatSplit::new(&model.track)
+            .ok_or_else(|| unsupported(unsupported_reason(model).unwrap_or_default()))?;
+        let ks_whole = match &ks {
+            Some(k) => DMatrix::from_row_slice(n_s, n_s, k),
+            None => DMatrix::identity(n_s, n_s) * kp,
+        };
+        let (ks_blocks, cross) = split.pair_blocks(&ks_whole, 1);
+        if cross > 1e-9 {
+            return Err(unsupported(format!(
+                "the railpads' stiffness is not symmetric under the track's reversal \
+                 (coupling {cross:.1e} of its largest entry)"
+            )));
+        }
         let mut weights = vec![0.0; model.dim()];
         model.atol_weights(&mut weights);
         let atol_weights = weights.iter().map(|w| ex.atol * w).collect();
@@ -579,6 +608,8 @@ impl Exponential {
             kp,
             cp,
             ks,
+            split,
+            ks_blocks,
             psi: model.track.seat_psi.clone(),
             veh_a,
             veh_b,
@@ -782,7 +813,7 @@ impl Exponential {
     }
 
     fn build_tables(&self, model: &Model, h: f64) -> Result<StepTables, SimError> {
-        let (s, nr, ns, n_s) = (self.s, self.nr, self.ns, self.n_s);
+        let (s, nr, ns) = (self.s, self.nr, self.ns);
         let (rail, dense_rail) = ModalPropagator::with_dense(
             &model.track.rail_c,
             &model.track.rail_omega2,
@@ -812,12 +843,25 @@ impl Exponential {
                 diagonals.push(wqd);
             }
         }
-        let mut products = seat_products(&model.track.seat_phi, nr, &diagonals).into_iter();
-        let (mut g_q, mut g_qd, mut sl_q, mut sl_qd) = (vec![], vec![], vec![], vec![]);
+        // The products per class of the longitudinal split (even, odd), in the seat-pair
+        // coordinates: [class][2 idx] on q, [class][2 idx + 1] on q̇, idx = (j − 1) s + i − 1.
+        let split = &self.split;
+        let products: [Vec<DMatrix<f64>>; 2] = [true, false].map(|even| {
+            let (modes, n) = (split.modes(even), split.seats(even));
+            let weights: Vec<Vec<f64>> = diagonals
+                .iter()
+                .map(|d| modes.iter().map(|&m| d[m]).collect())
+                .collect();
+            seat_products(split.rows(even), modes.len(), &weights)
+                .into_iter()
+                .map(|v| DMatrix::from_row_slice(n, n, &v))
+                .collect()
+        });
+        let (mut g_q, mut sl_q, mut sl_qd) = (vec![], vec![], vec![]);
         for j in 0..s {
             for i in 1..=s {
-                g_q.push(products.next().expect("one product per weight"));
-                g_qd.push(products.next().expect("one product per weight"));
+                let idx = 2 * (j * s + i - 1);
+                g_q.push(split.join_pair_blocks([&products[0][idx], &products[1][idx]], 1));
                 let [sq, sp] = &sleeper.weights[j][i];
                 let sqd: Vec<f64> = (0..ns)
                     .map(|n| sp[n] - model.track.sleeper_c[n] * sq[n])
@@ -842,34 +886,41 @@ impl Exponential {
                 sl_qd.push(pair(&sqd)?);
             }
         }
-        let ks = match &self.ks {
-            Some(k) => DMatrix::from_row_slice(n_s, n_s, k),
-            None => DMatrix::identity(n_s, n_s) * self.kp,
-        };
-        let pad_inverse = [1.0, -1.0].map(|sign| {
-            let mut p = DMatrix::identity(s * n_s, s * n_s);
-            for j in 0..s {
-                for i in 0..s {
-                    let idx = j * s + i;
-                    let gq = DMatrix::from_row_slice(n_s, n_s, &g_q[idx])
-                        + DMatrix::identity(n_s, n_s) * (sl_q[idx][0] + sign * sl_q[idx][1]);
-                    let gqd = DMatrix::from_row_slice(n_s, n_s, &g_qd[idx])
-                        + DMatrix::identity(n_s, n_s) * (sl_qd[idx][0] + sign * sl_qd[idx][1]);
-                    let block = &ks * gq + gqd * self.cp;
-                    let mut view = p.view_mut((j * n_s, i * n_s), (n_s, n_s));
-                    view += block;
+        // The pad system of each lateral part (+, −) per longitudinal class: I + K_s (G^q + σ I)
+        // + c_p (G^q̇ + σ̇ I) per node pair, inverted per class block, and the whole inverse.
+        let mut pad_inverse: [Vec<f64>; 2] = Default::default();
+        let mut pad_inverse_columns: [Vec<f64>; 2] = Default::default();
+        for (c, sign) in [1.0, -1.0].into_iter().enumerate() {
+            let inverses = [0, 1].map(|l| {
+                let n = split.seats(l == 0);
+                let mut p = DMatrix::identity(s * n, s * n);
+                for j in 0..s {
+                    for i in 0..s {
+                        let idx = j * s + i;
+                        let gq = &products[l][2 * idx]
+                            + DMatrix::identity(n, n) * (sl_q[idx][0] + sign * sl_q[idx][1]);
+                        let gqd = &products[l][2 * idx + 1]
+                            + DMatrix::identity(n, n) * (sl_qd[idx][0] + sign * sl_qd[idx][1]);
+                        let block = &self.ks_blocks[l] * gq + gqd * self.cp;
+                        let mut view = p.view_mut((j * n, i * n), (n, n));
+                        view += block;
+                    }
                 }
-            }
-            let size = s * n_s;
-            let inv = sequential_inverse(faer::Mat::<f64>::from_fn(size, size, |r, c| p[(r, c)]));
-            let mut rows = vec![0.0; size * size];
+                let inv =
+                    sequential_inverse(faer::Mat::<f64>::from_fn(s * n, s * n, |r, c| p[(r, c)]));
+                DMatrix::from_fn(s * n, s * n, |r, c| inv[(r, c)])
+            });
+            let rows = split.join_pair_blocks([&inverses[0], &inverses[1]], s);
+            let size = s * self.n_s;
+            let mut columns = vec![0.0; rows.len()];
             for r in 0..size {
-                for c in 0..size {
-                    rows[r * size + c] = inv[(r, c)];
+                for col in 0..size {
+                    columns[col * size + r] = rows[r * size + col];
                 }
             }
-            rows
-        });
+            pad_inverse[c] = rows;
+            pad_inverse_columns[c] = columns;
+        }
         // Error weights: the end state with the forces linear through nodes 0 and s.
         let lin_vehicle = PolynomialResponse::new(&self.veh_a, &self.veh_b, &self.trapezoid, h);
         let err_modal = |full: &ModalPropagator| -> Vec<[Vec<f64>; 2]> {
@@ -937,16 +988,7 @@ impl Exponential {
                 })
                 .collect(),
             g_q,
-            pad_inverse_columns: pad_inverse.clone().map(|m| {
-                let size = s * n_s;
-                let mut t = vec![0.0; m.len()];
-                for r in 0..size {
-                    for c in 0..size {
-                        t[c * size + r] = m[r * size + c];
-                    }
-                }
-                t
-            }),
+            pad_inverse_columns,
             pad_inverse,
             rail,
             sl_q,

@@ -10,6 +10,8 @@
 //! - [`mode_table`]: mode shapes tabulated for evaluation at moving points;
 //! - [`railpad`]: railpad force laws, eq. (10);
 //! - [`ballast`]: linear Winkler, tension-less, voided sleepers;
+//! - [`symmetry`]: the track's lateral and longitudinal mirror symmetries, and the rail seats
+//!   split by the latter;
 //! - [`bending`]: design quantities from the modes: rail and sleeper bending moments, ballast
 //!   force.
 //!
@@ -35,6 +37,7 @@ pub mod mode_table;
 pub mod rail_modes;
 pub mod railpad;
 pub mod sleeper_modes;
+pub mod symmetry;
 
 use serde::{Deserialize, Serialize};
 
