@@ -592,7 +592,7 @@ pub struct StaticSolution {
 
 /// The rail's modal data of a track: its modes, their table at moving points, the static
 /// correction and the bending-moment tables. They depend on the track settings alone and are
-/// most of a short run's set-up (measured: `docs/performance.md`), so the
+/// a third of a short run's set-up (measured: `docs/performance.md`), so the
 /// last track's are kept for the process: the runs of an impact study, or of a Python sweep,
 /// on one track build them once. The shared data are the same bits as a fresh build.
 struct RailParts {

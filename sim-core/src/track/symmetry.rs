@@ -3,13 +3,13 @@
 //! # Lateral
 //! The track is symmetric about its centre line (the rails at y = ∓d_r on symmetric
 //! sleepers), and every sleeper mode is even, ψ_n(d_r) = ψ_n(−d_r), or odd,
-//! ψ_n(d_r) = −ψ_n(−d_r) ([`LinearTrack::sleeper_parities`]).
+//! ψ_n(d_r) = −ψ_n(−d_r) (`LinearTrack::sleeper_parities`).
 //!
 //! # Longitudinal
 //! The sleepers are symmetric about the rail's centre, b_{N−1−s} = L − b_s (the layout of
 //! [`crate::track`] has the same overhang at both ends), and every free-free rail mode is even
-//! or odd about it, φ_m(L − x) = ±φ_m(x) ([`LinearTrack::rail_parities`]). In the orthonormal
-//! seat-pair coordinates ([`SeatSplit`]) — (v_s + v_{N−1−s})/√2 and the middle seat of an odd
+//! or odd about it, φ_m(L − x) = ±φ_m(x) (`LinearTrack::rail_parities`). In the orthonormal
+//! seat-pair coordinates (`SeatSplit`) — (v_s + v_{N−1−s})/√2 and the middle seat of an odd
 //! N_s (the even class), (v_s − v_{N−1−s})/√2 (the odd class), s < N_s/2 — a seat matrix that
 //! commutes with the reversal is block-diagonal, and the rail-seat products
 //! Φ diag(w) Φᵀ (Φ = [φ_m(b_s)], N_s × n_r) split into
