@@ -660,30 +660,13 @@ mod avx {
 /// X = A⁻¹ B by faer's blocked LU with partial pivoting, on this thread only. faer's
 /// parallel LU rounds differently with each thread count; this gives the same bits on every
 /// machine and inside any thread pool (a study's runs are bit-identical to `simulate`'s).
-pub fn sequential_lu_solve(mut a: faer::Mat<f64>, mut b: faer::Mat<f64>) -> faer::Mat<f64> {
-    use faer::dyn_stack::{MemBuffer, MemStack};
-    use faer::linalg::lu::partial_pivoting::{factor, solve};
-    let (n, k, par) = (a.nrows(), b.ncols(), faer::Par::Seq);
-    let (mut perm, mut perm_inv) = (vec![0usize; n], vec![0usize; n]);
-    let mut buf = MemBuffer::new(
-        factor::lu_in_place_scratch::<usize, f64>(n, n, par, Default::default())
-            .or(solve::solve_in_place_scratch::<usize, f64>(n, k, par)),
-    );
-    let stack = MemStack::new(&mut buf);
-    let (_, row_perm) = factor::lu_in_place(
-        a.as_mut(),
-        &mut perm,
-        &mut perm_inv,
-        par,
-        stack,
-        Default::default(),
-    );
-    solve::solve_in_place(a.as_ref(), a.as_ref(), row_perm, b.as_mut(), par, stack);
+pub fn sequential_lu_solve(a: faer::Mat<f64>, mut b: faer::Mat<f64>) -> faer::Mat<f64> {
+    SequentialLu::new(a).solve_in_place(&mut b);
     b
 }
 
-/// A sequential LU factorisation kept for several solves: [`sequential_lu_solve`]'s
-/// factorisation (the same bits on every machine), reused.
+/// faer's blocked LU with partial pivoting on this thread only, kept for several solves
+/// (the same bits on every machine; [`sequential_lu_solve`] is one factorisation, one solve).
 pub struct SequentialLu {
     lu: faer::Mat<f64>,
     perm: Vec<usize>,
@@ -720,22 +703,27 @@ impl SequentialLu {
 
     /// A⁻¹ b.
     pub fn solve(&self, b: &[f64]) -> Vec<f64> {
+        let mut x = faer::Mat::from_fn(b.len(), 1, |i, _| b[i]);
+        self.solve_in_place(&mut x);
+        x.col(0).iter().copied().collect()
+    }
+
+    /// B ← A⁻¹ B.
+    pub fn solve_in_place(&self, b: &mut faer::Mat<f64>) {
         use faer::dyn_stack::{MemBuffer, MemStack};
         use faer::linalg::lu::partial_pivoting::solve;
         use faer::perm::PermRef;
-        let (n, par) = (self.lu.nrows(), faer::Par::Seq);
-        let mut x = faer::Mat::from_fn(n, 1, |i, _| b[i]);
-        let mut buf = MemBuffer::new(solve::solve_in_place_scratch::<usize, f64>(n, 1, par));
+        let (n, k, par) = (self.lu.nrows(), b.ncols(), faer::Par::Seq);
+        let mut buf = MemBuffer::new(solve::solve_in_place_scratch::<usize, f64>(n, k, par));
         let perm = PermRef::new_checked(&self.perm, &self.perm_inv, n);
         solve::solve_in_place(
             self.lu.as_ref(),
             self.lu.as_ref(),
             perm,
-            x.as_mut(),
+            b.as_mut(),
             par,
             MemStack::new(&mut buf),
         );
-        x.col(0).iter().copied().collect()
     }
 }
 

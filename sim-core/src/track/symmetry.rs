@@ -144,74 +144,62 @@ impl SeatSplit {
         }
     }
 
-    /// The seats and weights of pair coordinate `u` of class `even` (a row of the orthonormal
-    /// transform S).
-    fn pair_seats(&self, even: bool, u: usize) -> Vec<(usize, f64)> {
+    /// Per seat: its pair coordinate u and its weights in the even and the odd class (the
+    /// columns of the orthonormal transform S; the middle seat is even only).
+    fn seat_weights(&self) -> Vec<(usize, f64, f64)> {
         let h = std::f64::consts::FRAC_1_SQRT_2;
-        if even && self.middle && u == self.pairs {
-            return vec![(u, 1.0)];
-        }
-        let sign = if even { 1.0 } else { -1.0 };
-        vec![(u, h), (self.n_s - 1 - u, sign * h)]
-    }
-
-    /// The pair coordinates of class `even` on `nodes` stacked seat vectors (index
-    /// j N_s + seat): per coordinate j n_class + u its seats and weights.
-    fn coordinates(&self, even: bool, nodes: usize) -> Vec<Vec<(usize, f64)>> {
-        let (n_s, count) = (self.n_s, self.seats(even));
-        (0..nodes)
-            .flat_map(|j| {
-                (0..count).map(move |u| {
-                    let seats = self.pair_seats(even, u);
-                    seats.into_iter().map(|(x, w)| (j * n_s + x, w)).collect()
-                })
-            })
-            .collect()
-    }
-
-    /// S M Sᵀ of a matrix M on `nodes` stacked seat vectors, S the pair transform of every
-    /// node: its even block, its odd block (index j n_class + u) and the largest entry of the
-    /// coupling between them relative to the largest of M (rounding for a matrix that
-    /// commutes with the reversal).
-    pub(crate) fn pair_blocks(&self, m: &DMatrix<f64>, nodes: usize) -> ([DMatrix<f64>; 2], f64) {
-        let (ce, co) = (
-            self.coordinates(true, nodes),
-            self.coordinates(false, nodes),
-        );
-        let product = |rows: &[Vec<(usize, f64)>], cols: &[Vec<(usize, f64)>]| {
-            DMatrix::from_fn(rows.len(), cols.len(), |a, b| {
-                let mut v = 0.0;
-                for &(x, wx) in &rows[a] {
-                    for &(y, wy) in &cols[b] {
-                        v += wx * wy * m[(x, y)];
-                    }
-                }
-                v
-            })
-        };
-        let scale = m.amax().max(f64::MIN_POSITIVE);
-        let cross = product(&ce, &co).amax().max(product(&co, &ce).amax()) / scale;
-        ([product(&ce, &ce), product(&co, &co)], cross)
-    }
-
-    /// Sᵀ diag(even, odd) S, row-major: the matrix on `nodes` stacked seat vectors whose pair
-    /// blocks ([`SeatSplit::pair_blocks`]) are `blocks` and whose coupling is zero.
-    pub(crate) fn join_pair_blocks(&self, blocks: [&DMatrix<f64>; 2], nodes: usize) -> Vec<f64> {
-        let n_s = self.n_s;
-        let (ne, no) = (self.seats(true), self.seats(false));
-        // Per seat: its pair coordinate and its weights in the even and the odd class.
-        let h = std::f64::consts::FRAC_1_SQRT_2;
-        let seat: Vec<(usize, f64, f64)> = (0..n_s)
+        (0..self.n_s)
             .map(|a| {
                 if a < self.pairs {
                     (a, h, h)
                 } else if self.middle && a == self.pairs {
                     (a, 1.0, 0.0)
                 } else {
-                    (n_s - 1 - a, h, -h)
+                    (self.n_s - 1 - a, h, -h)
                 }
             })
-            .collect();
+            .collect()
+    }
+
+    /// S M Sᵀ of a matrix M on `nodes` stacked seat vectors (index j N_s + seat), S the pair
+    /// transform of every node: its even block, its odd block (index j n_class + u) and the
+    /// largest entry of the coupling between them relative to the largest of M (rounding
+    /// for a matrix that commutes with the reversal).
+    pub(crate) fn pair_blocks(&self, m: &DMatrix<f64>, nodes: usize) -> ([DMatrix<f64>; 2], f64) {
+        let (n_s, ne, no) = (self.n_s, self.seats(true), self.seats(false));
+        let seat = self.seat_weights();
+        let mut even = DMatrix::<f64>::zeros(nodes * ne, nodes * ne);
+        let mut odd = DMatrix::<f64>::zeros(nodes * no, nodes * no);
+        // The two coupling blocks (even rows × odd columns, odd rows × even columns).
+        let mut cross = DMatrix::<f64>::zeros(nodes * ne, nodes * no);
+        let mut cross_t = DMatrix::<f64>::zeros(nodes * no, nodes * ne);
+        for (j, i) in (0..nodes).flat_map(|j| (0..nodes).map(move |i| (j, i))) {
+            for (a, &(ua, ea, oa)) in seat.iter().enumerate() {
+                for (b, &(ub, eb, ob)) in seat.iter().enumerate() {
+                    let v = m[(j * n_s + a, i * n_s + b)];
+                    let (r, c) = (j * ne + ua, i * ne + ub);
+                    even[(r, c)] += ea * eb * v;
+                    if oa != 0.0 && ob != 0.0 {
+                        odd[(j * no + ua, i * no + ub)] += oa * ob * v;
+                    }
+                    if ob != 0.0 {
+                        cross[(r, i * no + ub)] += ea * ob * v;
+                    }
+                    if oa != 0.0 {
+                        cross_t[(j * no + ua, c)] += oa * eb * v;
+                    }
+                }
+            }
+        }
+        let scale = m.amax().max(f64::MIN_POSITIVE);
+        ([even, odd], cross.amax().max(cross_t.amax()) / scale)
+    }
+
+    /// Sᵀ diag(even, odd) S, row-major: the matrix on `nodes` stacked seat vectors whose pair
+    /// blocks ([`SeatSplit::pair_blocks`]) are `blocks` and whose coupling is zero.
+    pub(crate) fn join_pair_blocks(&self, blocks: [&DMatrix<f64>; 2], nodes: usize) -> Vec<f64> {
+        let (n_s, ne, no) = (self.n_s, self.seats(true), self.seats(false));
+        let seat = self.seat_weights();
         let [even, odd] = blocks;
         let n = nodes * n_s;
         let mut m = vec![0.0; n * n];
