@@ -420,9 +420,9 @@ pub struct Exponential {
 struct PadModel {
     /// E = C X (n_w s × n_w s).
     e: DMatrix<f64>,
-    /// X: the pads' response to a unit contact force per (wheel, inner node), laid out
-    /// `[(j − 1) * 2 + r) * n_s + seat]`.
-    x: Vec<Vec<f64>>,
+    /// X: the pads' response to a unit contact force per (wheel, inner node), one row of
+    /// 2 n_s s each (row-major), laid out `[((j − 1) * 2 + r) * n_s + seat]`.
+    x: Vec<f64>,
     /// Per column (wheel, inner node): the first local seat and the local compressions per
     /// unit force `[(l * s + j) * width + a]`.
     first_seat: Vec<usize>,
@@ -438,8 +438,9 @@ struct PadModel {
     bw: Vec<f64>,
     cls: [Vec<f64>; 2],
     rows: Vec<(usize, usize, f64)>,
-    /// The static correction's rows per (inner node i, rail): `[i * 2 + rail][seat]`.
-    stat: Vec<Vec<f64>>,
+    /// With the static correction: the dense row c_k of E = C X over X's layout, and X c_k.
+    ck: Vec<f64>,
+    edots: Vec<[f64; 1]>,
 }
 
 /// Scratch of the contact Newton ([`Exponential::solve_contacts`]), n = n_w s unknowns;
@@ -450,6 +451,13 @@ struct ContactScratch {
     /// The rails' modal displacements without inner-node contact forces `[j][r * nr + m]`.
     qnc: Vec<f64>,
     wphi: Vec<f64>,
+    /// The rail's wheels (on one rail), the φ rows of them at one node (row-major) and
+    /// their dot products ([`Exponential::rail_influences`]).
+    rail_wheels: Vec<usize>,
+    phi_rows: Vec<f64>,
+    dots: Vec<[f64; 1]>,
+    /// φ_kᵀ q̂: the rail displacement under each contact without its inner-node forces.
+    vm: Vec<f64>,
     forces: Vec<f64>,
     a: Vec<f64>,
     rail_a: Vec<f64>,
@@ -476,6 +484,7 @@ impl ContactScratch {
             &mut self.explicit_v,
             &mut self.df,
             &mut self.g,
+            &mut self.vm,
         ] {
             v.resize(n, 0.0);
         }
@@ -740,6 +749,14 @@ impl Exponential {
         let (p0, p1) = self.pads[0].split_at(n_s);
         let (f0, f1) = tr.split_at_mut(nr);
         kernels::accumulate_rows(&model.track.seat_phi, [p0, p1], [f0, f1]);
+        self.node_zero_contact_loads(model);
+    }
+
+    /// The contacts' modal loads at node 0, Σ_w φ_w F_w per rail. After a step ΦᵀR₀ is the
+    /// step's last node's, kept with its pads (the pad solve and its model update keep the
+    /// two together).
+    fn node_zero_contact_loads(&mut self, model: &Model) {
+        let nr = self.nr;
         let cu = &mut self.cuse[0];
         cu.fill(0.0);
         for w in 0..self.nw {
@@ -1441,6 +1458,52 @@ impl Exponential {
         change
     }
 
+    /// The rail's part of the contact Newton at the current contact points, into `sc`: the
+    /// rail displacement under each contact without the inner nodes' contact forces
+    /// (`vm[k] = φ_kᵀ q̂_j`) and the influences between contacts on the same rail,
+    /// `d[k n + l] = φ_kᵀ diag(W^q_ji) φ_l` (zero across the rails). One [`kernels::row_dots`]
+    /// per (rail, node j) and per column: the rows are the φ of the rail's wheels at node j.
+    fn rail_influences(&self, model: &Model, tb: &StepTables, sc: &mut ContactScratch) {
+        let (s, nr, nw) = (self.s, self.nr, self.nw);
+        let n = nw * s;
+        sc.d.iter_mut().for_each(|d| *d = 0.0);
+        for r in 0..2 {
+            sc.rail_wheels.clear();
+            sc.rail_wheels
+                .extend((0..nw).filter(|&w| model.wheel_rail[w] == r));
+            let m = sc.rail_wheels.len();
+            if m == 0 {
+                continue;
+            }
+            sc.phi_rows.resize(m * nr, 0.0);
+            sc.dots.resize(m, [0.0]);
+            for j in 0..s {
+                for (row, &w) in sc.phi_rows.chunks_exact_mut(nr).zip(&sc.rail_wheels) {
+                    row.copy_from_slice(&self.contact[w][j + 1].phi);
+                }
+                let q = &sc.qnc[j * 2 * nr + r * nr..][..nr];
+                kernels::row_dots(&sc.phi_rows, nr, [q], &mut sc.dots);
+                for (&w, d) in sc.rail_wheels.iter().zip(&sc.dots) {
+                    sc.vm[w * s + j] = d[0];
+                }
+                for i in 0..s {
+                    let wq = &tb.rail.weights[j][i + 1][0];
+                    for &w2 in &sc.rail_wheels {
+                        let phi2 = &self.contact[w2][i + 1].phi;
+                        for ((v, w), p) in sc.wphi.iter_mut().zip(wq).zip(phi2) {
+                            *v = w * p;
+                        }
+                        kernels::row_dots(&sc.phi_rows, nr, [&sc.wphi], &mut sc.dots);
+                        let l = w2 * s + i;
+                        for (&w, d) in sc.rail_wheels.iter().zip(&sc.dots) {
+                            sc.d[(w * s + j) * n + l] = d[0];
+                        }
+                    }
+                }
+            }
+        }
+    }
+
     /// The Newton iterations of [`Exponential::solve_contacts`], and with a table the
     /// contact points' moves (at most 8 rounds), on the scratch `sc` it prepared.
     fn contact_newton(
@@ -1451,15 +1514,16 @@ impl Exponential {
         sc: &mut ContactScratch,
         p0: f64,
     ) -> Option<()> {
-        let (s, nr, nw, nv) = (self.s, self.nr, self.nw, self.nv);
+        let (s, nw, nv) = (self.s, self.nw, self.nv);
         let n = nw * s;
         for _offset_pass in 0..8 {
+            self.rail_influences(model, tb, sc);
             // Affine parts and influences at the current contact points.
             for k in 0..n {
                 let (w, j) = (k / s, k % s);
                 let r = model.wheel_rail[w];
                 let c = &self.contact[w][j + 1];
-                let vm = kernels::dot(&c.phi, &sc.qnc[j * 2 * nr + r * nr..][..nr]);
+                let vm = sc.vm[k];
                 let explicit = if self.ks.is_some() {
                     let chi = &self.chi[j][r * self.n_s..(r + 1) * self.n_s];
                     c.r1.iter().zip(chi).map(|(a, b)| a * b).sum()
@@ -1475,22 +1539,12 @@ impl Exponential {
                 sc.a[k] = compression(vm + explicit, c.rail_irregularity, wz, c.eta);
                 for l in 0..n {
                     let (w2, i) = (l / s, l % s);
-                    let mut dv = 0.0;
-                    if model.wheel_rail[w2] == r {
-                        let wq = &tb.rail.weights[j][i + 1][0];
-                        let c2 = &self.contact[w2][i + 1];
-                        for ((v, w), p) in sc.wphi.iter_mut().zip(wq).zip(&c2.phi) {
-                            *v = w * p;
-                        }
-                        dv += kernels::dot(&c.phi, &sc.wphi);
-                    }
                     let wv = &tb.vehicle.weights[j][i + 1];
                     let vehicle: f64 = (0..nv)
                         .map(|dof| self.wheel_map[(w, dof)] * wv[(dof, w2)])
                         .sum();
                     sc.wheel_d[k * n + l] = vehicle;
-                    dv += vehicle;
-                    sc.d[k * n + l] = dv;
+                    sc.d[k * n + l] += vehicle;
                 }
             }
             // The pads' linearised response to the contact forces' change from those they
@@ -1606,7 +1660,8 @@ impl Exponential {
         pm.first_seat.clear();
         pm.chi_row.resize(n_s, 0.0);
         pm.chid_row.resize(n_s, 0.0);
-        pm.x.resize_with(n, Vec::new);
+        let xlen = 2 * n_s * s;
+        pm.x.resize(n * xlen, 0.0);
         for c in pm.cls.iter_mut() {
             c.resize(size, 0.0);
         }
@@ -1682,8 +1737,7 @@ impl Exponential {
                     kernels::accumulate_rows(block, [&pm.bw], [&mut out[..]]);
                 }
             }
-            let x = &mut pm.x[l];
-            x.resize(2 * n_s * s, 0.0);
+            let x = &mut pm.x[l * xlen..(l + 1) * xlen];
             let [plus, minus] = &pm.cls;
             for j in 0..s {
                 for a in 0..n_s {
@@ -1698,7 +1752,6 @@ impl Exponential {
         if pm.e.shape() != (n, n) {
             pm.e = DMatrix::zeros(n, n);
         }
-        pm.stat.resize_with(2 * s, Vec::new);
         for k in 0..n {
             let (w, j) = (k / s, k % s);
             let r = model.wheel_rail[w];
@@ -1723,51 +1776,51 @@ impl Exponential {
                     pm.rows.push((i, a, d[0]));
                 }
             }
-            // Static correction: −Σ_i r₁ᵀ(G_ji + S_ji) R_i, r₁ on the local seats
-            // (`stat[i * 2 + rail]`).
+            // With the static correction, the rows above and −Σ_i r₁ᵀ(G_ji + S_ji) R_i (r₁ on
+            // the local seats) as one dense row c_k over X's layout, E_k· = X c_k by
+            // row_dots; without it the rows alone, sparse.
             if self.ks.is_some() {
+                let ck = &mut pm.ck;
+                ck.clear();
+                ck.resize(xlen, 0.0);
+                for &(i, a, coef) in &pm.rows {
+                    ck[(i * 2 + r) * n_s + a] += coef;
+                }
                 for i in 0..s {
                     let idx = j * s + i;
                     let g = &tb.g_q[idx];
                     let [same, other] = tb.sl_q[idx];
-                    let (lo, hi) = pm.stat.split_at_mut(i * 2 + 1);
-                    let (first, second) = (&mut lo[i * 2], &mut hi[0]);
+                    let (lo, hi) = ck.split_at_mut((i * 2 + 1) * n_s);
+                    let (first, second) = (&mut lo[i * 2 * n_s..], &mut hi[..n_s]);
                     let (same_rail, other_rail) = if r == 0 {
                         (first, second)
                     } else {
                         (second, first)
                     };
-                    same_rail.clear();
-                    same_rail.resize(n_s, 0.0);
                     for a in seats.clone() {
                         let ra = c.r1[a];
                         let grow = &g[a * n_s..(a + 1) * n_s];
                         same_rail
                             .iter_mut()
                             .zip(grow)
-                            .for_each(|(v, gv)| *v += ra * gv);
-                        same_rail[a] += same * ra;
-                    }
-                    other_rail.clear();
-                    other_rail.resize(n_s, 0.0);
-                    for a in seats.clone() {
-                        other_rail[a] = other * c.r1[a];
+                            .for_each(|(v, gv)| *v -= ra * gv);
+                        same_rail[a] -= same * ra;
+                        other_rail[a] -= other * ra;
                     }
                 }
+                pm.edots.resize(n, [0.0]);
+                kernels::row_dots(&pm.x, xlen, [&pm.ck], &mut pm.edots);
             }
-            for (l, x) in pm.x.iter().enumerate() {
-                let mut v = 0.0;
-                for &(i, a, coef) in &pm.rows {
-                    v += coef * x[(i * 2 + r) * n_s + a];
-                }
-                if self.ks.is_some() {
-                    for i in 0..s {
-                        for rr in [r, 1 - r] {
-                            let xs = &x[(i * 2 + rr) * n_s..(i * 2 + rr + 1) * n_s];
-                            v -= kernels::dot(&pm.stat[i * 2 + rr], xs);
-                        }
-                    }
-                }
+            for l in 0..n {
+                let mut v = if self.ks.is_some() {
+                    pm.edots[l][0]
+                } else {
+                    let x = &pm.x[l * xlen..(l + 1) * xlen];
+                    pm.rows
+                        .iter()
+                        .map(|&(i, a, coef)| coef * x[(i * 2 + r) * n_s + a])
+                        .sum()
+                };
                 // The force moves the rail seats near the wheel, and with them r₁ᵀχ directly.
                 if self.ks.is_some() && model.wheel_rail[l / s] == r {
                     let first = pm.first_seat[l];
@@ -1798,7 +1851,7 @@ impl Exponential {
         };
         let mut dr = vec![0.0; 2 * n_s * s];
         let mut any = false;
-        for (l, x) in pm.x.iter().enumerate() {
+        for (l, x) in pm.x.chunks_exact(2 * n_s * s).enumerate() {
             let (w, i) = (l / s, l % s + 1);
             let c = &self.contact[w][i];
             let r = model.wheel_rail[w];
@@ -2225,7 +2278,7 @@ impl Exponential {
         for w in 0..self.nw {
             self.contact[w].swap(0, s);
         }
-        self.node_zero_loads(model);
+        self.node_zero_contact_loads(model);
     }
 
     /// The values under every wheel at the sub-points θ = k/K of the accepted step (before
