@@ -13,6 +13,7 @@ use std::time::Instant;
 
 use crate::fe::dynamic::FeSimulation;
 use crate::integrate::{integrate, Method, OdeSystem, TimeSpan};
+use crate::io::csv_number;
 use crate::io::outputs::{
     History, OutOfRange, Summary, BELOW_RANGE_WARNING_SHARE, MAX_KEPT_ROWS, MAX_OUTPUT_SAMPLES,
 };
@@ -778,6 +779,8 @@ fn history_row(
 struct CsvStream {
     file: std::io::BufWriter<std::fs::File>,
     path: PathBuf,
+    /// The row being formatted.
+    line: Vec<u8>,
 }
 
 impl CsvStream {
@@ -786,24 +789,26 @@ impl CsvStream {
         let mut s = CsvStream {
             file: std::io::BufWriter::new(f),
             path: path.to_path_buf(),
+            line: Vec::new(),
         };
         writeln!(s.file, "{}", columns.join(",")).map_err(|e| SimError::io("writing", path, e))?;
         Ok(s)
     }
 
-    /// One row, the values in `{:e}` comma-separated, formatted straight into the buffer
-    /// (no string per value or per line: 20 000 rows per simulated second).
+    /// One row, the values as `{:e}` writes them, comma-separated, formatted into a line
+    /// buffer kept between rows and written at once (20 000 rows per simulated second).
     fn write(&mut self, row: &[f64]) -> Result<(), SimError> {
-        let mut line = || -> std::io::Result<()> {
-            for (i, v) in row.iter().enumerate() {
-                if i > 0 {
-                    self.file.write_all(b",")?;
-                }
-                write!(self.file, "{v:e}")?;
+        self.line.clear();
+        for (i, &v) in row.iter().enumerate() {
+            if i > 0 {
+                self.line.push(b',');
             }
-            self.file.write_all(b"\n")
-        };
-        line().map_err(|e| SimError::io("writing", &self.path, e))
+            csv_number::push_lower_exp(&mut self.line, v);
+        }
+        self.line.push(b'\n');
+        self.file
+            .write_all(&self.line)
+            .map_err(|e| SimError::io("writing", &self.path, e))
     }
 
     fn flush(&mut self) -> Result<(), SimError> {
