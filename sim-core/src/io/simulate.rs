@@ -760,7 +760,8 @@ fn history_row(
     seats: &[(usize, usize)],
     sleepers: usize,
 ) -> Vec<f64> {
-    let mut row = vec![t];
+    let mut row = Vec::with_capacity(1 + 4 * wheel_x.len() + seats.len());
+    row.push(t);
     for (w, &x) in wheel_x.iter().enumerate() {
         row.extend([
             x,
