@@ -138,6 +138,8 @@ struct DenseScratch {
     /// The sub-point values' buffers (moved into `last.sub`).
     sub: Vec<Vec<[f64; 5]>>,
     phi: Vec<f64>,
+    /// The rails' modal displacements at the sub-point, `[r * nr + m]` (shared by the
+    /// wheels on a rail).
     qs: Vec<f64>,
     gs: Vec<f64>,
     r1: Vec<f64>,
@@ -2321,7 +2323,7 @@ impl Exponential {
             sub[w][count] = [cs.force, cs.rail_z, cs.wheel_z, cs.compression, cs.xc];
         }
         ds.phi.resize(nr, 0.0);
-        ds.qs.resize(nr, 0.0);
+        ds.qs.resize(2 * nr, 0.0);
         ds.gs.resize(self.n_s, 0.0);
         ds.r1.resize(self.n_s, 0.0);
         let (phi, qs, gs, r1) = (&mut ds.phi, &mut ds.qs, &mut ds.gs, &mut ds.r1);
@@ -2340,6 +2342,22 @@ impl Exponential {
             }
             let [e0, e1] = &tb.dense_rail.transition[k - 1];
             let wk = &tb.dense_rail.weights[k - 1];
+            // The rails' modal displacements at θ: the free response and the node forces'.
+            for (r, qs) in qs.chunks_exact_mut(nr).enumerate() {
+                let o = model.rail_offset(r);
+                let (yq, yp) = self.y[o..o + 2 * nr].split_at(nr);
+                for (((q, e0), e1), (yq, yp)) in
+                    qs.iter_mut().zip(e0).zip(e1).zip(yq.iter().zip(yp))
+                {
+                    *q = e0 * yq + e1 * yp;
+                }
+                for (wki, gi) in wk.iter().zip(g.iter()) {
+                    let gi = &gi[r * nr..(r + 1) * nr];
+                    for ((q, w), f) in qs.iter_mut().zip(wki).zip(gi) {
+                        *q += w * f;
+                    }
+                }
+            }
             for w in 0..nw {
                 let nodes = &self.contact[w];
                 let interp = |f: &dyn Fn(&ContactNode) -> f64| -> f64 {
@@ -2355,19 +2373,7 @@ impl Exponential {
                     None => x.clamp(0.0, model.rail_length),
                 };
                 model.rail_table.eval_all(xc, phi);
-                let o = model.rail_offset(r);
-                let (yq, yp) = self.y[o..o + 2 * nr].split_at(nr);
-                for (((q, e0), e1), (yq, yp)) in
-                    qs.iter_mut().zip(e0).zip(e1).zip(yq.iter().zip(yp))
-                {
-                    *q = e0 * yq + e1 * yp;
-                }
-                for (wki, gi) in wk.iter().zip(g.iter()) {
-                    let gi = &gi[r * nr..(r + 1) * nr];
-                    for ((q, w), f) in qs.iter_mut().zip(wki).zip(gi) {
-                        *q += w * f;
-                    }
-                }
+                let qs = &qs[r * nr..(r + 1) * nr];
                 let vm = kernels::dot(phi, qs);
                 let explicit = interp(&|n| n.explicit);
                 let c_eff = match &model.rail_residual {
