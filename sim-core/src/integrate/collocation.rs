@@ -25,13 +25,16 @@
 //! exp(t · [[A, B E_0], [0, N/h]]) = [[e^{At}, Y_0 … Y_p], [0, e^{tN/h}]],
 //! ```
 //!
-//! N the nilpotent shift (v̇_k = v_{k+1} of the monomials v_k = (τ/h)^k/k!). The exponential
-//! of these small matrices is computed by scaling and squaring with a Taylor polynomial of
-//! degree 18 after scaling the norm below 1/2 (truncation error below 1e-22 relative), which
-//! is exact to rounding for every kind of mode: rigid (ω = 0), undamped, under- and
-//! overdamped.
+//! N the nilpotent shift (v̇_k = v_{k+1} of the monomials v_k = (τ/h)^k/k!). For a dense
+//! system (the vehicle) the exponential of these small matrices is computed by scaling and
+//! squaring with a Taylor polynomial of degree 18 after scaling the norm below 1/2
+//! (truncation error below 1e-22 relative); for the modes, whose A is 2 × 2, from the
+//! φ-functions of A alone ([`crate::integrate::oscillator`]). Both are exact to rounding for
+//! every kind of mode: rigid (ω = 0), undamped, under- and overdamped.
 
 use nalgebra::DMatrix;
+
+use crate::integrate::oscillator::oscillator_exponential;
 
 /// Collocation nodes c_0 = 0 < c_1 < … < c_s = 1 on the unit step and their Lagrange basis.
 #[derive(Clone, Debug, PartialEq)]
@@ -322,7 +325,7 @@ impl ModalPropagator {
                 let doubled = j > 0 && (cj - 2.0 * inner[j - 1]).abs() <= 1e-15;
                 let e = match previous {
                     Some(p) if doubled => mat_mul(&p, &p),
-                    _ => expm_fixed(&augmented::<N>(c[m], omega2[m], h, cj, degree)),
+                    _ => oscillator_exponential::<N>(c[m], omega2[m], h, cj),
                 };
                 previous = Some(e);
                 prop.store_node(j, m, &e, nodes, &np);
@@ -385,7 +388,7 @@ impl ModalPropagator {
         let th = 1.0 / count as f64;
         let mut powers = vec![[[0.0; N]; N]; count + 1];
         for m in 0..modes {
-            let step = expm_fixed(&augmented::<N>(c[m], omega2[m], h, th, degree));
+            let step = oscillator_exponential::<N>(c[m], omega2[m], h, th);
             powers[1] = step;
             for k in 2..=count {
                 // The end of the step as the square of its middle, as ModalPropagator::new.
@@ -469,28 +472,6 @@ fn factorials() -> [f64; 8] {
     factorial
 }
 
-/// The augmented matrix of one modal oscillator over the fraction `theta` of a step `h`:
-/// θ [[A h, b h e_0ᵀ], [0, N]] with A = [[−c, 1], [−ω², 0]], b = e_1 and N the nilpotent shift
-/// of the `degree` monomial inputs; its exponential holds the transition and the responses
-/// to the monomials (module docs).
-fn augmented<const N: usize>(
-    c: f64,
-    omega2: f64,
-    h: f64,
-    theta: f64,
-    degree: usize,
-) -> [[f64; N]; N] {
-    let mut big = [[0.0; N]; N];
-    big[0][0] = -c * h * theta;
-    big[0][1] = h * theta;
-    big[1][0] = -omega2 * h * theta;
-    big[1][2] = h * theta;
-    for k in 0..degree {
-        big[2 + k][3 + k] = theta;
-    }
-    big
-}
-
 /// The displacement part of a [`ModalPropagator`] at the sub-points θ_k = k/K (k = 1..K−1)
 /// of the step: for the exact state under the wheels between the nodes (dense output).
 #[derive(Clone, Debug)]
@@ -554,7 +535,7 @@ impl DenseModal {
         let mut dense = Self::zeros(modes, s, count, rates);
         let th = 1.0 / count as f64;
         for m in 0..modes {
-            let step = expm_fixed(&augmented::<N>(c[m], omega2[m], h, th, degree));
+            let step = oscillator_exponential::<N>(c[m], omega2[m], h, th);
             let mut e = step;
             for k in 0..count - 1 {
                 if k > 0 {
@@ -613,14 +594,19 @@ impl DenseModal {
     }
 }
 
-/// The product of two small fixed-size matrices.
+/// The product of two exponentials of a mode's augmented matrix
+/// ([`crate::integrate::oscillator`]): block upper triangular, rows 0 and 1 full and the
+/// inputs' block below them upper triangular. The general product's sums without its
+/// structural zeros, in the same order (so the same values).
 fn mat_mul<const N: usize>(a: &[[f64; N]; N], b: &[[f64; N]; N]) -> [[f64; N]; N] {
     let mut out = [[0.0; N]; N];
     for i in 0..N {
-        for l in 0..N {
+        // Row i of a is zero left of the diagonal below the oscillator's two rows, and so is
+        // row l of b.
+        for l in (if i < 2 { 0 } else { i })..N {
             let ail = a[i][l];
             if ail != 0.0 {
-                for j in 0..N {
+                for j in (if l < 2 { 0 } else { l })..N {
                     out[i][j] += ail * b[l][j];
                 }
             }

@@ -106,6 +106,7 @@ use crate::SimError;
 
 pub mod collocation;
 pub mod hht;
+mod oscillator;
 mod rk4;
 mod tsit5;
 

@@ -201,18 +201,23 @@ impl SeatSplit {
         let (n_s, ne, no) = (self.n_s, self.seats(true), self.seats(false));
         let seat = self.seat_weights();
         let [even, odd] = blocks;
+        let (rows_e, rows_o) = (even.nrows(), odd.nrows());
+        let (even, odd) = (even.as_slice(), odd.as_slice());
         let n = nodes * n_s;
         let mut m = vec![0.0; n * n];
         for j in 0..nodes {
             for (a, &(ua, ea, oa)) in seat.iter().enumerate() {
                 let row = &mut m[(j * n_s + a) * n..(j * n_s + a + 1) * n];
+                // Both blocks are column-major: entry (r, c) at c · rows + r.
+                let (re, ro) = (j * ne + ua, j * no + ua);
                 for i in 0..nodes {
-                    for (b, &(ub, eb, ob)) in seat.iter().enumerate() {
-                        let mut v = ea * eb * even[(j * ne + ua, i * ne + ub)];
+                    let out = &mut row[i * n_s..(i + 1) * n_s];
+                    for (o, &(ub, eb, ob)) in out.iter_mut().zip(&seat) {
+                        let mut v = ea * eb * even[(i * ne + ub) * rows_e + re];
                         if oa != 0.0 && ob != 0.0 {
-                            v += oa * ob * odd[(j * no + ua, i * no + ub)];
+                            v += oa * ob * odd[(i * no + ub) * rows_o + ro];
                         }
-                        row[i * n_s + b] = v;
+                        *o = v;
                     }
                 }
             }
