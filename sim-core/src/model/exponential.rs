@@ -128,6 +128,18 @@ const DESIGN_STRIDE: usize = 4;
 /// Most sleeper modes the design output handles on the stack.
 const MAX_SLEEPER_MODES: usize = 64;
 
+/// The seat-pair coordinates u of the seats `seats` (a run of consecutive seats): also a
+/// run, u_lo..u_hi (a run across the middle folds onto the pairs nearest the middle).
+fn pair_range(split: &SeatSplit, seats: std::ops::Range<usize>) -> std::ops::Range<usize> {
+    let (mut lo, mut hi) = (usize::MAX, 0);
+    for a in seats {
+        let (u, _, _) = split.seat_weight(a);
+        lo = lo.min(u);
+        hi = hi.max(u + 1);
+    }
+    lo.min(hi)..hi
+}
+
 /// Reused buffers of [`Exponential::dense_output`].
 #[derive(Clone, Debug, Default)]
 struct DenseScratch {
@@ -193,10 +205,12 @@ struct StepTables {
     /// response × seat of the force).
     g_q: Vec<Vec<f64>>,
     /// The inverses of the pad systems of the symmetric (+) and antisymmetric (−) parts
-    /// (row-major, s n_s square; the systems are I plus a small coupling, well conditioned).
-    pad_inverse: [Vec<f64>; 2],
+    /// `[part]`, each as its blocks in the seat-pair coordinates of the longitudinal split
+    /// `[class]` (even, odd; [`SeatSplit::seats_to_pairs`]; row-major, s n_class square; the
+    /// systems are I plus a small coupling, well conditioned).
+    pad_inverse: [[Vec<f64>; 2]; 2],
     /// The same, column-major (contiguous columns for the contacts' pad model).
-    pad_inverse_columns: [Vec<f64>; 2],
+    pad_inverse_columns: [[Vec<f64>; 2]; 2],
     /// The rails' velocity weights W^p − c W^q per node pair `[j − 1][i]`.
     rail_wqd: Vec<Vec<Vec<f64>>>,
     /// Sleeper-seat influence per node pair (same rail, other rail): displacement, velocity.
@@ -438,6 +452,8 @@ struct PadModel {
     /// B on the local seats, `[j * width + a]`, and the same with a class's sign.
     b_loc: Vec<f64>,
     bw: Vec<f64>,
+    /// X's column of one part in the seat-pair coordinates (even, odd).
+    pair_out: [Vec<f64>; 2],
     cls: [Vec<f64>; 2],
     rows: Vec<(usize, usize, f64)>,
     /// With the static correction: the dense row c_k of E = C X over X's layout, and X c_k.
@@ -517,12 +533,16 @@ struct PadScratch {
     tmp: Vec<f64>,
     sym: [Vec<f64>; 2],
     solved: [Vec<f64>; 2],
+    /// A part's right-hand side and solution in the seat-pair coordinates: even, odd.
+    pairs: [Vec<f64>; 2],
+    pairs_solved: [Vec<f64>; 2],
     rows: Vec<[f64; 1]>,
 }
 
 impl PadScratch {
-    /// Sized for pad systems of `size` unknowns per class.
-    fn resize(&mut self, size: usize) {
+    /// Sized for pad systems of `size` unknowns per part, `classes` (even, odd) of them in
+    /// each longitudinal class.
+    fn resize(&mut self, size: usize, classes: [usize; 2]) {
         let n_s = self.b.len() / 2;
         if self.sym[0].len() == size && n_s > 0 {
             return;
@@ -532,6 +552,10 @@ impl PadScratch {
         self.tmp.resize(n_s, 0.0);
         for v in self.sym.iter_mut().chain(self.solved.iter_mut()) {
             v.resize(size, 0.0);
+        }
+        for (l, &n) in classes.iter().enumerate() {
+            self.pairs[l].resize(n, 0.0);
+            self.pairs_solved[l].resize(n, 0.0);
         }
         self.rows.resize(size.max(n_s), [0.0]);
     }
@@ -906,9 +930,10 @@ impl Exponential {
             }
         }
         // The pad system of each lateral part (+, −) per longitudinal class: I + K_s (G^q + σ I)
-        // + c_p (G^q̇ + σ̇ I) per node pair, inverted per class block, and the whole inverse.
-        let mut pad_inverse: [Vec<f64>; 2] = Default::default();
-        let mut pad_inverse_columns: [Vec<f64>; 2] = Default::default();
+        // + c_p (G^q̇ + σ̇ I) per node pair, inverted per class block and kept so (the whole
+        // inverse is Sᵀ diag(even, odd) S: half the entries, applied in the pair coordinates).
+        let mut pad_inverse: [[Vec<f64>; 2]; 2] = Default::default();
+        let mut pad_inverse_columns: [[Vec<f64>; 2]; 2] = Default::default();
         for (c, sign) in [1.0, -1.0].into_iter().enumerate() {
             let inverses = [0, 1].map(|l| {
                 let n = split.seats(l == 0);
@@ -925,20 +950,13 @@ impl Exponential {
                         view += block;
                     }
                 }
-                let inv =
-                    sequential_inverse(faer::Mat::<f64>::from_fn(s * n, s * n, |r, c| p[(r, c)]));
-                DMatrix::from_fn(s * n, s * n, |r, c| inv[(r, c)])
+                sequential_inverse(faer::Mat::<f64>::from_fn(s * n, s * n, |r, c| p[(r, c)]))
             });
-            let rows = split.join_pair_blocks([&inverses[0], &inverses[1]], s);
-            let size = s * self.n_s;
-            let mut columns = vec![0.0; rows.len()];
-            for r in 0..size {
-                for col in 0..size {
-                    columns[col * size + r] = rows[r * size + col];
-                }
+            for (l, inv) in inverses.iter().enumerate() {
+                let n = inv.nrows();
+                pad_inverse[c][l] = (0..n * n).map(|k| inv[(k / n, k % n)]).collect();
+                pad_inverse_columns[c][l] = (0..n * n).map(|k| inv[(k % n, k / n)]).collect();
             }
-            pad_inverse[c] = rows;
-            pad_inverse_columns[c] = columns;
         }
         // Error weights: the end state with the forces linear through nodes 0 and s.
         let lin_vehicle = PolynomialResponse::new(&self.veh_a, &self.veh_b, &self.trapezoid, h);
@@ -1322,7 +1340,8 @@ impl Exponential {
     fn solve_pads(&mut self, model: &Model, tb: &StepTables) {
         let (s, nr, n_s) = (self.s, self.nr, self.n_s);
         let mut sc = std::mem::take(&mut self.pad_scratch);
-        sc.resize(s * n_s);
+        let split = &self.split;
+        sc.resize(s * n_s, [s * split.seats(true), s * split.seats(false)]);
         let h = std::f64::consts::FRAC_1_SQRT_2;
         for j in 0..s {
             for r in 0..2 {
@@ -1360,8 +1379,14 @@ impl Exponential {
             }
         }
         for c in 0..2 {
-            let (v, out) = (&sc.sym[c], &mut sc.solved[c]);
-            apply(&tb.pad_inverse[c], v, out, &mut sc.rows);
+            let [even, odd] = &mut sc.pairs;
+            split.seats_to_pairs(&sc.sym[c], s, even, odd);
+            for l in 0..2 {
+                let (v, out) = (&sc.pairs[l], &mut sc.pairs_solved[l]);
+                apply(&tb.pad_inverse[c][l], v, out, &mut sc.rows[..v.len()]);
+            }
+            let [even, odd] = &sc.pairs_solved;
+            split.seats_from_pairs(even, odd, s, &mut sc.solved[c]);
         }
         for j in 0..s {
             let pads = &mut self.pads[j + 1];
@@ -1720,24 +1745,42 @@ impl Exponential {
                 let keep = &mut pm.chi[(l * s + j) * width..][..seats.len()];
                 keep.copy_from_slice(&chi[seats.clone()]);
             }
-            // X = P⁻¹ B per class: B on rail r2 is (B/√2)(1, ±1) in the (+, −) classes; the
-            // local seats of node j are consecutive columns of P⁻¹.
+            // X = P⁻¹ B per part: B on rail r2 is (B/√2)(1, ±1) in the (+, −) parts. P⁻¹ is
+            // Sᵀ diag(P_even⁻¹, P_odd⁻¹) S in the seat-pair coordinates, where the local seats
+            // of node j are the consecutive pairs `pair_range`: B's pair coordinates weight
+            // those columns of each class's block.
             let width_l = seats.len();
+            let pairs = pair_range(&self.split, seats.clone());
+            let classes = [self.split.seats(true), self.split.seats(false)];
             for (c, out) in pm.cls.iter_mut().enumerate() {
-                out.fill(0.0);
                 let sign = if c == 1 && r2 == 1 { -h } else { h };
-                let inv = &tb.pad_inverse_columns[c];
-                for j in 0..s {
-                    pm.bw.clear();
-                    pm.bw.extend(
-                        pm.b_loc[j * width_l..(j + 1) * width_l]
-                            .iter()
-                            .map(|bv| sign * bv),
-                    );
-                    let first = j * n_s + seats.start;
-                    let block = &inv[first * size..(first + width_l) * size];
-                    kernels::accumulate_rows(block, [&pm.bw], [&mut out[..]]);
+                for (l, &n) in classes.iter().enumerate() {
+                    let (size_l, inv) = (s * n, &tb.pad_inverse_columns[c][l]);
+                    let acc = &mut pm.pair_out[l];
+                    acc.clear();
+                    acc.resize(size_l, 0.0);
+                    let (lo, hi) = (pairs.start, pairs.end.min(n));
+                    if lo >= hi {
+                        continue;
+                    }
+                    for j in 0..s {
+                        pm.bw.clear();
+                        pm.bw.resize(hi - lo, 0.0);
+                        for (a, bv) in seats.clone().zip(&pm.b_loc[j * width_l..(j + 1) * width_l])
+                        {
+                            let (u, even, odd) = self.split.seat_weight(a);
+                            let weight = if l == 0 { even } else { odd };
+                            if u < hi {
+                                pm.bw[u - lo] += weight * sign * bv;
+                            }
+                        }
+                        let first = j * n + lo;
+                        let block = &inv[first * size_l..(first + hi - lo) * size_l];
+                        kernels::accumulate_rows(block, [&pm.bw], [&mut acc[..]]);
+                    }
                 }
+                let [even, odd] = &pm.pair_out;
+                self.split.seats_from_pairs(even, odd, s, out);
             }
             let x = &mut pm.x[l * xlen..(l + 1) * xlen];
             let [plus, minus] = &pm.cls;

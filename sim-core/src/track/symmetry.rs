@@ -144,21 +144,68 @@ impl SeatSplit {
         }
     }
 
-    /// Per seat: its pair coordinate u and its weights in the even and the odd class (the
-    /// columns of the orthonormal transform S; the middle seat is even only).
+    /// [`SeatSplit::seat_weight`] of every seat.
     fn seat_weights(&self) -> Vec<(usize, f64, f64)> {
+        (0..self.n_s).map(|a| self.seat_weight(a)).collect()
+    }
+
+    /// S v of `nodes` stacked seat vectors v (index j N_s + seat): the even class's
+    /// coordinates into `even` (index j n_even + u), the odd class's into `odd`.
+    pub(crate) fn seats_to_pairs(
+        &self,
+        v: &[f64],
+        nodes: usize,
+        even: &mut [f64],
+        odd: &mut [f64],
+    ) {
+        let (n_s, ne, no) = (self.n_s, self.seats(true), self.seats(false));
         let h = std::f64::consts::FRAC_1_SQRT_2;
-        (0..self.n_s)
-            .map(|a| {
-                if a < self.pairs {
-                    (a, h, h)
-                } else if self.middle && a == self.pairs {
-                    (a, 1.0, 0.0)
-                } else {
-                    (self.n_s - 1 - a, h, -h)
-                }
-            })
-            .collect()
+        for j in 0..nodes {
+            let v = &v[j * n_s..(j + 1) * n_s];
+            let (e, o) = (
+                &mut even[j * ne..(j + 1) * ne],
+                &mut odd[j * no..(j + 1) * no],
+            );
+            for u in 0..self.pairs {
+                let (a, b) = (v[u], v[n_s - 1 - u]);
+                e[u] = h * (a + b);
+                o[u] = h * (a - b);
+            }
+            if self.middle {
+                e[self.pairs] = v[self.pairs];
+            }
+        }
+    }
+
+    /// Sᵀ of the pair coordinates (`even`, `odd`, as [`SeatSplit::seats_to_pairs`] writes them):
+    /// the stacked seat vectors into `v`.
+    pub(crate) fn seats_from_pairs(&self, even: &[f64], odd: &[f64], nodes: usize, v: &mut [f64]) {
+        let (n_s, ne, no) = (self.n_s, self.seats(true), self.seats(false));
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        for j in 0..nodes {
+            let v = &mut v[j * n_s..(j + 1) * n_s];
+            let (e, o) = (&even[j * ne..(j + 1) * ne], &odd[j * no..(j + 1) * no]);
+            for u in 0..self.pairs {
+                v[u] = h * (e[u] + o[u]);
+                v[n_s - 1 - u] = h * (e[u] - o[u]);
+            }
+            if self.middle {
+                v[self.pairs] = e[self.pairs];
+            }
+        }
+    }
+
+    /// Seat `a`'s pair coordinate u and its weights in the even and the odd class (the
+    /// column a of the orthonormal transform S; the middle seat is even only).
+    pub(crate) fn seat_weight(&self, a: usize) -> (usize, f64, f64) {
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        if a < self.pairs {
+            (a, h, h)
+        } else if self.middle && a == self.pairs {
+            (a, 1.0, 0.0)
+        } else {
+            (self.n_s - 1 - a, h, -h)
+        }
     }
 
     /// S M Sᵀ of a matrix M on `nodes` stacked seat vectors (index j N_s + seat), S the pair
@@ -230,6 +277,7 @@ impl SeatSplit {
 mod tests {
     use super::*;
     use crate::track::TrackSettings;
+    use nalgebra::DVector;
 
     /// The split rows give the whole rail-seat products Φ diag(w) Φᵀ back (odd and even
     /// sleeper counts), and a matrix that commutes with the reversal is its pair blocks.
@@ -271,7 +319,20 @@ mod tests {
             assert!((be.view((0, 0), (ge.nrows(), ge.nrows())) - &ge).amax() < 1e-12 * ge.amax());
             let back = split.join_pair_blocks([&be, &bo], 2);
             let back = DMatrix::from_row_slice(2 * n_s, 2 * n_s, &back);
-            assert!((back - &two).amax() < 1e-12 * two.amax());
+            assert!((&back - &two).amax() < 1e-12 * two.amax());
+            // The matrix applied in the pair coordinates: Sᵀ diag(be, bo) S v.
+            let v: Vec<f64> = (0..2 * n_s).map(|k| (k as f64 * 0.71).cos()).collect();
+            let (ne, no) = (split.seats(true), split.seats(false));
+            let (mut e, mut o) = (vec![0.0; 2 * ne], vec![0.0; 2 * no]);
+            split.seats_to_pairs(&v, 2, &mut e, &mut o);
+            let (e, o) = (&be * DVector::from_vec(e), &bo * DVector::from_vec(o));
+            let mut applied = vec![0.0; 2 * n_s];
+            split.seats_from_pairs(e.as_slice(), o.as_slice(), 2, &mut applied);
+            let direct = &two * DVector::from_vec(v);
+            let scale = direct.amax();
+            for (a, b) in applied.iter().zip(direct.iter()) {
+                assert!((a - b).abs() < 1e-12 * scale, "{a} {b}");
+            }
         }
     }
 }
