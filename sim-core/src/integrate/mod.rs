@@ -106,7 +106,7 @@ use crate::SimError;
 
 pub mod collocation;
 pub mod hht;
-mod oscillator;
+pub mod oscillator;
 mod rk4;
 mod tsit5;
 

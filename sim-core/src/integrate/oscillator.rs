@@ -135,7 +135,7 @@ fn balance_scale(omega2: f64) -> f64 {
 /// exp(θ [[A h, b h e_0ᵀ], [0, N]]) for the mode (c, ω²) with N − 2 monomial inputs
 /// (module docs): the same matrix as the collocation module's general scaling and squaring
 /// of the augmented matrix, to rounding.
-pub(crate) fn oscillator_exponential<const N: usize>(
+pub fn oscillator_exponential<const N: usize>(
     c: f64,
     omega2: f64,
     h: f64,

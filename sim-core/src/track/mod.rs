@@ -43,7 +43,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::track::ballast::BallastSettings;
 use crate::track::beam::BeamSection;
-use crate::track::rail_modes::{RailModes, MAX_ELASTIC_MODES};
+use crate::track::rail_modes::{elastic_modes_below, RailModes, MAX_ELASTIC_MODES};
 use crate::track::railpad::RailpadSettings;
 use crate::track::sleeper_modes::SleeperModes;
 use crate::SimError;
@@ -237,29 +237,19 @@ impl TrackSettings {
             ModeCount::Count(n) => Ok(n),
             ModeCount::Auto => {
                 let omega_max = 2.0 * std::f64::consts::PI * self.bandwidth_hz;
-                // Frequencies grow with the index: grow the computed set until one lies above.
-                let mut n = 64;
-                loop {
-                    let modes = RailModes::new(&self.rail, self.rail_length_m(), n)?;
-                    let elastic = &modes.angular_frequencies()[2..];
-                    let below = elastic.iter().take_while(|&&w| w <= omega_max).count();
-                    if below < n {
-                        return Ok(below.max(1));
-                    }
-                    if n >= MAX_RAIL_MODES.min(MAX_ELASTIC_MODES) {
-                        return Err(SimError::invalid(
-                            "track.bandwidth_hz (--bandwidth-hz)",
-                            format!(
-                                "{} Hz needs more than {MAX_RAIL_MODES} rail modes on this \
-                                 {:.1} m rail; lower it, shorten the track or give \
-                                 track.rail_modes",
-                                self.bandwidth_hz,
-                                self.rail_length_m()
-                            ),
-                        ));
-                    }
-                    n = (2 * n).min(MAX_RAIL_MODES.min(MAX_ELASTIC_MODES));
+                let below = elastic_modes_below(&self.rail, self.rail_length_m(), omega_max)?;
+                if below > MAX_RAIL_MODES.min(MAX_ELASTIC_MODES) {
+                    return Err(SimError::invalid(
+                        "track.bandwidth_hz (--bandwidth-hz)",
+                        format!(
+                            "{} Hz needs more than {MAX_RAIL_MODES} rail modes on this {:.1} m \
+                             rail; lower it, shorten the track or give track.rail_modes",
+                            self.bandwidth_hz,
+                            self.rail_length_m()
+                        ),
+                    ));
                 }
+                Ok(below.max(1))
             }
         }
     }

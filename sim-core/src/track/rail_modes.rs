@@ -167,6 +167,30 @@ pub fn elastic_modes_below_critical(
     Ok(j - 1)
 }
 
+/// Number of elastic free-free modes of a beam of this section and length with natural
+/// frequency below `omega` (rad/s), first and second spectrum: the Wittrick–Williams count of
+/// each symmetry class at ω (its rigid mode taken off), without computing the modes. The same
+/// count [`RailModes::new`] certifies its roots with.
+pub fn elastic_modes_below(
+    section: &BeamSection,
+    length_m: f64,
+    omega: f64,
+) -> Result<usize, SimError> {
+    check_inputs(section, length_m)?;
+    if !(omega.is_finite() && omega > 0.0) {
+        return Err(SimError::invalid(
+            "mode-count frequency",
+            format!("{omega} rad/s; must be positive and finite"),
+        ));
+    }
+    let c = Coeffs::new(section, length_m);
+    let classes = [Kind::Symmetric, Kind::Antisymmetric];
+    Ok(classes
+        .into_iter()
+        .map(|kind| c.count_below(kind, omega).saturating_sub(1))
+        .sum())
+}
+
 /// The shape of one mode (internal representation, see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Kind {
@@ -1585,6 +1609,32 @@ mod tests {
         assert!(*w.last().unwrap() < wc);
         let more = paper(avail + 1).angular_frequencies()[avail + 2];
         assert!(more > wc, "{more}");
+    }
+
+    /// The Wittrick–Williams count of the modes below a frequency is the number of computed
+    /// modes below it, in the first spectrum and past ω_c: the benchmark's and the car's rails
+    /// at 2, 6 and 9 kHz and a short rail at 20 kHz.
+    #[test]
+    fn counted_modes_below_a_frequency_are_the_computed_ones() {
+        let s = BeamSection::paper_rail();
+        for (length, f_hz) in [
+            (L, 2000.0),
+            (L, 6000.0),
+            (L, 9000.0),
+            (65.0, 6000.0),
+            (1.95, 2e4),
+        ] {
+            let omega = 2.0 * PI * f_hz;
+            let n = elastic_modes_below(&s, length, omega).unwrap();
+            let rail = RailModes::new(&s, length, n + 2).unwrap();
+            let w = &rail.angular_frequencies()[2..];
+            let computed = w.iter().filter(|&&w| w < omega).count();
+            assert_eq!(n, computed, "{length} m, {f_hz} Hz");
+            assert!(
+                w[n] > omega,
+                "{length} m, {f_hz} Hz: the next mode is above"
+            );
+        }
     }
 
     /// The phase functions are increasing over every bracket (one root each) — sampled at 64
