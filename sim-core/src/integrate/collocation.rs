@@ -25,12 +25,14 @@
 //! exp(t · [[A, B E_0], [0, N/h]]) = [[e^{At}, Y_0 … Y_p], [0, e^{tN/h}]],
 //! ```
 //!
-//! N the nilpotent shift (v̇_k = v_{k+1} of the monomials v_k = (τ/h)^k/k!). For a dense
-//! system (the vehicle) the exponential of these small matrices is computed by scaling and
-//! squaring with a Taylor polynomial of degree 18 after scaling the norm below 1/2
-//! (truncation error below 1e-22 relative); for the modes, whose A is 2 × 2, from the
-//! φ-functions of A alone ([`crate::integrate::oscillator`]). Both are exact to rounding for
-//! every kind of mode: rigid (ω = 0), undamped, under- and overdamped.
+//! N the nilpotent shift (v̇_k = v_{k+1} of the monomials v_k = (τ/h)^k/k!). Its top rows
+//! are the φ-functions of A alone, Y_k(t) = t (t/h)^k φ_{k+1}(A t) B: the node responses are
+//! computed so, by scaling and modified squaring of the n × n matrix ([`phi_functions`] for a
+//! dense system, the vehicle; [`crate::integrate::oscillator`] for a mode, whose A is 2 × 2).
+//! The dense output's sub-points take the exponential of the augmented matrix itself at θ = 1/K
+//! and its powers (scaling and squaring with a Taylor polynomial of degree 18 after scaling
+//! the norm below 1/2: truncation error below 1e-22 relative, [`expm`]). All are exact to
+//! rounding for every kind of mode: rigid (ω = 0), undamped, under- and overdamped.
 
 use nalgebra::DMatrix;
 
@@ -138,55 +140,62 @@ pub struct PolynomialResponse {
 }
 
 impl PolynomialResponse {
-    /// The response of ẋ = A x + B u (A n × n, B n × m) over a step of `h` seconds.
+    /// The response of ẋ = A x + B u (A n × n, B n × m) over a step of `h` seconds: per node,
+    /// the φ-functions of A c_j h ([`phi_functions`]; Y_k = t (t/h)^k φ_{k+1}(A t) B at
+    /// t = c_j h, module docs).
     pub fn new(a: &DMatrix<f64>, b: &DMatrix<f64>, nodes: &Nodes, h: f64) -> Self {
-        let (n, m) = (a.nrows(), b.ncols());
         let p = nodes.degree();
-        let size = n + m * (p + 1);
         let mut transition = Vec::with_capacity(p);
         let mut weights = Vec::with_capacity(p);
         for &cj in &nodes.c()[1..] {
             let t = cj * h;
-            // [[A t, B t (at each input's monomial 0)], [0, N t / h]] per input column.
-            let mut big = DMatrix::zeros(size, size);
-            big.view_mut((0, 0), (n, n)).copy_from(&(a * t));
-            for col in 0..m {
-                let base = n + col * (p + 1);
-                for r in 0..n {
-                    big[(r, base)] = b[(r, col)] * t;
-                }
-                for k in 0..p {
-                    big[(base + k, base + k + 1)] = cj;
-                }
-            }
-            let e = expm(&big);
-            transition.push(e.view((0, 0), (n, n)).into_owned());
-            // Y_k for input col is the column n + col (p + 1) + k of the top block.
-            let mut wj = Vec::with_capacity(p + 1);
-            for basis in &nodes.basis {
-                let mut w = DMatrix::zeros(n, m);
-                for col in 0..m {
-                    let base = n + col * (p + 1);
-                    let mut factorial = 1.0;
-                    for (k, &a_ik) in basis.iter().enumerate() {
-                        if k > 0 {
-                            factorial *= k as f64;
-                        }
-                        let coef = a_ik * factorial;
-                        for r in 0..n {
-                            w[(r, col)] += coef * e[(r, base + k)];
-                        }
-                    }
-                }
-                wj.push(w);
-            }
-            weights.push(wj);
+            let phi = phi_functions(&(a * t), p + 1);
+            let y = monomial_responses(&phi, b, t, cj);
+            weights.push(
+                nodes
+                    .basis
+                    .iter()
+                    .map(|basis| weighted_sum(&y, basis))
+                    .collect(),
+            );
+            transition.push(phi.into_iter().next().expect("φ_0"));
         }
         PolynomialResponse {
             transition,
             weights,
         }
     }
+}
+
+/// Y_k = t θ^k φ_{k+1} B for k < φ's count − 1: the responses at t = θh to the monomial
+/// inputs (τ/h)^k / k! (module docs).
+fn monomial_responses(
+    phi: &[DMatrix<f64>],
+    b: &DMatrix<f64>,
+    t: f64,
+    theta: f64,
+) -> Vec<DMatrix<f64>> {
+    let mut scale = t;
+    (1..phi.len())
+        .map(|k| {
+            let y = &phi[k] * b * scale;
+            scale *= theta;
+            y
+        })
+        .collect()
+}
+
+/// Σ_k a_k k! Y_k: the response to the polynomial Σ_k a_k θ^k.
+fn weighted_sum(y: &[DMatrix<f64>], coefficients: &[f64]) -> DMatrix<f64> {
+    let mut out = DMatrix::zeros(y[0].nrows(), y[0].ncols());
+    let mut factorial = 1.0;
+    for (k, &a) in coefficients.iter().enumerate() {
+        if k > 0 {
+            factorial *= k as f64;
+        }
+        out += &y[k] * (a * factorial);
+    }
+    out
 }
 
 /// The response at t = h of ẋ = A x + B u, x(0) = 0, to the input u(t + θh) = P(θ) (one
@@ -197,35 +206,52 @@ pub fn polynomial_input_response(
     poly: &[f64],
     h: f64,
 ) -> DMatrix<f64> {
-    let (n, m) = (a.nrows(), b.ncols());
-    let p = poly.len() - 1;
-    let size = n + m * (p + 1);
-    let mut big = DMatrix::zeros(size, size);
-    big.view_mut((0, 0), (n, n)).copy_from(&(a * h));
-    for col in 0..m {
-        let base = n + col * (p + 1);
-        for r in 0..n {
-            big[(r, base)] = b[(r, col)] * h;
-        }
-        for k in 0..p {
-            big[(base + k, base + k + 1)] = 1.0;
+    let phi = phi_functions(&(a * h), poly.len());
+    weighted_sum(&monomial_responses(&phi, b, h, 1.0), poly)
+}
+
+/// Largest Taylor degree of [`phi_functions`] after scaling.
+const PHI_TAYLOR_DEGREE: usize = 18;
+
+/// φ_0(Z) = e^Z, …, φ_p(Z) (φ_k(Z) = Σ_{n≥0} Zⁿ / (n + k)!) of a small dense matrix by
+/// scaling and modified squaring (Skaflestad & Wright 2009; [`crate::integrate::oscillator`]
+/// for the 2 × 2 case): the Taylor polynomial of φ_p at W = Z / 2^s, ‖W‖₁ ≤ ½ (degree 18:
+/// truncation below 0.5^19 / 19! ≈ 1.6e-23), φ_k = W φ_{k+1} + I / k!, then s doublings
+/// φ_k(2W) = 2^{−k} [φ_0(W) φ_k(W) + Σ_{j=1}^{k} φ_j(W) / (k − j)!]. The same exponential as
+/// [`expm`] of the augmented matrix (module docs), on the n × n matrix alone.
+pub fn phi_functions(z: &DMatrix<f64>, p: usize) -> Vec<DMatrix<f64>> {
+    let n = z.nrows();
+    let norm = (0..n)
+        .map(|j| z.column(j).iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let squarings = if norm > 0.5 {
+        (norm / 0.5).log2().ceil() as i32
+    } else {
+        0
+    };
+    let w = z * 0.5f64.powi(squarings);
+    let inverse_factorial = |k: usize| (1..=k).fold(1.0, |acc, i| acc / i as f64);
+    let id = DMatrix::<f64>::identity(n, n);
+    let mut f = &id * inverse_factorial(PHI_TAYLOR_DEGREE + p);
+    for d in (0..PHI_TAYLOR_DEGREE).rev() {
+        f = &w * &f + &id * inverse_factorial(d + p);
+    }
+    let mut phi = vec![f];
+    for k in (0..p).rev() {
+        let next = &w * &phi[0] + &id * inverse_factorial(k);
+        phi.insert(0, next);
+    }
+    for _ in 0..squarings {
+        let old = phi.clone();
+        for (k, out) in phi.iter_mut().enumerate() {
+            let mut v = &old[0] * &old[k];
+            for (j, phi_j) in old.iter().enumerate().take(k + 1).skip(1) {
+                v += phi_j * inverse_factorial(k - j);
+            }
+            *out = v * 0.5f64.powi(k as i32);
         }
     }
-    let e = expm(&big);
-    let mut out = DMatrix::zeros(n, m);
-    for col in 0..m {
-        let base = n + col * (p + 1);
-        let mut factorial = 1.0;
-        for (k, &ak) in poly.iter().enumerate() {
-            if k > 0 {
-                factorial *= k as f64;
-            }
-            for r in 0..n {
-                out[(r, col)] += ak * factorial * e[(r, base + k)];
-            }
-        }
-    }
-    out
+    phi
 }
 
 impl Nodes {
@@ -1086,6 +1112,88 @@ mod tests {
                 assert!((e[i][j] - g[(i, j)]).abs() < 1e-13 * g.amax(), "{i} {j}");
             }
         }
+    }
+
+    /// The top rows of exp([[A t, B t e_0ᵀ], [0, N θ]]) (module docs) by the balanced
+    /// fixed-size exponential (N = n + m (p + 1)): e^{At} and Y_0 … Y_p per input column.
+    fn augmented_reference<const N: usize>(
+        a: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        t: f64,
+        theta: f64,
+    ) -> (DMatrix<f64>, Vec<DMatrix<f64>>) {
+        let (n, m) = (a.nrows(), b.ncols());
+        let p = (N - n) / m - 1;
+        let mut big = [[0.0; N]; N];
+        for r in 0..n {
+            for c in 0..n {
+                big[r][c] = a[(r, c)] * t;
+            }
+        }
+        for col in 0..m {
+            let base = n + col * (p + 1);
+            for r in 0..n {
+                big[r][base] = b[(r, col)] * t;
+            }
+            for k in 0..p {
+                big[base + k][base + k + 1] = theta;
+            }
+        }
+        let e = expm_fixed(&big);
+        let y = (0..=p)
+            .map(|k| DMatrix::from_fn(n, m, |r, col| e[r][n + col * (p + 1) + k]))
+            .collect();
+        (DMatrix::from_fn(n, n, |r, c| e[r][c]), y)
+    }
+
+    /// |x − r| against the size of a sum Σ_k a_k k! Y_k: Σ_k |a_k| k! max|Y_k|.
+    fn sum_error(x: &DMatrix<f64>, r: &DMatrix<f64>, y: &[DMatrix<f64>], a: &[f64]) -> f64 {
+        let mut factorial = 1.0;
+        let mut size = 0.0;
+        for (k, &ak) in a.iter().enumerate() {
+            if k > 0 {
+                factorial *= k as f64;
+            }
+            size += ak.abs() * factorial * y[k].amax();
+        }
+        (x - r).amax() / size
+    }
+
+    /// The φ-function responses equal the balanced exponential of the augmented matrix: a
+    /// stiff, damped two-mass system (unbalanced: entries 1 and 2e6 side by side) with two
+    /// inputs, steps of 1 µs to 4 ms, nodes ½ and 1, and the node polynomial's response. The
+    /// unbalanced general [`expm`] of the augmented matrix, which these replace, is off by
+    /// about as much (1e-12 at 4 ms).
+    #[test]
+    fn phi_responses_match_the_augmented_exponential() {
+        let a = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, -2e6, 1e6, -50.0, 20.0, 1e6, -1e6, 20.0,
+                -30.0,
+            ],
+        );
+        let b = DMatrix::from_row_slice(4, 2, &[0.0, 0.0, 0.0, 0.0, 1.0, 0.5, 0.0, 2.0]);
+        let nodes = Nodes::lobatto(3);
+        let mut worst = 0.0f64;
+        for h in [1e-6, 2e-4, 4e-3] {
+            let resp = PolynomialResponse::new(&a, &b, &nodes, h);
+            for (j, &cj) in nodes.c()[1..].iter().enumerate() {
+                let (e, y) = augmented_reference::<10>(&a, &b, cj * h, cj);
+                worst = worst.max((&resp.transition[j] - &e).amax() / e.amax());
+                for (i, basis) in nodes.basis.iter().enumerate() {
+                    let w = weighted_sum(&y, basis);
+                    worst = worst.max(sum_error(&resp.weights[j][i], &w, &y, basis));
+                }
+            }
+            let np = nodes.node_polynomial();
+            let (_, y) = augmented_reference::<12>(&a, &b, h, 1.0);
+            let reference = weighted_sum(&y, &np);
+            let response = polynomial_input_response(&a, &b, &np, h);
+            worst = worst.max(sum_error(&response, &reference, &y, &np));
+        }
+        assert!(worst < 1e-11, "largest relative difference {worst:e}");
     }
 
     /// A dense two-mass system: the multi-input response equals the sum of single-input ones
