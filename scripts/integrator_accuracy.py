@@ -34,7 +34,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from mode_convergence import PRECOMPUTE, RAILMODAL, case_args  # noqa: E402
+from mode_convergence import PRECOMPUTE, RAILMODAL, case_args, paper_table  # noqa: E402
 
 SPEEDS = [30, 100, 150]
 PHASES = [0.0, 0.5]
@@ -107,10 +107,7 @@ def main():
     a = ap.parse_args()
     out = a.out
     (out / "runs").mkdir(parents=True, exist_ok=True)
-    table = out / "paper.rmct"
-    if not table.exists():
-        subprocess.run([str(a.precompute), "sweep", "--preset", "paper", "--out", str(table),
-                        "--quiet"], check=True)
+    table = paper_table(out, a.precompute)
     cases, jobs = [], []
     for vehicle in ["wheelset", "car"]:
         for flat in ["rounded", "fresh"]:

@@ -60,6 +60,15 @@ def case_args(vehicle, flat, phase, speed, table):
     return args
 
 
+def paper_table(out, precompute=PRECOMPUTE):
+    """The paper's contact table in OUT (built on the first call)."""
+    table = out / "paper.rmct"
+    if not table.exists():
+        subprocess.run([str(precompute), "sweep", "--preset", "paper", "--out", str(table),
+                        "--quiet"], check=True)
+    return table
+
+
 def scenario_file(out, vehicle, bandwidth):
     """A scenario with the bandwidth (and the car's 101-sleeper track)."""
     p = out / f"scenario-{vehicle}-{bandwidth}.toml"
@@ -104,10 +113,7 @@ def main():
     a = ap.parse_args()
     out = a.out
     (out / "runs").mkdir(parents=True, exist_ok=True)
-    table = out / "paper.rmct"
-    if not table.exists():
-        subprocess.run([str(PRECOMPUTE), "sweep", "--preset", "paper", "--out", str(table),
-                        "--quiet"], check=True)
+    table = paper_table(out)
     vehicles = ["wheelset"] if a.quick else ["wheelset", "car"]
     speeds = [50, 100] if a.quick else SPEEDS
     jobs = []

@@ -1047,35 +1047,21 @@ mod tests {
         }
     }
 
-    /// The balanced exponential of an undamped modal oscillator's augmented matrix (as
-    /// [`ModalPropagator`] builds it, entries h and ω²h side by side) matches the closed form
-    /// e^{At} = [[cos ωt, sin ωt / ω], [−ω sin ωt, cos ωt]] and the forced response to a unit
-    /// constant input, (1 − cos ωt)/ω², from a slow mode to 6 kHz over steps of 1 µs to 4 ms.
+    /// The balanced exponential of an undamped modal oscillator's augmented 3 × 3 matrix
+    /// (entries h and ω²h side by side; the form the oscillator's φ-functions replace in the
+    /// modal propagators) matches the closed form and the forced responses to a unit constant
+    /// input, from a slow mode to 6 kHz over steps of 1 µs to 4 ms
+    /// (`oscillator::undamped_closed_form_error`).
     #[test]
     fn balanced_expm_matches_the_oscillator_closed_form() {
-        let mut worst = 0.0f64;
-        for f_hz in [0.5, 50.0, 600.0, 6000.0] {
-            let w = 2.0 * std::f64::consts::PI * f_hz;
-            for h in [1e-6, 3e-5, 1e-3, 4e-3] {
-                let mut big = [[0.0; 3]; 3];
-                big[0][1] = h;
-                big[1][0] = -w * w * h;
-                big[1][2] = h;
-                let e = expm_fixed(&big);
-                let (c, s) = ((w * h).cos(), (w * h).sin());
-                let exact = [[c, s / w], [-w * s, c]];
-                for i in 0..2 {
-                    for j in 0..2 {
-                        // Relative to the entry's scale (1, 1/ω, ω).
-                        let scale = [[1.0, 1.0 / w], [w, 1.0]][i][j];
-                        worst = worst.max((e[i][j] - exact[i][j]).abs() / scale);
-                    }
-                }
-                // 1 − cos ωt without cancellation.
-                let forced = 2.0 * (0.5 * w * h).sin().powi(2) / (w * w);
-                worst = worst.max((e[0][2] - forced).abs() / (1.0 / (w * w)).min(h * h));
-            }
-        }
+        let worst = crate::integrate::oscillator::undamped_closed_form_error(|w, h| {
+            let mut big = [[0.0; 3]; 3];
+            big[0][1] = h;
+            big[1][0] = -w * w * h;
+            big[1][2] = h;
+            let e = expm_fixed(&big);
+            [e[0], e[1]]
+        });
         assert!(worst < 1e-11, "largest relative error {worst:e}");
     }
 

@@ -170,6 +170,36 @@ pub fn oscillator_exponential<const N: usize>(
     e
 }
 
+/// The largest error, relative to each entry's scale, of an undamped mode's propagator
+/// against its closed form over 0.5 Hz–6 kHz and steps of 1 µs–4 ms: `exp(ω, h)` gives the
+/// first two rows of e^{Ah} of the mode augmented with a unit constant force,
+/// [[cos ωh, sin ωh / ω, (1 − cos ωh)/ω²], [−ω sin ωh, cos ωh, sin ωh / ω]]. Shared by the
+/// tests of this module and of [`crate::integrate::collocation`].
+#[cfg(test)]
+pub(crate) fn undamped_closed_form_error(exp: impl Fn(f64, f64) -> [[f64; 3]; 2]) -> f64 {
+    let mut worst = 0.0f64;
+    for f_hz in [0.5, 50.0, 600.0, 6000.0] {
+        let w = 2.0 * std::f64::consts::PI * f_hz;
+        for h in [1e-6, 3e-5, 1e-3, 4e-3] {
+            let e = exp(w, h);
+            let (c, s) = ((w * h).cos(), (w * h).sin());
+            let exact = [[c, s / w], [-w * s, c]];
+            for i in 0..2 {
+                for j in 0..2 {
+                    // Relative to the entry's scale (1, 1/ω, ω).
+                    let scale = [[1.0, 1.0 / w], [w, 1.0]][i][j];
+                    worst = worst.max((e[i][j] - exact[i][j]).abs() / scale);
+                }
+            }
+            // 1 − cos ωh without cancellation.
+            let forced = 2.0 * (0.5 * w * h).sin().powi(2) / (w * w);
+            worst = worst.max((e[0][2] - forced).abs() / (1.0 / (w * w)).min(h * h));
+            worst = worst.max((e[1][2] - s / w).abs() / (1.0 / w).min(h));
+        }
+    }
+    worst
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -253,29 +283,13 @@ mod tests {
         }
     }
 
-    /// An undamped mode against the closed form: e^{Aτ} = [[cos ωτ, sin ωτ / ω],
-    /// [−ω sin ωτ, cos ωτ]] and the response to a unit constant force, q = (1 − cos ωτ)/ω²,
-    /// p = sin ωτ / ω.
+    /// An undamped mode against the closed form (see [`undamped_closed_form_error`]).
     #[test]
     fn matches_the_undamped_closed_form() {
-        let mut worst = 0.0f64;
-        for f_hz in [0.5, 50.0, 600.0, 6000.0] {
-            let w = 2.0 * std::f64::consts::PI * f_hz;
-            for h in [1e-6, 3e-5, 1e-3, 4e-3] {
-                let e = oscillator_exponential::<6>(0.0, w * w, h, 1.0);
-                let (c, s) = ((w * h).cos(), (w * h).sin());
-                let exact = [[c, s / w], [-w * s, c]];
-                for i in 0..2 {
-                    for j in 0..2 {
-                        let scale = [[1.0, 1.0 / w], [w, 1.0]][i][j];
-                        worst = worst.max((e[i][j] - exact[i][j]).abs() / scale);
-                    }
-                }
-                let forced = 2.0 * (0.5 * w * h).sin().powi(2) / (w * w);
-                worst = worst.max((e[0][2] - forced).abs() / (1.0 / (w * w)).min(h * h));
-                worst = worst.max((e[1][2] - s / w).abs() / (1.0 / w).min(h));
-            }
-        }
+        let worst = undamped_closed_form_error(|w, h| {
+            let e = oscillator_exponential::<6>(0.0, w * w, h, 1.0);
+            [[e[0][0], e[0][1], e[0][2]], [e[1][0], e[1][1], e[1][2]]]
+        });
         assert!(worst < 1e-11, "largest relative error {worst:e}");
     }
 
