@@ -656,7 +656,10 @@ fn simulate(
 fn write_run_header(scenario: &Scenario, out: &mut dyn Write) -> Result<(), SimError> {
     scenario.validate()?;
     let model = match scenario.run.model {
-        TrackModel::Modal => format!("modal, {}", scenario.track.describe_modes()?),
+        TrackModel::Modal => format!(
+            "modal, {}",
+            crate::model::describe_track_modes(&scenario.track)?
+        ),
         TrackModel::Fe => format!(
             "FE, {} rail elements per bay, {} elements per sleeper",
             scenario.fe.elements_per_bay, scenario.fe.sleeper_elements

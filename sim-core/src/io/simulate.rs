@@ -263,9 +263,10 @@ fn run_modal(
             speed_m_s: model.speed_m_s(),
             states: model.dim(),
             model: "modal".into(),
-            rail_modes: track.rail_mode_count()?,
-            sleeper_modes: track.sleeper_mode_count()?,
-            track_discretisation: track.describe_modes()?,
+            rail_modes: model.track.rail_modes().elastic_len(),
+            sleeper_modes: model.track.sleeper_mode_count() - 2,
+            track_discretisation: track
+                .describe_built_modes(model.track.rail_modes(), model.track.sleeper_modes()),
             integrator: solver.method.to_string(),
             static_rail_bending_moment_nm: static_moments,
             ..Summary::default()

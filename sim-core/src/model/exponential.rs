@@ -257,6 +257,11 @@ static SHARED_TABLES: Mutex<Option<SharedTables>> = Mutex::new(None);
 /// One system's inputs and its step tables by ladder index.
 type SharedTables = (Arc<TableInputs>, HashMap<i32, Arc<StepTables>>);
 
+/// Drop the shared step tables ([`SHARED_TABLES`]).
+pub(crate) fn forget_shared_tables() {
+    *SHARED_TABLES.lock().unwrap_or_else(|e| e.into_inner()) = None;
+}
+
 /// The shared tables of ladder step `k` for `inputs`, if built.
 fn shared_tables(inputs: &Arc<TableInputs>, k: i32) -> Option<Arc<StepTables>> {
     let shared = SHARED_TABLES.lock().unwrap_or_else(|e| e.into_inner());

@@ -328,8 +328,18 @@ impl Model {
         // released at t = 0 (`start_imbalance_n`).
         let clamps = self.has_tension_clamps();
         self.linear_start = clamps;
-        let solved = self.static_newton(y, &unknowns);
+        let recent = RECENT_STATIC_STATES
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone();
+        let solved = match self.static_state_among(&recent, &unknowns) {
+            Some(y) => Ok((y, 0)),
+            None => self.static_newton(y, &unknowns),
+        };
         self.linear_start = false;
+        if let Ok((y, _)) = &solved {
+            remember_static_state(y);
+        }
         let (y, iterations) = solved?;
         let start_imbalance_n = clamps.then(|| max_abs(&self.static_residual(&y, &unknowns)));
         self.rhs(0.0, &y.clone(), &mut vec![0.0; n]);
@@ -340,6 +350,30 @@ impl Model {
             forces: self.forces.clone(),
             start_imbalance_n,
         })
+    }
+
+    /// The first of `candidates` (recent runs' static states, [`RECENT_STATIC_STATES`]) that
+    /// is this model's static equilibrium too: its residual is within the tolerance of
+    /// [`Model::static_newton`]. A study's runs that differ in speed only start from the same
+    /// rest, and the check (one residual) costs a thousandth of a solve.
+    fn static_state_among(
+        &mut self,
+        candidates: &[Arc<Vec<f64>>],
+        unknowns: &[usize],
+    ) -> Option<Vec<f64>> {
+        let (tol, n) = (self.static_tolerance_n(), self.dim());
+        candidates.iter().filter(|y| y.len() == n).find_map(|y| {
+            let mut y = y.as_ref().clone();
+            self.set_static_momenta(&mut y);
+            let norm = max_abs(&self.static_residual(&y, unknowns));
+            (norm <= tol).then_some(y)
+        })
+    }
+
+    /// The static residual (N) below which the state is the equilibrium: 1e-10 of the
+    /// vehicle's weight.
+    fn static_tolerance_n(&self) -> f64 {
+        1e-10 * self.vehicle.static_wheel_load_n() * self.wheel_count() as f64
     }
 
     /// Whether a law clamps its force at zero in tension: tension-less pads or ballast.
@@ -355,7 +389,7 @@ impl Model {
         mut y: Vec<f64>,
         unknowns: &[usize],
     ) -> Result<(Vec<f64>, usize), SimError> {
-        let scale = self.vehicle.static_wheel_load_n() * self.wheel_count() as f64;
+        let tol = self.static_tolerance_n();
         let mut g = self.static_residual(&y, unknowns);
         let mut norm = max_abs(&g);
         // Chord Newton: the Jacobian (one residual per unknown, by differences, and a dense
@@ -364,7 +398,7 @@ impl Model {
         let mut lu: Option<crate::numeric::kernels::SequentialLu> = None;
         let mut last_norm = f64::INFINITY;
         for iteration in 0..40 {
-            if norm <= 1e-10 * scale {
+            if norm <= tol {
                 return Ok((y, iteration));
             }
             if lu.is_none() || norm > 0.25 * last_norm {
@@ -602,6 +636,39 @@ struct RailParts {
     bending: Arc<RailBending>,
 }
 
+/// The static states of the last few runs in this process, the newest first
+/// ([`Model::static_state_among`]).
+static RECENT_STATIC_STATES: Mutex<Vec<Arc<Vec<f64>>>> = Mutex::new(Vec::new());
+
+/// How many static states [`RECENT_STATIC_STATES`] keeps: a study's two threads, and a run of
+/// another model in between.
+const RECENT_STATIC_STATE_COUNT: usize = 4;
+
+/// Drop what this process keeps from its runs for the next ones: the last track's rail data,
+/// the exponential integrator's step tables and the recent static states. The next run then
+/// builds them as a fresh process does (a benchmark timing a single run; or to release their
+/// memory, tens of MB on a long track).
+pub fn forget_shared_data() {
+    *LAST_RAIL.lock().unwrap_or_else(|e| e.into_inner()) = None;
+    RECENT_STATIC_STATES
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .clear();
+    exponential::forget_shared_tables();
+}
+
+/// Keep `y` in [`RECENT_STATIC_STATES`].
+fn remember_static_state(y: &[f64]) {
+    let mut recent = RECENT_STATIC_STATES
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    if recent.iter().any(|r| r.as_slice() == y) {
+        return;
+    }
+    recent.insert(0, Arc::new(y.to_vec()));
+    recent.truncate(RECENT_STATIC_STATE_COUNT);
+}
+
 /// The last track's [`RailParts`] (see there).
 static LAST_RAIL: Mutex<Option<(TrackSettings, Arc<RailParts>)>> = Mutex::new(None);
 
@@ -617,6 +684,14 @@ fn rail_parts(t: &TrackSettings) -> Result<Arc<RailParts>, SimError> {
     let parts = Arc::new(build_rail_parts(t)?);
     *last = Some((t.clone(), parts.clone()));
     Ok(parts)
+}
+
+/// The modes of `t` in words ([`TrackSettings::describe_built_modes`]), from the process's
+/// rail data ([`rail_parts`]): a run header printed before the model is built then costs no
+/// second Wittrick–Williams count and no second set of rail modes.
+pub fn describe_track_modes(t: &TrackSettings) -> Result<String, SimError> {
+    let parts = rail_parts(t)?;
+    Ok(t.describe_built_modes(parts.track.rail_modes(), parts.track.sleeper_modes()))
 }
 
 fn build_rail_parts(t: &TrackSettings) -> Result<RailParts, SimError> {
@@ -1114,6 +1189,35 @@ mod tests {
                 assert!((f / p0 - 1.0).abs() < 2e-3, "{kind}: wheel force {f}");
             }
         }
+    }
+
+    #[test]
+    fn a_recent_static_state_is_taken_only_where_it_is_the_equilibrium() {
+        let s = benchmark("wheelset");
+        let mut m = Model::new(&s).unwrap();
+        let st = m.static_equilibrium().unwrap();
+        let unknowns = m.static_unknowns();
+        let solved = Arc::new(st.state.clone());
+        // Off by 1 µm in the first rail mode: about 10 N of residual, far above 1e-10 of the
+        // weight.
+        let mut off = st.state.clone();
+        off[unknowns[0]] += 1e-6;
+        let off = Arc::new(off);
+        let short = Arc::new(st.state[1..].to_vec());
+        let found = m.static_state_among(&[short.clone(), off.clone(), solved.clone()], &unknowns);
+        assert_eq!(found.as_deref(), Some(st.state.as_slice()));
+        assert_eq!(m.static_state_among(&[short, off], &unknowns), None);
+        // Another start (over the fourth sleeper instead of mid-bay): the state is not its
+        // equilibrium.
+        let mut later = s.clone();
+        later.run.start_m = Some(s.track.sleeper_x_m(3));
+        let mut m2 = Model::new(&later).unwrap();
+        let u2 = m2.static_unknowns();
+        assert_eq!(m2.static_state_among(&[solved], &u2), None);
+        // The same scenario again: the same state (from the shared states or solved anew).
+        let again = Model::new(&s).unwrap().static_equilibrium().unwrap();
+        assert_eq!(again.state, st.state);
+        assert_eq!(again.forces.contact_n, st.forces.contact_n);
     }
 
     #[test]

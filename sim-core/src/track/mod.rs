@@ -283,28 +283,27 @@ impl TrackSettings {
     /// summaries, e.g. "266 rail modes per rail (auto: up to 6000 Hz; top 5993 Hz), 8 sleeper
     /// modes (auto: up to 6000 Hz; top 5431 Hz)" on the benchmark track.
     pub fn describe_modes(&self) -> Result<String, SimError> {
-        let nr = self.rail_mode_count()?;
-        let rail = RailModes::new(&self.rail, self.rail_length_m(), nr)?;
-        let top_r = rail.angular_frequencies().last().copied().unwrap_or(0.0);
-        let ns = self.sleeper_mode_count()?;
-        let top_s = self
-            .sleeper_modes_with(ns)?
-            .angular_frequencies()
-            .last()
-            .copied()
-            .unwrap_or(0.0);
+        let rail = RailModes::new(&self.rail, self.rail_length_m(), self.rail_mode_count()?)?;
+        Ok(self.describe_built_modes(&rail, &self.sleeper_mode_set()?))
+    }
+
+    /// [`TrackSettings::describe_modes`] of modes already built from these settings (a run's
+    /// own: the Wittrick–Williams count and the rail modes are not computed again).
+    pub fn describe_built_modes(&self, rail: &RailModes, sleeper: &SleeperModes) -> String {
+        let top = |w: &[f64]| w.last().copied().unwrap_or(0.0) / (2.0 * std::f64::consts::PI);
         let how = |m: ModeCount| match m {
             ModeCount::Auto => format!("auto: up to {} Hz; ", self.bandwidth_hz),
             ModeCount::Count(_) => String::new(),
         };
-        let hz = |w: f64| w / (2.0 * std::f64::consts::PI);
-        Ok(format!(
-            "{nr} rail modes per rail ({}top {:.0} Hz), {ns} sleeper modes ({}top {:.0} Hz)",
+        format!(
+            "{} rail modes per rail ({}top {:.0} Hz), {} sleeper modes ({}top {:.0} Hz)",
+            rail.elastic_len(),
             how(self.rail_modes),
-            hz(top_r),
+            top(rail.angular_frequencies()),
+            sleeper.len() - 2,
             how(self.sleeper_modes),
-            hz(top_s)
-        ))
+            top(sleeper.angular_frequencies())
+        )
     }
 
     /// The elastic sleeper modes per sleeper these settings ask for: the explicit count, or
