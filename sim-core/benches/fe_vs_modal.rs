@@ -8,16 +8,25 @@
 //! at a resolution converged to 1 % on the (sampled) peak contact force *in its own
 //! discretisation*:
 //!
-//! - modal: the defaults (rail and sleeper modes up to 6 kHz, the exponential integrator),
-//!   checked against a finer modal model (modes up to 9 kHz, exponential rtol 1e-8,
-//!   force_rtol 1e-5);
+//! - modal, as the FE below: starting from the exponential integrator's `force_rtol` 0.1
+//!   (`rtol` 1e-3) and rail and sleeper modes up to 3 kHz, the tolerances are cut 10x and
+//!   the bandwidth raised a rung (3, 4.5, 6, 9 kHz) until neither changes the peak by 1 % or
+//!   more; the converged rung is the coarsest one whose both refinements change it by less
+//!   than 1 %. The defaults (modes to 6 kHz, `force_rtol` 1e-3, converged much tighter than
+//!   1 %) are timed too, and checked against a finer modal model (modes up to 9 kHz,
+//!   exponential rtol 1e-8, force_rtol 1e-5);
 //! - FE: starting from 8 rail elements per bay and one step per output sample (50 µs), the
 //!   step is halved and the mesh doubled until neither changes the peak by 1 % or more (the
 //!   refinement that changes it most is taken first); the converged pair is the coarsest one
 //!   whose both refinements change it by less than 1 %.
 //!
 //! Then the whole benchmark run (1 s at 100 km/h, 27.8 m) with each model at its converged
-//! setting.
+//! setting. The speed ratios are given against both modal settings: at its defaults, and
+//! converged to 1 % (the issue's "matched accuracy").
+//!
+//! Every timed run starts as a fresh process would (`sim_core::model::forget_shared_data`):
+//! the modal run builds its rail modes, step tables and static state, not those of the run
+//! before (an impact study's runs on one track share them: the study bench).
 //!
 //! Each run is the whole `simulate::run` (plots off); "integration" is its `wall_time_s` (the
 //! time stepping with the history written at every sample), "total" adds building the model
@@ -82,6 +91,9 @@ fn time(s: &Scenario) -> Timing {
         "railmodal-bench-fe-vs-modal-{}",
         std::process::id()
     ));
+    // Every run as a fresh process would: no rail modes, step tables or static state kept
+    // from the run before.
+    sim_core::model::forget_shared_data();
     let started = Instant::now();
     let r = run(
         s,
@@ -113,6 +125,57 @@ fn row(label: &str, t: &Timing, reference: Option<f64>) {
         t.integration,
         t.total
     );
+}
+
+/// The modal ladder's rail and sleeper bandwidths (Hz): the SPEC's 3 kHz to 9 kHz.
+const BANDWIDTHS_HZ: [f64; 4] = [3000.0, 4500.0, 6000.0, 9000.0];
+
+/// The modal model at rung (`k`, `j`) of its ladder: `force_rtol` 10^(−1−k) with `rtol`
+/// 10^(−3−k) (rung 2 is the default 1e-3, 1e-5), modes up to `BANDWIDTHS_HZ[j]`.
+fn modal_at(base: &Scenario, k: i32, j: usize) -> Scenario {
+    let mut s = base.clone();
+    s.solver.exponential.force_rtol = 10f64.powi(-1 - k);
+    s.solver.exponential.rtol = 10f64.powi(-3 - k);
+    s.track.bandwidth_hz = BANDWIDTHS_HZ[j];
+    s
+}
+
+fn modal_label(k: i32, j: usize) -> String {
+    format!(
+        "modal force_rtol 1e{}, {:.1} kHz",
+        -1 - k,
+        BANDWIDTHS_HZ[j] * 1e-3
+    )
+}
+
+/// The modal ladder, as the FE's: from `force_rtol` 0.1 and modes to 3 kHz, the tolerance is
+/// cut 10x and the bandwidth raised a rung until neither changes the peak by 1 % or more (the
+/// refinement that changes it most is taken first); returns the coarsest rung whose both
+/// refinements change it by less than 1 %, and its timing.
+fn converge_modal(base: &Scenario) -> ((i32, usize), Timing) {
+    let (mut k, mut j) = (0, 0);
+    let mut here = time(&modal_at(base, k, j));
+    row(&modal_label(k, j), &here, None);
+    loop {
+        let finer_k = time(&modal_at(base, k + 1, j));
+        row(&modal_label(k + 1, j), &finer_k, Some(here.peak));
+        let finer_j = (j + 1 < BANDWIDTHS_HZ.len()).then(|| time(&modal_at(base, k, j + 1)));
+        if let Some(t) = &finer_j {
+            row(&modal_label(k, j + 1), t, Some(here.peak));
+        }
+        let dk = (finer_k.peak / here.peak - 1.0).abs();
+        let dj = finer_j
+            .as_ref()
+            .map_or(0.0, |t| (t.peak / here.peak - 1.0).abs());
+        if dk < 0.01 && dj < 0.01 {
+            return ((k, j), here);
+        }
+        if dk >= dj {
+            (k, here) = (k + 1, finer_k);
+        } else {
+            (j, here) = (j + 1, finer_j.expect("a finer bandwidth"));
+        }
+    }
 }
 
 /// The modal model refined: every mode up to 9 kHz, the exponential integrator at tight
@@ -195,24 +258,32 @@ fn main() {
             &time(&finer_modal(&base)),
             Some(modal.peak),
         );
+        let ((k, j), modal_1) = converge_modal(&base);
         let ((h, e), fe) = converge_fe(&base);
         println!(
-            "converged FE: h {:.2} us, {e} elements per bay: peak {:.2} kN; modal - FE {:+.2} %\n\
-             speed ratio FE / modal: integration {:.1}, total {:.1}",
+            "converged modal: {}: peak {:.2} kN; converged FE: h {:.2} us, {e} elements per bay: \
+             peak {:.2} kN; modal (defaults) - FE {:+.2} %\n\
+             speed ratio FE / modal at its defaults: integration {:.1}, total {:.1}\n\
+             speed ratio FE / modal converged to 1 %: integration {:.1}, total {:.1}",
+            modal_label(k, j),
+            modal_1.peak * 1e-3,
             h * 1e6,
             fe.peak * 1e-3,
             100.0 * (modal.peak / fe.peak - 1.0),
             fe.integration / modal.integration,
-            fe.total / modal.total
+            fe.total / modal.total,
+            fe.integration / modal_1.integration,
+            fe.total / modal_1.total
         );
         if speed == 100.0 && phase == 0.0 {
-            full_run(h, e);
+            full_run(h, e, (k, j));
         }
     }
 }
 
-/// The benchmark run, 1 s at 100 km/h, modal (default) and FE at (`h`, `per_bay`).
-fn full_run(h: f64, per_bay: usize) {
+/// The benchmark run, 1 s at 100 km/h: the modal model at its defaults and at its rung
+/// `modal_rung` converged to 1 %, and the FE at (`h`, `per_bay`).
+fn full_run(h: f64, per_bay: usize, modal_rung: (i32, usize)) {
     let mut s = Scenario::benchmark();
     s.output.plots = false;
     s.run.duration_s = Some(1.0);
@@ -222,6 +293,9 @@ fn full_run(h: f64, per_bay: usize) {
     );
     let modal = time(&s);
     row("modal, defaults", &modal, None);
+    let (k, j) = modal_rung;
+    let modal_1 = time(&modal_at(&s, k, j));
+    row(&modal_label(k, j), &modal_1, Some(modal.peak));
     let fe_run = time(&fe(&s, h, per_bay));
     row(
         &format!("FE h {:.2} us, {per_bay}/bay", h * 1e6),
@@ -229,10 +303,16 @@ fn full_run(h: f64, per_bay: usize) {
         Some(modal.peak),
     );
     println!(
-        "speed ratio FE / modal: integration {:.1}, total {:.1}; real-time factor modal {:.2}, FE {:.2}",
+        "speed ratio FE / modal at its defaults: integration {:.1}, total {:.1}; real-time \
+         factor modal {:.2}, FE {:.2}\n\
+         speed ratio FE / modal converged to 1 %: integration {:.1}, total {:.1}; real-time \
+         factor modal {:.2}",
         fe_run.integration / modal.integration,
         fe_run.total / modal.total,
         1.0 / modal.integration,
-        1.0 / fe_run.integration
+        1.0 / fe_run.integration,
+        fe_run.integration / modal_1.integration,
+        fe_run.total / modal_1.total,
+        1.0 / modal_1.integration
     );
 }
