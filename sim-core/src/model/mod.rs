@@ -687,8 +687,8 @@ fn rail_parts(t: &TrackSettings) -> Result<Arc<RailParts>, SimError> {
 }
 
 /// The modes of `t` in words ([`TrackSettings::describe_built_modes`]), from the process's
-/// rail data ([`rail_parts`]): a run header printed before the model is built then costs no
-/// second Wittrick–Williams count and no second set of rail modes.
+/// rail data, which the model then takes: a run header printed before the model is built
+/// costs no second Wittrick–Williams count and no second set of rail modes.
 pub fn describe_track_modes(t: &TrackSettings) -> Result<String, SimError> {
     let parts = rail_parts(t)?;
     Ok(t.describe_built_modes(parts.track.rail_modes(), parts.track.sleeper_modes()))
