@@ -34,7 +34,8 @@
 //! modal on the integration and on the total. Single-threaded. Both models share the machine
 //! with whatever else runs: compare rows of one run of the table, not across runs.
 //!
-//! Run: `cargo bench -p sim-core --bench fe_vs_modal` (about 10 s on a quiet 2-core AMD EPYC once built, 2026-12-24).
+//! Run: `cargo bench -p sim-core --bench fe_vs_modal` (about 10 s on a quiet 2-core AMD EPYC
+//! once built, 2026-12-25).
 //!
 //! # Measured before the exponential integrator and the bandwidth rule (release build, 2 shared cores, AVX2 + FMA kernels; wall times are noisy, the
 //! # ratios are what to read)
