@@ -37,6 +37,7 @@
 pub mod energy;
 pub mod exponential;
 pub mod residual_flexibility;
+mod static_jacobian;
 
 use crate::track::ballast::{Ballast, BallastLaw};
 use std::sync::{Arc, Mutex};
@@ -46,6 +47,7 @@ use crate::contact::{flat_drop, wheel_angle_and_drop, WheelRailContact, ROUND_WH
 use crate::error::{NumericalFailure, Stage};
 use crate::integrate::OdeSystem;
 use crate::model::residual_flexibility::ResidualFlexibility;
+use crate::numeric::gmres::gmres;
 use crate::numeric::kernels;
 use crate::run::scenario::{Scenario, ValidScenario};
 use crate::run::{check_wheels_on_rail, start_wheel_positions, Forces};
@@ -58,6 +60,7 @@ use crate::track::rail_modes::DEFAULT_TABLE_SPACING_M;
 use crate::track::TrackSettings;
 use crate::vehicle::Vehicle;
 use crate::SimError;
+use static_jacobian::{StaticPreconditioner, STATIC_GMRES_ITERATIONS, STATIC_GMRES_RTOL};
 
 /// The model, built once from a [`Scenario`].
 pub struct Model {
@@ -392,24 +395,25 @@ impl Model {
         let tol = self.static_tolerance_n();
         let mut g = self.static_residual(&y, unknowns);
         let mut norm = max_abs(&g);
-        // Chord Newton: the Jacobian (one residual per unknown, by differences, and a dense
-        // LU; most of the set-up's static solve) is kept while each step cuts the residual by
-        // at least 4x, and rebuilt at the current state when one does not.
+        // Newton–Krylov: each step by GMRES on finite-difference products with the Jacobian
+        // at the current state, preconditioned by the Jacobian's blocks at the first
+        // ([`StaticPreconditioner`]; a residual per rail mode, vehicle displacement and
+        // sleeper mode number). Where GMRES does not converge, chord Newton on the whole
+        // Jacobian (a residual per unknown, and faer's dense LU on this thread: the same bits
+        // for every thread count). Either is rebuilt at the current state when a step cuts
+        // the residual by less than 4x.
+        let mut pre: Option<StaticPreconditioner> = None;
         let mut lu: Option<crate::numeric::kernels::SequentialLu> = None;
         let mut last_norm = f64::INFINITY;
         for iteration in 0..40 {
             if norm <= tol {
                 return Ok((y, iteration));
             }
-            if lu.is_none() || norm > 0.25 * last_norm {
-                // faer's blocked LU: a thousand unknowns at the defaults, where an unblocked
-                // factorisation took half a second of the set-up. On one thread: the same bits
-                // for every thread count.
-                let jac = self.static_jacobian(&y, unknowns, &g);
-                lu = Some(crate::numeric::kernels::SequentialLu::new(jac));
+            if norm > 0.25 * last_norm {
+                (pre, lu) = (None, None);
             }
             last_norm = norm;
-            let step = lu.as_ref().expect("factored above").solve(&g);
+            let step = self.static_step(&y, unknowns, &g, &mut pre, &mut lu);
             if !step.iter().all(|v| v.is_finite()) {
                 return Err(SimError::numerical(
                     Stage::StaticEquilibrium,
@@ -445,6 +449,107 @@ impl Model {
                  check the contact law and the track stiffness"
             ),
         ))
+    }
+
+    /// The Newton step Δ with J Δ = g at `y` (J the static residual's Jacobian), by GMRES
+    /// preconditioned by `pre` (built here if None), or, where that does not converge, by
+    /// the dense LU `lu` of J (factored here if None; then kept for the next steps).
+    fn static_step(
+        &mut self,
+        y: &[f64],
+        unknowns: &[usize],
+        g: &[f64],
+        pre: &mut Option<StaticPreconditioner>,
+        lu: &mut Option<crate::numeric::kernels::SequentialLu>,
+    ) -> Vec<f64> {
+        if lu.is_none() {
+            if pre.is_none() {
+                *pre = Some(self.static_preconditioner(y, unknowns, g));
+            }
+            let p = pre.as_ref().expect("built above");
+            // The product's step: the columns' relative 1e-7, on the largest unknown.
+            let size = unknowns.iter().fold(0.0f64, |m, &i| m.max(y[i].abs()));
+            let h = 1e-7 * (1e-6 + size);
+            let mut trial = y.to_vec();
+            let solved = gmres(
+                g,
+                STATIC_GMRES_RTOL,
+                STATIC_GMRES_ITERATIONS,
+                |v, out| {
+                    let vmax = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                    let eps = h / vmax.max(f64::MIN_POSITIVE);
+                    for (k, &i) in unknowns.iter().enumerate() {
+                        trial[i] = y[i] + eps * v[k];
+                    }
+                    self.set_static_momenta(&mut trial);
+                    let gp = self.static_residual(&trial, unknowns);
+                    for ((o, a), b) in out.iter_mut().zip(&gp).zip(g) {
+                        *o = (a - b) / eps;
+                    }
+                },
+                |v, out| p.precondition(v, out),
+            );
+            if let Some((step, _)) = solved {
+                return step;
+            }
+        }
+        let lu = lu.get_or_insert_with(|| {
+            let jac = self.static_jacobian(y, unknowns, g);
+            crate::numeric::kernels::SequentialLu::new(jac)
+        });
+        lu.solve(g)
+    }
+
+    /// The static Jacobian's blocks at `y` ([`StaticPreconditioner`]): a finite-difference
+    /// column for each rail mode and vehicle displacement, and each sleeper's own block from
+    /// one residual per sleeper mode number, every sleeper moved at once (the sleepers couple
+    /// to each other only through the rail).
+    fn static_preconditioner(
+        &mut self,
+        y: &[f64],
+        unknowns: &[usize],
+        g: &[f64],
+    ) -> StaticPreconditioner {
+        let k = unknowns.len();
+        let (nr, ns, n_s) = (
+            self.rail_mode_count,
+            self.sleeper_mode_count,
+            self.sleeper_count,
+        );
+        let sleeper_start = 2 * nr;
+        let sleeper_end = sleeper_start + n_s * ns;
+        let step = |v: f64| 1e-7 * (1e-6 + v.abs());
+        let mut trial = y.to_vec();
+        let mut primary_columns = Vec::new();
+        for col in (0..sleeper_start).chain(sleeper_end..k) {
+            let i = unknowns[col];
+            let h = step(y[i]);
+            trial[i] = y[i] + h;
+            self.set_static_momenta(&mut trial);
+            let gp = self.static_residual(&trial, unknowns);
+            primary_columns.extend(gp.iter().zip(g).map(|(a, b)| (a - b) / h));
+            trial[i] = y[i];
+        }
+        let mut blocks = vec![0.0; n_s * ns * ns];
+        for n in 0..ns {
+            let cols: Vec<usize> = (0..n_s).map(|s| sleeper_start + s * ns + n).collect();
+            for &c in &cols {
+                trial[unknowns[c]] = y[unknowns[c]] + step(y[unknowns[c]]);
+            }
+            self.set_static_momenta(&mut trial);
+            let gp = self.static_residual(&trial, unknowns);
+            for (s, &c) in cols.iter().enumerate() {
+                let h = step(y[unknowns[c]]);
+                for m in 0..ns {
+                    let row = sleeper_start + s * ns + m;
+                    // Block s, row m, column n (row-major).
+                    blocks[(s * ns + m) * ns + n] = (gp[row] - g[row]) / h;
+                }
+                trial[unknowns[c]] = y[unknowns[c]];
+            }
+        }
+        self.set_static_momenta(&mut trial);
+        StaticPreconditioner::new(&primary_columns, &blocks, k, sleeper_start, n_s, ns)
     }
 
     /// Indices of the static unknowns: every q and every w (not p, not ẇ).

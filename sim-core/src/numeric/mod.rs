@@ -6,6 +6,7 @@
 //! - [`band`]: symmetric banded storage and its LDLᵀ factorisation (real, and complex symmetric
 //!   for harmonic analysis);
 //! - [`quadrature`]: Gauss–Legendre rules;
+//! - [`gmres`]: GMRES with right preconditioning (the static equilibrium's Newton steps);
 //! - [`kernels`]: the dense inner loops of the right-hand sides and integrators, with AVX2 + FMA
 //!   versions chosen at run time (the crate's only unsafe code).
 //!
@@ -13,6 +14,7 @@
 //! module needs stays in that module.
 
 pub mod band;
+pub mod gmres;
 // The AVX2 kernels behind a CPU check, each block with its SAFETY comment.
 #[allow(unsafe_code)]
 pub mod kernels;
