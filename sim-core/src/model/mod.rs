@@ -467,9 +467,9 @@ impl Model {
                 *pre = Some(self.static_preconditioner(y, unknowns, g));
             }
             let p = pre.as_ref().expect("built above");
-            // The product's step: the columns' relative 1e-7, on the largest unknown.
+            // The product's step: the columns' step, on the largest unknown.
             let size = unknowns.iter().fold(0.0f64, |m, &i| m.max(y[i].abs()));
-            let h = 1e-7 * (1e-6 + size);
+            let h = static_fd_step(size);
             let mut trial = y.to_vec();
             let solved = gmres(
                 g,
@@ -518,17 +518,11 @@ impl Model {
         );
         let sleeper_start = 2 * nr;
         let sleeper_end = sleeper_start + n_s * ns;
-        let step = |v: f64| 1e-7 * (1e-6 + v.abs());
+        let step = static_fd_step;
         let mut trial = y.to_vec();
         let mut primary_columns = Vec::new();
         for col in (0..sleeper_start).chain(sleeper_end..k) {
-            let i = unknowns[col];
-            let h = step(y[i]);
-            trial[i] = y[i] + h;
-            self.set_static_momenta(&mut trial);
-            let gp = self.static_residual(&trial, unknowns);
-            primary_columns.extend(gp.iter().zip(g).map(|(a, b)| (a - b) / h));
-            trial[i] = y[i];
+            primary_columns.extend(self.static_column(&mut trial, y, unknowns, g, col));
         }
         let mut blocks = vec![0.0; n_s * ns * ns];
         for n in 0..ns {
@@ -615,18 +609,34 @@ impl Model {
         let k = unknowns.len();
         let mut jac = faer::Mat::zeros(k, k);
         let mut trial = y.to_vec();
-        for (col, &i) in unknowns.iter().enumerate() {
-            let h = 1e-7 * (1e-6 + y[i].abs());
-            trial[i] = y[i] + h;
-            self.set_static_momenta(&mut trial);
-            let gp = self.static_residual(&trial, unknowns);
-            for row in 0..k {
-                jac[(row, col)] = (gp[row] - g[row]) / h;
+        for col in 0..k {
+            let column = self.static_column(&mut trial, y, unknowns, g, col);
+            for (row, v) in column.into_iter().enumerate() {
+                jac[(row, col)] = v;
             }
-            trial[i] = y[i];
         }
         self.set_static_momenta(&mut trial);
         jac
+    }
+
+    /// Column `col` of the static residual's Jacobian at `y` (residual `g`), by a forward
+    /// difference of [`static_fd_step`]; `trial` holds `y` and is left so, its momenta those
+    /// of the perturbed state.
+    fn static_column(
+        &mut self,
+        trial: &mut [f64],
+        y: &[f64],
+        unknowns: &[usize],
+        g: &[f64],
+        col: usize,
+    ) -> Vec<f64> {
+        let i = unknowns[col];
+        let h = static_fd_step(y[i]);
+        trial[i] = y[i] + h;
+        self.set_static_momenta(trial);
+        let gp = self.static_residual(trial, unknowns);
+        trial[i] = y[i];
+        gp.iter().zip(g).map(|(a, b)| (a - b) / h).collect()
     }
 
     /// The contact point, compression and force of wheel `w` at time `t` in state `y`.
@@ -850,6 +860,12 @@ pub const VELOCITY_SCALE_RAD_S: f64 = 1000.0;
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// The finite-difference step of a static unknown of size `v` (the static Jacobian's columns
+/// and its products): 1e-7 of it, and at least 1e-13.
+fn static_fd_step(v: f64) -> f64 {
+    1e-7 * (1e-6 + v.abs())
 }
 
 fn max_abs(v: &[f64]) -> f64 {
