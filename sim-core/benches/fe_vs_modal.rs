@@ -9,7 +9,8 @@
 //! discretisation*:
 //!
 //! - modal, as the FE below: starting from the exponential integrator's `force_rtol` 0.1
-//!   (`rtol` 1e-3) and rail and sleeper modes up to 3 kHz, the tolerances are cut 10x and
+//!   (`rtol` 1e-3, `atol` 1e-6 m) and rail and sleeper modes up to 3 kHz, the three
+//!   tolerances are cut 10x together and
 //!   the bandwidth raised a rung (3, 4.5, 6, 9 kHz) until neither changes the peak by 1 % or
 //!   more; the converged rung is the coarsest one whose both refinements change it by less
 //!   than 1 %. The defaults (modes to 6 kHz, `force_rtol` 1e-3, converged much tighter than
@@ -132,11 +133,13 @@ fn row(label: &str, t: &Timing, reference: Option<f64>) {
 const BANDWIDTHS_HZ: [f64; 4] = [3000.0, 4500.0, 6000.0, 9000.0];
 
 /// The modal model at rung (`k`, `j`) of its ladder: `force_rtol` 10^(−1−k) with `rtol`
-/// 10^(−3−k) (rung 2 is the default 1e-3, 1e-5), modes up to `BANDWIDTHS_HZ[j]`.
+/// 10^(−3−k) and `atol` 10^(−6−k) m (rung 2 is the default 1e-3, 1e-5, 1e-8 m), modes up to
+/// `BANDWIDTHS_HZ[j]`.
 fn modal_at(base: &Scenario, k: i32, j: usize) -> Scenario {
     let mut s = base.clone();
     s.solver.exponential.force_rtol = 10f64.powi(-1 - k);
     s.solver.exponential.rtol = 10f64.powi(-3 - k);
+    s.solver.exponential.atol = 10f64.powi(-6 - k);
     s.track.bandwidth_hz = BANDWIDTHS_HZ[j];
     s
 }
