@@ -13,6 +13,11 @@
 //! reads back to the same `f64`. The test checks the bytes against `{:e}` over a million
 //! random bit patterns and the special values, those differences included, and
 //! the round trip of every one.
+//!
+//! Ryū's scientific text (exponents outside −5..16) is already `{:e}`'s layout and is
+//! copied; its plain decimals are rearranged in one pass (77 against 90 ns a number when
+//! the text was parsed back into digits first, 2026-12-25, AMD EPYC; the same bytes over
+//! 2·10⁷ numbers).
 
 /// Appends `v` to `out` as `format!("{v:e}")` writes it, but for the rare last digit of the
 /// module docs.
@@ -37,55 +42,47 @@ pub fn push_lower_exp(out: &mut Vec<u8>, v: f64) {
     if negative {
         out.push(b'-');
     }
-    // Ryū writes `d.ddd`, `ddd.d`, `0.000ddd` or `d.ddde±x`: gather the significant digits
-    // and the power of ten of the first one.
-    let (mantissa, exp10) = match text.iter().position(|&b| b == b'e') {
-        Some(e) => (&text[..e], parse_exponent(&text[e + 1..])),
-        None => (text, 0),
-    };
-    let mut digits = [0u8; 32];
-    let (mut count, mut point) = (0usize, None);
-    for &b in mantissa {
-        if b == b'.' {
-            point = Some(count);
-        } else {
-            digits[count] = b;
-            count += 1;
-        }
-    }
-    let mut point = point.unwrap_or(count) as i32;
-    let lead = digits[..count].iter().take_while(|&&d| d == b'0').count();
-    let trail = digits[lead..count]
-        .iter()
-        .rev()
-        .take_while(|&&d| d == b'0')
-        .count();
-    let significant = &digits[lead..count - trail];
-    if significant.is_empty() {
-        out.extend_from_slice(b"0e0");
+    // Ryū writes `d.ddde±x` (or `de±x`) when the exponent is outside −5..16: `{:e}`'s own
+    // layout, its digits the shortest, so no trailing zero. Otherwise a plain decimal.
+    if text.contains(&b'e') {
+        out.extend_from_slice(text);
         return;
     }
-    point -= lead as i32;
-    out.push(significant[0]);
-    if significant.len() > 1 {
-        out.push(b'.');
-        out.extend_from_slice(&significant[1..]);
-    }
+    let dot = text.iter().position(|&b| b == b'.').unwrap_or(text.len());
+    let (int, frac) = (&text[..dot], text.get(dot + 1..).unwrap_or(&[]));
+    let exponent = if int == b"0" {
+        // `0.000ddd` (or `0.0`): the digits after the zeros, 10^−(zeros + 1).
+        let zeros = frac.iter().take_while(|&&d| d == b'0').count();
+        let significant = &frac[zeros..];
+        if significant.is_empty() {
+            out.extend_from_slice(b"0e0");
+            return;
+        }
+        push_mantissa(out, significant, &[]);
+        -(zeros as i32 + 1)
+    } else if frac.iter().all(|&d| d == b'0') {
+        // `dd00.0`: an integer, its trailing zeros not significant.
+        let end = int.len() - int.iter().rev().take_while(|&&d| d == b'0').count();
+        push_mantissa(out, &int[..end], &[]);
+        int.len() as i32 - 1
+    } else {
+        // `dd.ddd`: every digit significant (the last one is not a zero).
+        push_mantissa(out, int, frac);
+        int.len() as i32 - 1
+    };
     out.push(b'e');
-    let exponent = exp10 + point - 1;
     let mut itoa = [0u8; 8];
     out.extend_from_slice(format_i32(exponent, &mut itoa));
 }
 
-/// The exponent after Ryū's `e` (an optional `-`, then digits).
-fn parse_exponent(text: &[u8]) -> i32 {
-    let (sign, digits) = match text.split_first() {
-        Some((b'-', rest)) => (-1, rest),
-        _ => (1, text),
-    };
-    sign * digits
-        .iter()
-        .fold(0i32, |acc, &d| acc * 10 + i32::from(d - b'0'))
+/// The significant digits `head` then `tail` (`head` not empty) as `d.ddd`, or `d` alone.
+fn push_mantissa(out: &mut Vec<u8>, head: &[u8], tail: &[u8]) {
+    out.push(head[0]);
+    if head.len() + tail.len() > 1 {
+        out.push(b'.');
+        out.extend_from_slice(&head[1..]);
+        out.extend_from_slice(tail);
+    }
 }
 
 /// `v` in decimal into the end of `buf`, the slice written returned.

@@ -7,7 +7,8 @@
 //! - [`simulate`]: a run: static equilibrium, integration with the modal model or the FE
 //!   reference, and the outputs as they are sampled;
 //! - [`outputs`]: what a run records: `summary.json` ([`outputs::Summary`]) and the history
-//!   (`history.csv`, [`outputs::History`]), and [`csv_number`] its numbers;
+//!   (`history.csv`, [`outputs::History`]), [`history_csv`] its writer (on a thread of its
+//!   own) and [`csv_number`] its numbers;
 //! - [`plots`]: the plots of a run, of a receptance and of the rail modes needed.
 //!
 //! A new output column or summary key goes in [`outputs`] and is filled in [`simulate`]; a
@@ -20,6 +21,7 @@
 pub mod cli;
 pub mod csv_number;
 pub mod hints;
+pub mod history_csv;
 pub mod outputs;
 #[cfg(feature = "plots")]
 pub mod plots;

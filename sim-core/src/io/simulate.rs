@@ -6,14 +6,13 @@
 //! is sampled, and `summary.json` is written for whatever was computed, with `"status"` saying
 //! whether the run finished, diverged or was interrupted.
 
-use std::io::Write;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::fe::dynamic::FeSimulation;
 use crate::integrate::{integrate, Method, OdeSystem, TimeSpan};
-use crate::io::csv_number;
+use crate::io::history_csv::HistoryCsv;
 use crate::io::outputs::{
     History, OutOfRange, Summary, BELOW_RANGE_WARNING_SHARE, MAX_KEPT_ROWS, MAX_OUTPUT_SAMPLES,
 };
@@ -405,7 +404,7 @@ struct Work {
 /// extremes, the progress and the cancellation; shared by the modal and the FE runs.
 struct Recording {
     /// history.csv; `None` for a run in memory.
-    csv: Option<CsvStream>,
+    csv: Option<HistoryCsv>,
     history: History,
     summary: Summary,
     watch: Watch,
@@ -446,7 +445,7 @@ impl Recording {
         let nw = static_forces.contact_n.len();
         let columns = history_columns(nw, &seats);
         let csv = match out {
-            Some(dir) => Some(CsvStream::create(&dir.join("history.csv"), &columns)?),
+            Some(dir) => Some(HistoryCsv::create(&dir.join("history.csv"), &columns)?),
             None => None,
         };
         let impacts = ImpactTracker::new(scenario, nw)?;
@@ -562,7 +561,7 @@ impl Recording {
     ) -> Result<RunResult, SimError> {
         self.watch.progress.finish();
         if let Some(csv) = &mut self.csv {
-            csv.flush()?;
+            csv.finish()?;
         }
         if let Some(e) = self.write_error {
             return Err(e);
@@ -775,49 +774,6 @@ fn history_row(
         row.push(forces.railpad_n[r * sleepers + s]);
     }
     row
-}
-
-/// history.csv, written row by row and flushed at the end (and on drop).
-struct CsvStream {
-    file: std::io::BufWriter<std::fs::File>,
-    path: PathBuf,
-    /// The row being formatted.
-    line: Vec<u8>,
-}
-
-impl CsvStream {
-    fn create(path: &Path, columns: &[String]) -> Result<Self, SimError> {
-        let f = std::fs::File::create(path).map_err(|e| SimError::io("writing", path, e))?;
-        let mut s = CsvStream {
-            file: std::io::BufWriter::new(f),
-            path: path.to_path_buf(),
-            line: Vec::new(),
-        };
-        writeln!(s.file, "{}", columns.join(",")).map_err(|e| SimError::io("writing", path, e))?;
-        Ok(s)
-    }
-
-    /// One row, the values as `{:e}` writes them, comma-separated, formatted into a line
-    /// buffer kept between rows and written at once (20 000 rows per simulated second).
-    fn write(&mut self, row: &[f64]) -> Result<(), SimError> {
-        self.line.clear();
-        for (i, &v) in row.iter().enumerate() {
-            if i > 0 {
-                self.line.push(b',');
-            }
-            csv_number::push_lower_exp(&mut self.line, v);
-        }
-        self.line.push(b'\n');
-        self.file
-            .write_all(&self.line)
-            .map_err(|e| SimError::io("writing", &self.path, e))
-    }
-
-    fn flush(&mut self) -> Result<(), SimError> {
-        self.file
-            .flush()
-            .map_err(|e| SimError::io("writing", &self.path, e))
-    }
 }
 
 fn write_summary(path: &Path, summary: &Summary) -> Result<(), SimError> {
