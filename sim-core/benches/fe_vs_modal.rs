@@ -32,7 +32,9 @@
 //! Each run is the whole `simulate::run` (plots off); "integration" is its `wall_time_s` (the
 //! time stepping with the history written at every sample), "total" adds building the model
 //! (modes or FE matrices and factorisation) and the static solve. The speed ratio is FE over
-//! modal on the integration and on the total. Single-threaded. Both models share the machine
+//! modal on the integration and on the total. The integration is single-threaded; both models
+//! write `history.csv` on a thread of their own (`sim_core::io::history_csv`). Both models
+//! share the machine
 //! with whatever else runs: compare rows of one run of the table, not across runs.
 //!
 //! Run: `cargo bench -p sim-core --bench fe_vs_modal` (about 10 s on a quiet 2-core AMD EPYC
