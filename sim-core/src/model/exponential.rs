@@ -2629,31 +2629,26 @@ impl Exponential {
                 DesignSample::combine(&parts, &w)
             }));
         }
+        // Each value Σ_i a_i v_i, added in the order of i from −0 as `Iterator::sum` does.
         for w in 0..self.nw {
-            let v = |k: usize| -> f64 {
-                match cubic {
-                    Some(c) => (0..4).map(|j| c[j] * self.last.sub[w][base + j][k]).sum(),
-                    None => self.last.wheel[w]
-                        .iter()
-                        .zip(l.iter())
-                        .map(|(n, a)| a * n[k])
-                        .sum(),
-                }
+            let (points, weights): (&[[f64; 5]], &[f64]) = match &cubic {
+                Some(c) => (&self.last.sub[w][base..base + 4], c),
+                None => (&self.last.wheel[w], l),
             };
-            forces.contact_n[w] = v(0).max(0.0);
-            forces.rail_z_m[w] = v(1);
-            forces.wheel_z_m[w] = v(2);
-            forces.compression_m[w] = v(3);
-            forces.contact_x_m[w] = v(4);
+            let mut v = [-0.0; 5];
+            for (p, &a) in points.iter().zip(weights) {
+                v.iter_mut().zip(p).for_each(|(v, &p)| *v += a * p);
+            }
+            forces.contact_n[w] = v[0].max(0.0);
+            forces.rail_z_m[w] = v[1];
+            forces.wheel_z_m[w] = v[2];
+            forces.compression_m[w] = v[3];
+            forces.contact_x_m[w] = v[4];
         }
-        for (k, f) in forces.railpad_n.iter_mut().enumerate() {
-            *f = self
-                .last
-                .pads
-                .iter()
-                .zip(l.iter())
-                .map(|(p, a)| a * p[k])
-                .sum();
+        let pads = &mut forces.railpad_n;
+        pads.fill(-0.0);
+        for (nodes, &a) in self.last.pads.iter().zip(l.iter()) {
+            pads.iter_mut().zip(nodes).for_each(|(f, &p)| *f += a * p);
         }
         let _ = model;
     }
