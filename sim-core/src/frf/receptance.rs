@@ -1164,12 +1164,26 @@ pub fn modal_receptance(
     track: &TrackSettings,
     settings: &ReceptanceSettings,
 ) -> Result<Frf, SimError> {
+    modal_receptance_with_modes(track, settings).map(|(frf, _)| frf)
+}
+
+/// [`modal_receptance`], and the modes it took in words
+/// ([`TrackSettings::describe_built_modes`]): a caption from the receptance's own modes, with
+/// no second Wittrick–Williams count and no second set of rail modes.
+pub fn modal_receptance_with_modes(
+    track: &TrackSettings,
+    settings: &ReceptanceSettings,
+) -> Result<(Frf, String), SimError> {
     settings.grid.validate()?;
     let x = settings.point_on(track)?;
-    let modes = ModalTrack::new(track, settings.rail_modes_on(track)?)?.decompose()?;
-    Ok(modes
+    let modal = ModalTrack::new(track, settings.rail_modes_on(track)?)?;
+    let built = modal.linear_track();
+    let words = track.describe_built_modes(built.rail_modes(), built.sleeper_modes());
+    let modes = modal.decompose()?;
+    let frf = modes
         .point_receptance(settings.rail, x)?
-        .sweep(&settings.grid))
+        .sweep(&settings.grid);
+    Ok((frf, words))
 }
 
 #[cfg(test)]

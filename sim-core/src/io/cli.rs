@@ -16,7 +16,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use crate::contact::irregularity::{CorrugationSettings, WheelSelection};
 use crate::contact::ContactModel;
 use crate::fe::harmonic::fe_receptance;
-use crate::frf::receptance::{modal_receptance, FrequencyGrid, Frf, ReceptanceSettings};
+use crate::frf::receptance::{modal_receptance_with_modes, FrequencyGrid, Frf, ReceptanceSettings};
 use crate::frf::truncation::{self, ModesNeeded, TruncationSettings};
 use crate::integrate::Method;
 use crate::io::plots::{write_frf_plot, write_modes_needed_plot};
@@ -427,18 +427,15 @@ fn frf(a: &FrfArgs, out: &mut dyn Write) -> Result<(), SimError> {
     settings.point_on(track)?;
     let start = Instant::now();
     let (frf, what) = match a.method {
-        TrackModel::Modal => (
-            modal_receptance(track, &settings)?,
-            format!(
-                "modal, {}, {}",
-                track.describe_modes()?,
-                if track.rail_static_correction {
-                    "static correction"
-                } else {
-                    "plain (track.rail_static_correction = false)"
-                }
-            ),
-        ),
+        TrackModel::Modal => {
+            let (frf, modes) = modal_receptance_with_modes(track, &settings)?;
+            let correction = if track.rail_static_correction {
+                "static correction"
+            } else {
+                "plain (track.rail_static_correction = false)"
+            };
+            (frf, format!("modal, {modes}, {correction}"))
+        }
         TrackModel::Fe => {
             let bar = progress_bar(!a.quiet, settings.grid.len(), "frequencies");
             let tick = || bar.iter().for_each(|b| b.inc(1));
