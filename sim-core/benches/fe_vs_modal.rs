@@ -34,8 +34,8 @@
 //! (modes or FE matrices and factorisation) and the static solve. The speed ratio is FE over
 //! modal on the integration and on the total. The integration is single-threaded; both models
 //! write `history.csv` on a thread of their own (`sim_core::io::history_csv`). Both models
-//! share the machine
-//! with whatever else runs: compare rows of one run of the table, not across runs.
+//! share the machine with whatever else runs: compare rows of one run of the table, not
+//! across runs.
 //!
 //! Run: `cargo bench -p sim-core --bench fe_vs_modal` (about 10 s on a quiet 2-core AMD EPYC
 //! once built, 2026-12-25).
@@ -154,34 +154,20 @@ fn modal_label(k: i32, j: usize) -> String {
     )
 }
 
-/// The modal ladder, as the FE's: from `force_rtol` 0.1 and modes to 3 kHz, the tolerance is
-/// cut 10x and the bandwidth raised a rung until neither changes the peak by 1 % or more (the
-/// refinement that changes it most is taken first); returns the coarsest rung whose both
-/// refinements change it by less than 1 %, and its timing.
+/// The modal ladder (module docs): from `force_rtol` 0.1 and modes to 3 kHz, the tolerances
+/// cut 10x a rung or the bandwidth raised one.
 fn converge_modal(base: &Scenario) -> ((i32, usize), Timing) {
-    let (mut k, mut j) = (0, 0);
-    let mut here = time(&modal_at(base, k, j));
-    row(&modal_label(k, j), &here, None);
-    loop {
-        let finer_k = time(&modal_at(base, k + 1, j));
-        row(&modal_label(k + 1, j), &finer_k, Some(here.peak));
-        let finer_j = (j + 1 < BANDWIDTHS_HZ.len()).then(|| time(&modal_at(base, k, j + 1)));
-        if let Some(t) = &finer_j {
-            row(&modal_label(k, j + 1), t, Some(here.peak));
-        }
-        let dk = (finer_k.peak / here.peak - 1.0).abs();
-        let dj = finer_j
-            .as_ref()
-            .map_or(0.0, |t| (t.peak / here.peak - 1.0).abs());
-        if dk < 0.01 && dj < 0.01 {
-            return ((k, j), here);
-        }
-        if dk >= dj {
-            (k, here) = (k + 1, finer_k);
-        } else {
-            (j, here) = (j + 1, finer_j.expect("a finer bandwidth"));
-        }
-    }
+    converge(
+        (0, 0),
+        |(k, j)| {
+            [
+                Some((k + 1, j)),
+                (j + 1 < BANDWIDTHS_HZ.len()).then_some((k, j + 1)),
+            ]
+        },
+        |(k, j)| modal_at(base, k, j),
+        |(k, j)| modal_label(k, j),
+    )
 }
 
 /// The modal model refined: every mode up to 9 kHz, the exponential integrator at tight
@@ -206,36 +192,48 @@ fn fe(base: &Scenario, step_s: f64, elements_per_bay: usize) -> Scenario {
     s
 }
 
-/// The FE ladder (module docs); returns the converged (step, mesh) and its timing.
+/// The FE ladder (module docs): from 8 elements per bay and one step per output sample, the
+/// step halved or the mesh doubled.
 fn converge_fe(base: &Scenario) -> ((f64, usize), Timing) {
-    let (mut h, mut e) = (1.0 / base.run.output_rate_hz, 8);
-    let mut here = time(&fe(base, h, e));
-    row(&format!("FE h {:.2} us, {e}/bay", h * 1e6), &here, None);
+    converge(
+        (1.0 / base.run.output_rate_hz, 8),
+        |(h, e)| [Some((h / 2.0, e)), Some((h, 2 * e))],
+        |(h, e)| fe(base, h, e),
+        |(h, e)| format!("FE h {:.2} us, {e}/bay", h * 1e6),
+    )
+}
+
+/// The ladder rule of both models: from `start`, each of the (up to) two refinements of
+/// `refine` is run, until neither changes the peak by 1 % or more, going on from the one that
+/// changes it most; returns the coarsest rung whose refinements both change it by less than
+/// 1 %, and its timing. `scenario` gives a rung's run, `label` its row.
+fn converge<R: Copy>(
+    start: R,
+    refine: impl Fn(R) -> [Option<R>; 2],
+    scenario: impl Fn(R) -> Scenario,
+    label: impl Fn(R) -> String,
+) -> (R, Timing) {
+    let mut rung = start;
+    let mut here = time(&scenario(rung));
+    row(&label(rung), &here, None);
     loop {
-        let finer_h = time(&fe(base, h / 2.0, e));
-        row(
-            &format!("FE h {:.2} us, {e}/bay", h * 5e5),
-            &finer_h,
-            Some(here.peak),
-        );
-        let finer_e = time(&fe(base, h, 2 * e));
-        row(
-            &format!("FE h {:.2} us, {}/bay", h * 1e6, 2 * e),
-            &finer_e,
-            Some(here.peak),
-        );
-        let (dh, de) = (
-            (finer_h.peak / here.peak - 1.0).abs(),
-            (finer_e.peak / here.peak - 1.0).abs(),
-        );
-        if dh < 0.01 && de < 0.01 {
-            return ((h, e), here);
+        let finer = refine(rung).map(|r| {
+            r.map(|r| {
+                let t = time(&scenario(r));
+                row(&label(r), &t, Some(here.peak));
+                (r, t)
+            })
+        });
+        let change = |f: &Option<(R, Timing)>| {
+            f.as_ref()
+                .map_or(0.0, |(_, t)| (t.peak / here.peak - 1.0).abs())
+        };
+        let (d0, d1) = (change(&finer[0]), change(&finer[1]));
+        if d0 < 0.01 && d1 < 0.01 {
+            return (rung, here);
         }
-        if dh >= de {
-            (h, here) = (h / 2.0, finer_h);
-        } else {
-            (e, here) = (2 * e, finer_e);
-        }
+        let [first, second] = finer;
+        (rung, here) = if d0 >= d1 { first } else { second }.expect("the refinement run");
     }
 }
 

@@ -115,6 +115,14 @@ mod tests {
         a
     }
 
+    /// max |a_i − b_i|.
+    fn max_difference(a: &[f64], b: &[f64]) -> f64 {
+        a.iter()
+            .zip(b)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0, f64::max)
+    }
+
     fn multiply(a: &[f64], n: usize, x: &[f64], out: &mut [f64]) {
         for i in 0..n {
             out[i] = dot(&a[i * n..(i + 1) * n], x);
@@ -152,11 +160,7 @@ mod tests {
             .sum::<f64>()
             .sqrt();
         assert!(res <= 1e-12 * norm(&b), "residual {res:e}");
-        let err = x
-            .iter()
-            .zip(&x_true)
-            .map(|(p, q)| (p - q).abs())
-            .fold(0.0, f64::max);
+        let err = max_difference(&x, &x_true);
         assert!(err < 1e-11, "error {err:e} after {iterations} iterations");
         assert!(iterations < n / 2, "{iterations} iterations");
         // With A⁻¹ itself as the preconditioner (here: the known solution's direction), one
@@ -173,11 +177,7 @@ mod tests {
         )
         .unwrap();
         assert_eq!(it1, 1);
-        let err = x1
-            .iter()
-            .zip(&x_true)
-            .map(|(p, q)| (p - q).abs())
-            .fold(0.0, f64::max);
+        let err = max_difference(&x1, &x_true);
         assert!(err < 1e-12, "{err:e}");
     }
 
