@@ -4,26 +4,28 @@
 //! The cases: the benchmark scenario's rounded flat (150 mm × 2.15 mm, Hertz, one wheelset) at
 //! 100 km/h and 50 km/h striking over a sleeper, and at 100 km/h mid-bay, from 0.35 m before
 //! the flat's centre to 0.35 m after it (one impact), the contact force sampled at the default 20 kHz (the FE step divides the output
-//! interval, so a finer output grid would cap the FE step and penalise it). Each model is run
-//! at a resolution converged to 1 % on the (sampled) peak contact force *in its own
-//! discretisation*:
+//! interval, so a finer output grid would cap the FE step and penalise it); then the whole
+//! benchmark run (1 s at 100 km/h, 27.8 m, nine impacts). On each, the two models are timed
+//! at matched accuracy, each converged to 1 % on the peak contact force *in its own
+//! discretisation*: against its own converged reference, every wheel's (sampled) peak within
+//! 1 %, and the cheapest such setting (least integration time) timed against the other's.
 //!
-//! - modal, as the FE below: starting from the exponential integrator's `force_rtol` 0.1
-//!   (`rtol` 1e-3, `atol` 1e-6 m) and rail and sleeper modes up to 3 kHz, the three
-//!   tolerances are cut 10x together and
-//!   the bandwidth raised a rung (3, 4.5, 6, 9 kHz) until neither changes the peak by 1 % or
-//!   more; the converged rung is the coarsest one whose both refinements change it by less
-//!   than 1 %. The defaults (modes to 6 kHz, `force_rtol` 1e-3, converged much tighter than
-//!   1 %) are timed too, and checked against a finer modal model (modes up to 9 kHz,
-//!   exponential rtol 1e-8, force_rtol 1e-5);
-//! - FE: starting from 8 rail elements per bay and one step per output sample (50 µs), the
-//!   step is halved and the mesh doubled until neither changes the peak by 1 % or more (the
-//!   refinement that changes it most is taken first); the converged pair is the coarsest one
-//!   whose both refinements change it by less than 1 %.
+//! - modal: the reference has every rail and sleeper mode up to 9 kHz and the exponential
+//!   integrator at tight tolerances (`rtol` 1e-8, `force_rtol` 1e-5); the candidates are
+//!   `force_rtol` 0.1, 0.01 and 0.001 (with `rtol` 1e-3, 1e-4, 1e-5 and `atol` 1e-6, 1e-7,
+//!   1e-8 m) with modes up to 3, 4.5, 6 and 9 kHz. The defaults (modes to 6 kHz, `force_rtol`
+//!   1e-3) are one of them, timed on their own too;
+//! - FE: the reference takes 12.5 µs steps on 32 rail elements per bay; the candidates one or
+//!   two steps per output sample (50, 25 µs) on 8 or 16 elements per bay.
 //!
-//! Then the whole benchmark run (1 s at 100 km/h, 27.8 m) with each model at its converged
-//! setting. The speed ratios are given against both modal settings: at its defaults, and
-//! converged to 1 % (the issue's "matched accuracy").
+//! Every wheel, not wheel 1's alone, and a reference, not successive rungs: the ladder used
+//! until 2026-12-25 stopped at the first rung whose two refinements changed wheel 1's peak
+//! by less than 1 %. On the 1 s run it took `force_rtol` 0.1 (modes to 4.5 kHz): wheel 1
+//! peaked within 1 % of the FE (341.2 against 339.6 kN), but its history was off by up to
+//! 58 kN and the round wheel 2 showed a 0.6 ms hump to 138–143 kN (FE and the defaults:
+//! 98 kN). At such loose tolerances the peaks move erratically from rung to rung (±2–13 %),
+//! so two rungs agreeing within 1 % was sometimes chance. The speed ratios are given against
+//! both modal settings: at its defaults, and at matched accuracy (the issue's).
 //!
 //! Every timed run starts as a fresh process would (`sim_core::model::forget_shared_data`):
 //! the modal run builds its rail modes, step tables and static state, not those of the run
@@ -37,8 +39,8 @@
 //! share the machine with whatever else runs: compare rows of one run of the table, not
 //! across runs.
 //!
-//! Run: `cargo bench -p sim-core --bench fe_vs_modal` (about 10 s on a quiet 2-core AMD EPYC
-//! once built, 2026-12-25).
+//! Run: `cargo bench -p sim-core --bench fe_vs_modal` (about 1.5 minutes on a 2-core AMD EPYC
+//! once built, most of it the FE reference and candidates on the 1 s run).
 //!
 //! # Measured before the exponential integrator and the bandwidth rule (release build, 2 shared cores, AVX2 + FMA kernels; wall times are noisy, the
 //! # ratios are what to read)
@@ -82,9 +84,12 @@ fn case(speed_kmh: f64, phase: f64) -> Scenario {
     s
 }
 
-/// One run's peak force of wheel 1 (N), integration and total wall times (s), steps.
+/// One run's peak force of wheel 1 (N), every wheel's peak (N), simulated time, integration
+/// and total wall times (s), steps.
 struct Timing {
     peak: f64,
+    peaks: Vec<f64>,
+    simulated: f64,
     integration: f64,
     total: f64,
     steps: u64,
@@ -111,19 +116,38 @@ fn time(s: &Scenario) -> Timing {
     std::fs::remove_dir_all(&out).ok();
     Timing {
         peak: r.summary.peak_contact_force_n[0],
+        peaks: r.summary.peak_contact_force_n.clone(),
+        simulated: r.summary.simulated_s,
         integration: r.summary.wall_time_s,
         total,
         steps: r.summary.steps,
     }
 }
 
-fn row(label: &str, t: &Timing, reference: Option<f64>) {
-    let change = reference.map_or(String::new(), |p| {
-        format!("{:+.2} %", 100.0 * (t.peak / p - 1.0))
+impl Timing {
+    /// The largest relative change of a wheel's peak from `reference`'s (signed).
+    fn change_from(&self, reference: &Timing) -> f64 {
+        self.peaks
+            .iter()
+            .zip(&reference.peaks)
+            .map(|(p, r)| p / r - 1.0)
+            .fold(
+                0.0,
+                |worst, d| if d.abs() > worst.abs() { d } else { worst },
+            )
+    }
+}
+
+/// A table row: wheel 1's peak, the other wheel's, and the largest change of a wheel's peak
+/// from `reference`.
+fn row(label: &str, t: &Timing, reference: Option<&Timing>) {
+    let change = reference.map_or(String::new(), |r| {
+        format!("{:+.2} %", 100.0 * t.change_from(r))
     });
     println!(
-        "{label:<34} {:>10.2} {:>10} {:>8} {:>12.3} {:>10.3}",
+        "{label:<34} {:>10.2} {:>10.2} {:>10} {:>8} {:>12.3} {:>10.3}",
         t.peak * 1e-3,
+        t.peaks.get(1).copied().unwrap_or(f64::NAN) * 1e-3,
         change,
         t.steps,
         t.integration,
@@ -131,12 +155,19 @@ fn row(label: &str, t: &Timing, reference: Option<f64>) {
     );
 }
 
-/// The modal ladder's rail and sleeper bandwidths (Hz): the SPEC's 3 kHz to 9 kHz.
+/// The table's header.
+fn header() -> String {
+    format!(
+        "{:<34} {:>10} {:>10} {:>10} {:>8} {:>12} {:>10}",
+        "run", "peak kN", "wheel 2 kN", "vs prev", "steps", "integr. s", "total s"
+    )
+}
+
+/// The modal candidates' rail and sleeper bandwidths (Hz): the SPEC's 3 kHz to 9 kHz.
 const BANDWIDTHS_HZ: [f64; 4] = [3000.0, 4500.0, 6000.0, 9000.0];
 
-/// The modal model at rung (`k`, `j`) of its ladder: `force_rtol` 10^(−1−k) with `rtol`
-/// 10^(−3−k) and `atol` 10^(−6−k) m (rung 2 is the default 1e-3, 1e-5, 1e-8 m), modes up to
-/// `BANDWIDTHS_HZ[j]`.
+/// The modal candidate (`k`, `j`): `force_rtol` 10^(−1−k) with `rtol` 10^(−3−k) and `atol`
+/// 10^(−6−k) m (k = 2 is the default 1e-3, 1e-5, 1e-8 m), modes up to `BANDWIDTHS_HZ[j]`.
 fn modal_at(base: &Scenario, k: i32, j: usize) -> Scenario {
     let mut s = base.clone();
     s.solver.exponential.force_rtol = 10f64.powi(-1 - k);
@@ -154,24 +185,8 @@ fn modal_label(k: i32, j: usize) -> String {
     )
 }
 
-/// The modal ladder (module docs): from `force_rtol` 0.1 and modes to 3 kHz, the tolerances
-/// cut 10x a rung or the bandwidth raised one.
-fn converge_modal(base: &Scenario) -> ((i32, usize), Timing) {
-    converge(
-        (0, 0),
-        |(k, j)| {
-            [
-                Some((k + 1, j)),
-                (j + 1 < BANDWIDTHS_HZ.len()).then_some((k, j + 1)),
-            ]
-        },
-        |(k, j)| modal_at(base, k, j),
-        |(k, j)| modal_label(k, j),
-    )
-}
-
 /// The modal model refined: every mode up to 9 kHz, the exponential integrator at tight
-/// tolerances.
+/// tolerances (its own converged reference).
 fn finer_modal(base: &Scenario) -> Scenario {
     let mut s = base.clone();
     s.track.bandwidth_hz = 9000.0;
@@ -192,49 +207,52 @@ fn fe(base: &Scenario, step_s: f64, elements_per_bay: usize) -> Scenario {
     s
 }
 
-/// The FE ladder (module docs): from 8 elements per bay and one step per output sample, the
-/// step halved or the mesh doubled.
-fn converge_fe(base: &Scenario) -> ((f64, usize), Timing) {
-    converge(
-        (1.0 / base.run.output_rate_hz, 8),
-        |(h, e)| [Some((h / 2.0, e)), Some((h, 2 * e))],
-        |(h, e)| fe(base, h, e),
-        |(h, e)| format!("FE h {:.2} us, {e}/bay", h * 1e6),
-    )
+fn fe_label(h: f64, e: usize) -> String {
+    format!("FE h {:.2} us, {e}/bay", h * 1e6)
 }
 
-/// The ladder rule of both models: from `start`, each of the (up to) two refinements of
-/// `refine` is run, until neither changes the peak by 1 % or more, going on from the one that
-/// changes it most; returns the coarsest rung whose refinements both change it by less than
-/// 1 %, and its timing. `scenario` gives a rung's run, `label` its row.
-fn converge<R: Copy>(
-    start: R,
-    refine: impl Fn(R) -> [Option<R>; 2],
-    scenario: impl Fn(R) -> Scenario,
-    label: impl Fn(R) -> String,
-) -> (R, Timing) {
-    let mut rung = start;
-    let mut here = time(&scenario(rung));
-    row(&label(rung), &here, None);
-    loop {
-        let finer = refine(rung).map(|r| {
-            r.map(|r| {
-                let t = time(&scenario(r));
-                row(&label(r), &t, Some(here.peak));
-                (r, t)
-            })
-        });
-        let change = |f: &Option<(R, Timing)>| {
-            f.as_ref()
-                .map_or(0.0, |(_, t)| (t.peak / here.peak - 1.0).abs())
-        };
-        let (d0, d1) = (change(&finer[0]), change(&finer[1]));
-        if d0 < 0.01 && d1 < 0.01 {
-            return (rung, here);
+/// How much finer than its coarsest candidate each model's reference is.
+const FE_REFERENCE_REFINEMENT: f64 = 4.0;
+
+/// Runs to choose from, each with its label.
+type Candidates = Vec<(String, Scenario)>;
+
+/// The modal candidates (`force_rtol` 0.1, 0.01, 0.001 × modes to 3, 4.5, 6, 9 kHz), the FE's
+/// (one or two steps per output sample × 8 or 16 elements per bay).
+fn candidates(base: &Scenario) -> (Candidates, Candidates) {
+    let modal = (0..3)
+        .flat_map(|k| (0..BANDWIDTHS_HZ.len()).map(move |j| (k, j)))
+        .map(|(k, j)| (modal_label(k, j), modal_at(base, k, j)))
+        .collect();
+    let h0 = 1.0 / base.run.output_rate_hz;
+    let fe = [(h0, 8), (h0 / 2.0, 8), (h0, 16), (h0 / 2.0, 16)]
+        .into_iter()
+        .map(|(h, e)| (fe_label(h, e), fe(base, h, e)))
+        .collect();
+    (modal, fe)
+}
+
+/// The cheapest of `candidates` (least integration time) whose every wheel's peak is within
+/// 1 % of `reference`'s, with its label; every candidate's row is printed.
+fn cheapest_within(reference: &Timing, candidates: Candidates) -> Option<(String, Timing)> {
+    let mut best: Option<(String, Timing)> = None;
+    for (label, s) in candidates {
+        let t = time(&s);
+        let within = t.change_from(reference).abs() < 0.01;
+        row(
+            &format!("{label}{}", if within { " *" } else { "" }),
+            &t,
+            Some(reference),
+        );
+        if within
+            && best
+                .as_ref()
+                .is_none_or(|(_, b)| t.integration < b.integration)
+        {
+            best = Some((label, t));
         }
-        let [first, second] = finer;
-        (rung, here) = if d0 >= d1 { first } else { second }.expect("the refinement run");
     }
+    best
 }
 
 fn main() {
@@ -245,78 +263,64 @@ fn main() {
         let base = case(speed, phase);
         println!(
             "\nrounded flat at {speed} km/h striking {phase} bay past a sleeper, {:.2} m around \
-             the flat, 20 kHz output\n\
-             {:<34} {:>10} {:>10} {:>8} {:>12} {:>10}",
+             the flat, 20 kHz output\n{}",
             base.run.to_m.unwrap() - base.run.start_m.unwrap(),
-            "run",
-            "peak kN",
-            "vs prev",
-            "steps",
-            "integr. s",
-            "total s"
+            header()
         );
-        let modal = time(&base);
-        row("modal, defaults", &modal, None);
-        row(
-            "modal, 9 kHz, tight",
-            &time(&finer_modal(&base)),
-            Some(modal.peak),
-        );
-        let ((k, j), modal_1) = converge_modal(&base);
-        let ((h, e), fe) = converge_fe(&base);
-        println!(
-            "converged modal: {}: peak {:.2} kN; converged FE: h {:.2} us, {e} elements per bay: \
-             peak {:.2} kN; modal (defaults) - FE {:+.2} %\n\
-             speed ratio FE / modal at its defaults: integration {:.1}, total {:.1}\n\
-             speed ratio FE / modal converged to 1 %: integration {:.1}, total {:.1}",
-            modal_label(k, j),
-            modal_1.peak * 1e-3,
-            h * 1e6,
-            fe.peak * 1e-3,
-            100.0 * (modal.peak / fe.peak - 1.0),
-            fe.integration / modal.integration,
-            fe.total / modal.total,
-            fe.integration / modal_1.integration,
-            fe.total / modal_1.total
-        );
-        if speed == 100.0 && phase == 0.0 {
-            full_run(h, e, (k, j));
-        }
+        compare(&base);
     }
-}
-
-/// The benchmark run, 1 s at 100 km/h: the modal model at its defaults and at its rung
-/// `modal_rung` converged to 1 %, and the FE at (`h`, `per_bay`).
-fn full_run(h: f64, per_bay: usize, modal_rung: (i32, usize)) {
     let mut s = Scenario::benchmark();
     s.output.plots = false;
     s.run.duration_s = Some(1.0);
     println!(
-        "\nthe benchmark run, 1 s at 100 km/h\n{:<34} {:>10} {:>10} {:>8} {:>12} {:>10}",
-        "run", "peak kN", "vs modal", "steps", "integr. s", "total s"
+        "\nthe benchmark run, 1 s at 100 km/h (nine impacts)\n{}",
+        header()
     );
-    let modal = time(&s);
+    compare(&s);
+}
+
+/// Each model's candidates against its own converged reference (modal: modes to 9 kHz at
+/// tight tolerances; FE: 12.5 µs steps, 32 elements per bay), the cheapest within 1 % on
+/// every wheel's peak timed against the other, and the modal defaults too.
+fn compare(base: &Scenario) {
+    let modal = time(base);
     row("modal, defaults", &modal, None);
-    let (k, j) = modal_rung;
-    let modal_1 = time(&modal_at(&s, k, j));
-    row(&modal_label(k, j), &modal_1, Some(modal.peak));
-    let fe_run = time(&fe(&s, h, per_bay));
+    let modal_ref = time(&finer_modal(base));
+    row("reference: modal 9 kHz, tight", &modal_ref, Some(&modal));
+    let h_ref = 1.0 / base.run.output_rate_hz / FE_REFERENCE_REFINEMENT;
+    let fe_ref = time(&fe(base, h_ref, 32));
     row(
-        &format!("FE h {:.2} us, {per_bay}/bay", h * 1e6),
-        &fe_run,
-        Some(modal.peak),
+        &format!("reference: {}", fe_label(h_ref, 32)),
+        &fe_ref,
+        Some(&modal),
     );
     println!(
-        "speed ratio FE / modal at its defaults: integration {:.1}, total {:.1}; real-time \
-         factor modal {:.2}, FE {:.2}\n\
-         speed ratio FE / modal converged to 1 %: integration {:.1}, total {:.1}; real-time \
-         factor modal {:.2}",
-        fe_run.integration / modal.integration,
-        fe_run.total / modal.total,
-        1.0 / modal.integration,
-        1.0 / fe_run.integration,
-        fe_run.integration / modal_1.integration,
-        fe_run.total / modal_1.total,
-        1.0 / modal_1.integration
+        "modal defaults against the modal reference {:+.2} %, against the FE reference {:+.2} % \
+         (largest over the wheels' peaks)",
+        100.0 * modal.change_from(&modal_ref),
+        100.0 * modal.change_from(&fe_ref)
+    );
+    let (modal_c, fe_c) = candidates(base);
+    let best_modal = cheapest_within(&modal_ref, modal_c);
+    let best_fe = cheapest_within(&fe_ref, fe_c);
+    let (Some((ml, m1)), Some((fl, f1))) = (best_modal, best_fe) else {
+        println!("no candidate within 1 % of its reference: no ratio at matched accuracy");
+        return;
+    };
+    println!(
+        "matched accuracy (* within 1 % of its own reference): {ml} ({:.2} kN) against {fl} \
+         ({:.2} kN)\n\
+         speed ratio FE / modal at its defaults: integration {:.1}, total {:.1}\n\
+         speed ratio FE / modal at matched accuracy: integration {:.1}, total {:.1}\n\
+         real-time factor: modal defaults {:.2}, modal matched {:.2}, FE matched {:.2}",
+        m1.peak * 1e-3,
+        f1.peak * 1e-3,
+        f1.integration / modal.integration,
+        f1.total / modal.total,
+        f1.integration / m1.integration,
+        f1.total / m1.total,
+        modal.simulated / modal.integration,
+        m1.simulated / m1.integration,
+        f1.simulated / f1.integration,
     );
 }
