@@ -8,7 +8,8 @@
 //! benchmark run (1 s at 100 km/h, 27.8 m, nine impacts). On each, the two models are timed
 //! at matched accuracy, each converged to 1 % on the peak contact force *in its own
 //! discretisation*: against its own converged reference, every wheel's (sampled) peak within
-//! 1 %, and the cheapest such setting (least integration time) timed against the other's.
+//! 1 %, and the cheapest such setting (least integration time) timed against the other's
+//! (the ratios from the medians of three runs of each, alternated with the modal defaults).
 //!
 //! - modal: the reference has every rail and sleeper mode up to 9 kHz and the exponential
 //!   integrator at tight tolerances (`rtol` 1e-8, `force_rtol` 1e-5); the candidates are
@@ -233,9 +234,12 @@ fn candidates(base: &Scenario) -> (Candidates, Candidates) {
 }
 
 /// The cheapest of `candidates` (least integration time) whose every wheel's peak is within
-/// 1 % of `reference`'s, with its label; every candidate's row is printed.
-fn cheapest_within(reference: &Timing, candidates: Candidates) -> Option<(String, Timing)> {
-    let mut best: Option<(String, Timing)> = None;
+/// 1 % of `reference`'s, with its label and run; every candidate's row is printed.
+fn cheapest_within(
+    reference: &Timing,
+    candidates: Candidates,
+) -> Option<(String, Scenario, Timing)> {
+    let mut best: Option<(String, Scenario, Timing)> = None;
     for (label, s) in candidates {
         let t = time(&s);
         let within = t.change_from(reference).abs() < 0.01;
@@ -247,12 +251,36 @@ fn cheapest_within(reference: &Timing, candidates: Candidates) -> Option<(String
         if within
             && best
                 .as_ref()
-                .is_none_or(|(_, b)| t.integration < b.integration)
+                .is_none_or(|(_, _, b)| t.integration < b.integration)
         {
-            best = Some((label, t));
+            best = Some((label, s, t));
         }
     }
     best
+}
+
+/// Times each of the ratios' runs is repeated, alternated (the machine is shared: one run of
+/// each can be 30 % off).
+const REPEATS: usize = 3;
+
+/// The median (integration, total) wall times of `runs` timed [`REPEATS`] times, alternated.
+fn medians(runs: &[&Scenario]) -> Vec<(f64, f64)> {
+    let mut times = vec![(vec![], vec![]); runs.len()];
+    for _ in 0..REPEATS {
+        for (s, (integration, total)) in runs.iter().zip(&mut times) {
+            let t = time(s);
+            integration.push(t.integration);
+            total.push(t.total);
+        }
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    times
+        .iter_mut()
+        .map(|(i, t)| (median(i), median(t)))
+        .collect()
 }
 
 fn main() {
@@ -303,24 +331,28 @@ fn compare(base: &Scenario) {
     let (modal_c, fe_c) = candidates(base);
     let best_modal = cheapest_within(&modal_ref, modal_c);
     let best_fe = cheapest_within(&fe_ref, fe_c);
-    let (Some((ml, m1)), Some((fl, f1))) = (best_modal, best_fe) else {
+    let (Some((ml, ms, m1)), Some((fl, fs, f1))) = (best_modal, best_fe) else {
         println!("no candidate within 1 % of its reference: no ratio at matched accuracy");
         return;
     };
+    let timed = medians(&[base, &ms, &fs]);
+    let [(d_i, d_t), (m_i, m_t), (f_i, f_t)] = [timed[0], timed[1], timed[2]];
     println!(
         "matched accuracy (* within 1 % of its own reference): {ml} ({:.2} kN) against {fl} \
          ({:.2} kN)\n\
+         integration (total) s, median of {REPEATS} alternated runs: modal defaults {d_i:.3} \
+         ({d_t:.3}), modal matched {m_i:.3} ({m_t:.3}), FE matched {f_i:.3} ({f_t:.3})\n\
          speed ratio FE / modal at its defaults: integration {:.1}, total {:.1}\n\
          speed ratio FE / modal at matched accuracy: integration {:.1}, total {:.1}\n\
          real-time factor: modal defaults {:.2}, modal matched {:.2}, FE matched {:.2}",
         m1.peak * 1e-3,
         f1.peak * 1e-3,
-        f1.integration / modal.integration,
-        f1.total / modal.total,
-        f1.integration / m1.integration,
-        f1.total / m1.total,
-        modal.simulated / modal.integration,
-        m1.simulated / m1.integration,
-        f1.simulated / f1.integration,
+        f_i / d_i,
+        f_t / d_t,
+        f_i / m_i,
+        f_t / m_t,
+        modal.simulated / d_i,
+        m1.simulated / m_i,
+        f1.simulated / f_i,
     );
 }

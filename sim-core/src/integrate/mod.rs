@@ -580,7 +580,11 @@ pub struct ExponentialSettings {
     /// steps on the 1 s benchmark, 2187 against 3046, with its forces within 0.22 % of the
     /// peak of a run at rtol 1e-8, force_rtol 1e-5; but on a corrugated rail, where the force
     /// swings all the time, it leaves 1.09 % of P0 against tight Tsit5 where 1e-3 leaves
-    /// 0.40 %: `exponential_follows_a_corrugated_rail_as_tight_tsit5_does`.)
+    /// 0.40 %: `exponential_follows_a_corrugated_rail_as_tight_tsit5_does`. At 0.1, the
+    /// largest accepted, with rtol 1e-3 and atol 1e-6 m, the benchmark's wheel 1 still peaks
+    /// within 1 % of the converged model, but its history is off by up to 17 % of the peak
+    /// and the round wheel 2 shows a spurious hump to 143 kN against 98 kN: the `fe_vs_modal`
+    /// bench.)
     pub force_rtol: f64,
     /// Largest step (s). Default 4e-3 (the linear track is exact at any step; the step is set
     /// by the contact forces and the moving load).
