@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::fe::dynamic::FeSimulation;
-use crate::integrate::{integrate, Method, OdeSystem, TimeSpan};
+use crate::integrate::{integrate, Method, OdeSystem, SolverSettings, TimeSpan};
 use crate::io::history_csv::HistoryCsv;
 use crate::io::outputs::{
     History, OutOfRange, Summary, BELOW_RANGE_WARNING_SHARE, MAX_KEPT_ROWS, MAX_OUTPUT_SAMPLES,
@@ -212,6 +212,27 @@ impl Provenance {
     }
 }
 
+/// `force_rtol` above which the exponential integrator's contact force histories are no
+/// longer within a few per cent of the converged run's.
+const LOOSE_FORCE_RTOL: f64 = 1e-2;
+
+/// A warning if the exponential integrator runs with a `force_rtol` above
+/// [`LOOSE_FORCE_RTOL`]. Measured on the benchmark's 1 s run (nine impacts), the largest
+/// difference of a contact force sample from the defaults' run: 1.4 % of the peak at 1e-2,
+/// 6.8 % at 3e-2 and 17 % at 0.1 (where wheel 1 still peaks within 1 %), against 0.37 % of the
+/// defaults from a tight run (`docs/performance.md`, sixteenth session).
+fn loose_force_tolerance(solver: &SolverSettings) -> Option<String> {
+    let f = solver.exponential.force_rtol;
+    (solver.method == Method::Exponential && f > LOOSE_FORCE_RTOL).then(|| {
+        format!(
+            "solver.exponential.force_rtol = {f} is loose: above {LOOSE_FORCE_RTOL} the contact \
+             forces between the peaks can be off by several per cent of the peak (on the \
+             benchmark's 1 s run 6.8 % at 0.03, 17 % at 0.1, while the peak stays within 1 %); \
+             the default is 1e-3"
+        )
+    })
+}
+
 /// The modal run: [`Model`] integrated by [`integrate`].
 fn run_modal(
     scenario: &ValidScenario,
@@ -243,6 +264,9 @@ fn run_modal(
         .collect();
     let mut solver = scenario.solver.clone();
     solver.method = resolved_method(&model, solver.method);
+    if let Some(w) = loose_force_tolerance(&solver) {
+        provenance.warnings.push(w);
+    }
     let track = &scenario.track;
     // Count the table's out-of-range evaluations of the time integration only.
     let law = match &model.contact {
@@ -801,6 +825,25 @@ mod tests {
         s.track.sleeper_modes = 5.into();
         s.run.duration_s = Some(2e-3);
         s
+    }
+
+    /// A loose `force_rtol` is warned about in the summary; the default is not.
+    #[test]
+    fn a_loose_force_tolerance_is_warned_about() {
+        let mut s = Scenario::benchmark();
+        s.output.plots = false;
+        s.track.rail_modes = 90.into();
+        s.track.sleeper_modes = 5.into();
+        s.run.duration_s = Some(1e-3);
+        let warned = |s: &Scenario| {
+            let r = run_in_memory(s, &Observer::default(), &CancellationToken::new()).unwrap();
+            r.summary.warnings.iter().any(|w| w.contains("force_rtol"))
+        };
+        assert!(!warned(&s));
+        s.solver.exponential.force_rtol = 0.05;
+        assert!(warned(&s));
+        s.solver.method = Method::Tsit5;
+        assert!(!warned(&s), "Tsit5 does not use force_rtol");
     }
 
     /// Tension-less pads and ballast start (from the equilibrium with the laws' linear parts,
