@@ -24,8 +24,9 @@
 //! by less than 1 %. On the 1 s run it took `force_rtol` 0.1 (modes to 4.5 kHz): wheel 1
 //! peaked within 1 % of the FE (341.2 against 339.6 kN), but its history was off by up to
 //! 58 kN and the round wheel 2 showed a 0.6 ms hump to 138–143 kN (FE and the defaults:
-//! 98 kN). At such loose tolerances the peaks move erratically from rung to rung (±2–13 %),
-//! so two rungs agreeing within 1 % was sometimes chance. The speed ratios are given against
+//! 98 kN). At such loose tolerances the peaks move erratically (at `force_rtol` 0.1 a
+//! wheel's peak on the 1 s run is 3.8–46 % off the reference, for every bandwidth), so two
+//! rungs agreeing within 1 % was sometimes chance. The speed ratios are given against
 //! both modal settings: at its defaults, and at matched accuracy (the issue's).
 //!
 //! Every timed run starts as a fresh process would (`sim_core::model::forget_shared_data`):
@@ -85,10 +86,9 @@ fn case(speed_kmh: f64, phase: f64) -> Scenario {
     s
 }
 
-/// One run's peak force of wheel 1 (N), every wheel's peak (N), simulated time, integration
-/// and total wall times (s), steps.
+/// One run's peak force of every wheel (N), simulated time, integration and total wall times
+/// (s), steps.
 struct Timing {
-    peak: f64,
     peaks: Vec<f64>,
     simulated: f64,
     integration: f64,
@@ -116,7 +116,6 @@ fn time(s: &Scenario) -> Timing {
     let total = started.elapsed().as_secs_f64();
     std::fs::remove_dir_all(&out).ok();
     Timing {
-        peak: r.summary.peak_contact_force_n[0],
         peaks: r.summary.peak_contact_force_n.clone(),
         simulated: r.summary.simulated_s,
         integration: r.summary.wall_time_s,
@@ -126,6 +125,11 @@ fn time(s: &Scenario) -> Timing {
 }
 
 impl Timing {
+    /// Wheel 1's peak (N).
+    fn peak(&self) -> f64 {
+        self.peaks[0]
+    }
+
     /// The largest relative change of a wheel's peak from `reference`'s (signed).
     fn change_from(&self, reference: &Timing) -> f64 {
         self.peaks
@@ -147,7 +151,7 @@ fn row(label: &str, t: &Timing, reference: Option<&Timing>) {
     });
     println!(
         "{label:<34} {:>10.2} {:>10.2} {:>10} {:>8} {:>12.3} {:>10.3}",
-        t.peak * 1e-3,
+        t.peak() * 1e-3,
         t.peaks.get(1).copied().unwrap_or(f64::NAN) * 1e-3,
         change,
         t.steps,
@@ -212,8 +216,12 @@ fn fe_label(h: f64, e: usize) -> String {
     format!("FE h {:.2} us, {e}/bay", h * 1e6)
 }
 
-/// How much finer than its coarsest candidate each model's reference is.
-const FE_REFERENCE_REFINEMENT: f64 = 4.0;
+/// How much finer the FE reference is than the coarsest FE candidate, in its step and in its
+/// mesh.
+const FE_REFERENCE_REFINEMENT: usize = 4;
+
+/// The coarsest FE candidate's rail elements per bay.
+const FE_COARSEST_PER_BAY: usize = 8;
 
 /// Runs to choose from, each with its label.
 type Candidates = Vec<(String, Scenario)>;
@@ -226,7 +234,8 @@ fn candidates(base: &Scenario) -> (Candidates, Candidates) {
         .map(|(k, j)| (modal_label(k, j), modal_at(base, k, j)))
         .collect();
     let h0 = 1.0 / base.run.output_rate_hz;
-    let fe = [(h0, 8), (h0 / 2.0, 8), (h0, 16), (h0 / 2.0, 16)]
+    let e0 = FE_COARSEST_PER_BAY;
+    let fe = [(h0, e0), (h0 / 2.0, e0), (h0, 2 * e0), (h0 / 2.0, 2 * e0)]
         .into_iter()
         .map(|(h, e)| (fe_label(h, e), fe(base, h, e)))
         .collect();
@@ -315,10 +324,11 @@ fn compare(base: &Scenario) {
     row("modal, defaults", &modal, None);
     let modal_ref = time(&finer_modal(base));
     row("reference: modal 9 kHz, tight", &modal_ref, Some(&modal));
-    let h_ref = 1.0 / base.run.output_rate_hz / FE_REFERENCE_REFINEMENT;
-    let fe_ref = time(&fe(base, h_ref, 32));
+    let h_ref = 1.0 / base.run.output_rate_hz / FE_REFERENCE_REFINEMENT as f64;
+    let e_ref = FE_COARSEST_PER_BAY * FE_REFERENCE_REFINEMENT;
+    let fe_ref = time(&fe(base, h_ref, e_ref));
     row(
-        &format!("reference: {}", fe_label(h_ref, 32)),
+        &format!("reference: {}", fe_label(h_ref, e_ref)),
         &fe_ref,
         Some(&modal),
     );
@@ -345,8 +355,8 @@ fn compare(base: &Scenario) {
          speed ratio FE / modal at its defaults: integration {:.1}, total {:.1}\n\
          speed ratio FE / modal at matched accuracy: integration {:.1}, total {:.1}\n\
          real-time factor: modal defaults {:.2}, modal matched {:.2}, FE matched {:.2}",
-        m1.peak * 1e-3,
-        f1.peak * 1e-3,
+        m1.peak() * 1e-3,
+        f1.peak() * 1e-3,
         f_i / d_i,
         f_t / d_t,
         f_i / m_i,
